@@ -1,0 +1,38 @@
+cmake_minimum_required(VERSION 3.22)
+project(routepref VERSION 0.1.0 LANGUAGES CXX)
+
+# Targets only: every flag below is attached to a target, never set globally.
+option(ROUTEPREF_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(ROUTEPREF_BUILD_BENCH "Build the benchmarks in bench/" ON)
+
+find_package(Boost 1.74 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_path(LBFGSPP_INCLUDE_DIR LBFGSB.h REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(pugixml REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(PROJ CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Threads REQUIRED)
+
+# Shared warning and language settings, attached to each of our targets.
+add_library(routepref_options INTERFACE)
+target_compile_features(routepref_options INTERFACE cxx_std_20)
+target_compile_options(routepref_options INTERFACE -Wall -Wextra -Wpedantic)
+target_include_directories(routepref_options INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_subdirectory(graph)
+add_subdirectory(importers)
+add_subdirectory(maxent)
+add_subdirectory(store)
+add_subdirectory(tools)
+
+if(ROUTEPREF_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ROUTEPREF_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,7 @@
+add_library(routepref_graph
+  features.cpp
+  geometry.cpp
+  road_class.cpp
+  road_graph.cpp
+  shortest_path.cpp)
+target_link_libraries(routepref_graph PUBLIC routepref_options Eigen3::Eigen Boost::headers)

@@ -1,0 +1,33 @@
+#pragma once
+#include <span>
+
+#include "graph/road_class.hpp"
+
+namespace routepref::graph {
+
+struct LonLat {
+    double lon = 0;
+    double lat = 0;
+};
+
+// Planar coordinates in metres (SUMO net coordinates, or a local projection).
+struct XY {
+    double x = 0;
+    double y = 0;
+};
+
+// Great-circle distance in metres (haversine, mean Earth radius).
+double haversine_m(LonLat a, LonLat b);
+
+// Length of a polyline in metres.
+double polyline_length_m(std::span<const XY> shape);
+
+// Signed turn angle in degrees, (-180, 180], from the last segment of `in` to the first
+// segment of `out`: positive turns left (counter-clockwise), 0 is straight on.
+double turn_angle_deg(std::span<const XY> in, std::span<const XY> out);
+
+// Turn class by angle (documented thresholds): |a| < 30 straight, 30..150 left/right
+// (sharp turns up to 150 included), beyond 150 a U-turn.
+TurnClass turn_class_from_angle(double angle_deg);
+
+}  // namespace routepref::graph

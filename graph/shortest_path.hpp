@@ -1,0 +1,50 @@
+#pragma once
+// Edge-based shortest paths: the search runs over edges, so per-transition (turn) costs
+// count. A path's cost is the sum of the costs of every edge on it after the first, plus the
+// cost of every transition taken; the first edge's cost is the same for every path from it
+// and is left out (this matches the MaxEnt model, see maxent/likelihood.hpp).
+#include <Eigen/Core>
+#include <functional>
+#include <optional>
+#include <vector>
+
+#include "graph/road_graph.hpp"
+
+namespace routepref::graph {
+
+struct Path {
+    std::vector<EdgeIndex> edges;
+    double cost = 0;
+};
+
+// Lower bound on the remaining cost from an edge to the target (A*); must be admissible.
+// Empty means plain Dijkstra.
+using Heuristic = std::function<double(EdgeIndex)>;
+
+// Costs must be non-negative. Returns nullopt when `to` cannot be reached from `from`.
+std::optional<Path> shortest_path(const RoadGraph& graph, const Eigen::VectorXd& edge_cost,
+                                  const Eigen::VectorXd& transition_cost, EdgeIndex from,
+                                  EdgeIndex to, const Heuristic& heuristic = {});
+
+// An admissible A* heuristic for travel-time-proportional costs: straight-line distance from
+// the end of an edge to the start of `to`, divided by the fastest speed in the graph, times
+// `cost_per_second`. Needs a geo-referenced or metric graph (uses the xy shapes).
+Heuristic straight_line_heuristic(const RoadGraph& graph, EdgeIndex to, double cost_per_metre);
+
+// Strongly connected components of the edge graph (Boost.Graph). component[e] in
+// [0, count); components are numbered so that 0 is the largest.
+struct Components {
+    std::vector<std::uint32_t> component;
+    std::size_t count = 0;
+    std::size_t largest_size = 0;
+};
+Components strong_components(const RoadGraph& graph);
+
+// The edge nearest to a point (lon/lat on geo-referenced graphs), and its distance in metres.
+struct Snap {
+    EdgeIndex edge;
+    double distance_m = 0;
+};
+std::optional<Snap> nearest_edge(const RoadGraph& graph, LonLat point);
+
+}  // namespace routepref::graph

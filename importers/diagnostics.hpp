@@ -1,0 +1,44 @@
+#pragma once
+// One error type for bad input, thrown once and reported at the top, and a sink for
+// recoverable problems (each warning names the object, the bad value and the fallback).
+#include <cstddef>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace routepref::importers {
+
+// "FILE:LINE: what is wrong". line 0 means the problem is not tied to one line.
+class ParseError : public std::runtime_error {
+public:
+    ParseError(const std::string& file, std::size_t line, const std::string& what)
+        : std::runtime_error(file + (line ? ":" + std::to_string(line) : std::string()) + ": " +
+                             what),
+          m_file(file),
+          m_line(line) {}
+    const std::string& file() const { return m_file; }
+    std::size_t line() const { return m_line; }
+
+private:
+    std::string m_file;
+    std::size_t m_line;
+};
+
+class Diagnostics {
+public:
+    void warn(std::string message) {
+        ++m_count;
+        if (m_messages.size() < kKept) m_messages.push_back(std::move(message));
+    }
+    std::size_t warning_count() const { return m_count; }
+    // The first warnings (at most kKept), in the order they happened.
+    const std::vector<std::string>& messages() const { return m_messages; }
+
+    static constexpr std::size_t kKept = 50;
+
+private:
+    std::size_t m_count = 0;
+    std::vector<std::string> m_messages;
+};
+
+}  // namespace routepref::importers

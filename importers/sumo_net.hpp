@@ -1,0 +1,35 @@
+#pragma once
+// SUMO network reader (.net.xml, .net.xml.gz) into graph::RoadGraph.
+//
+// Kept: normal edges (no `function`, or function="normal") with at least one lane the vehicle
+// class may use. One transition per edge pair that has a <connection> whose from- and
+// to-lane both allow the class. Turn class from the connection's `dir`: s straight, l and L
+// (partially left) left, r and R (partially right) right, t U-turn; `invalid` is read as
+// straight with a warning. Net coordinates become lon/lat through <location> (PROJ); a
+// network with projParameter="!" is not geo-referenced.
+//
+// Per edge: length of the first usable lane (m), the fastest usable lane's speed (m/s), the
+// number of usable lanes, road class from `type` (graph/road_class.hpp), `priority`,
+// traffic light = the edge ends at a junction of type traffic_light*. Defaults for missing
+// optional attributes, each counted as a warning naming the edge: speed 13.89 m/s, length
+// from the lane shape, type -> class other, priority 0, lane shape -> straight line between
+// the junctions.
+#include <string>
+
+#include "graph/road_graph.hpp"
+#include "importers/diagnostics.hpp"
+
+namespace routepref::importers {
+
+struct SumoNetOptions {
+    std::string vclass = "passenger";
+};
+
+// Throws ParseError (file, line, what) on malformed input.
+graph::RoadGraph read_sumo_net(const std::string& path, const SumoNetOptions& options,
+                               Diagnostics& diagnostics);
+
+// Reads a whole file, gunzipping it if it is gzip-compressed. Throws ParseError.
+std::string read_maybe_gzipped(const std::string& path);
+
+}  // namespace routepref::importers

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package routepref needs (skipping what is installed), then
+# configures and builds the release preset. Safe to run again.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+  build-essential cmake pkg-config git
+  sumo sumo-tools
+  libboost-graph-dev libeigen3-dev liblbfgspp-dev libsqlite3-dev sqlite3
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libpugixml-dev zlib1g-dev libproj-dev
+  libcli11-dev nlohmann-json3-dev
+  python3-numpy python3-scipy
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}" >&2
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO=sudo
+  $SUDO apt-get update
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y "${missing[@]}"
+fi
+
+cmake --preset release >&2
+cmake --build --preset release >&2

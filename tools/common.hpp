@@ -1,0 +1,30 @@
+#pragma once
+// Helpers shared by the sub-commands: loading a network with progress, endpoints, JSON.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "graph/road_graph.hpp"
+
+namespace routepref::tools {
+
+// Loads a network, reporting time and warnings on stderr. Throws on bad input.
+graph::RoadGraph load_graph(const std::string& path, const std::string& vclass);
+
+struct Endpoint {
+    graph::EdgeIndex edge;
+    double snap_m = 0;  // distance from the given point to the edge (0 for an edge id)
+};
+// "EDGE_ID" or "LON,LAT" (snapped to the nearest edge). Throws std::runtime_error.
+Endpoint resolve_endpoint(const graph::RoadGraph& g, const std::string& text,
+                          const std::string& option);
+
+// {"edges": [...], "length_m", "travel_time_s"} plus `extra`.
+nlohmann::json route_json(const graph::RoadGraph& g, const std::vector<graph::EdgeIndex>& edges,
+                          nlohmann::json extra);
+// A GeoJSON LineString feature of the route with `properties`.
+nlohmann::json route_feature(const graph::RoadGraph& g, const std::vector<graph::EdgeIndex>& edges,
+                             const nlohmann::json& properties);
+nlohmann::json geojson_collection(std::vector<nlohmann::json> features);
+
+}  // namespace routepref::tools

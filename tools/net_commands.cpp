@@ -1,0 +1,118 @@
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "graph/features.hpp"
+#include "graph/shortest_path.hpp"
+#include "importers/network.hpp"
+#include "tools/commands.hpp"
+#include "tools/common.hpp"
+
+namespace routepref::tools {
+
+using graph::EdgeIndex;
+using nlohmann::json;
+
+int net_info(const NetInfoOptions& o) {
+    const graph::RoadGraph g = load_graph(o.net, o.vclass);
+    double total = 0;
+    double min_lon = std::numeric_limits<double>::infinity(), max_lon = -min_lon;
+    double min_lat = min_lon, max_lat = -min_lon;
+    for (std::size_t e = 0; e < g.num_edges(); ++e) {
+        total += g.length_m(EdgeIndex(e));
+        for (auto p : g.shape_lonlat(EdgeIndex(e))) {
+            min_lon = std::min(min_lon, p.lon), max_lon = std::max(max_lon, p.lon);
+            min_lat = std::min(min_lat, p.lat), max_lat = std::max(max_lat, p.lat);
+        }
+    }
+    const auto components = graph::strong_components(g);
+    const auto names = graph::all_feature_names();
+    const auto f = graph::compute_features(g, names);
+
+    json out;
+    out["net"] = o.net;
+    out["vclass"] = o.vclass;
+    out["edges"] = g.num_edges();
+    out["transitions"] = g.num_transitions();
+    out["junctions"] = g.num_junctions();
+    out["total_length_m"] = total;
+    out["geo_referenced"] = g.geo_referenced();
+    if (g.geo_referenced())
+        out["bbox"] = {{"min_lon", min_lon}, {"min_lat", min_lat}, {"max_lon", max_lon},
+                       {"max_lat", max_lat}};
+    out["strongly_connected_components"] = {{"count", components.count},
+                                            {"largest_edges", components.largest_size}};
+    json features = json::object();
+    auto summarise = [&](const graph::FeatureMatrix& m, const std::vector<int>& cols) {
+        for (std::size_t c = 0; c < cols.size(); ++c) {
+            const auto col = m.col(static_cast<Eigen::Index>(c));
+            features[names[cols[c]]] = {{"min", col.size() ? col.minCoeff() : 0.0},
+                                        {"mean", col.size() ? col.mean() : 0.0},
+                                        {"max", col.size() ? col.maxCoeff() : 0.0}};
+        }
+    };
+    summarise(f.edge, f.edge_columns);
+    summarise(f.transition, f.transition_columns);
+    out["features"] = features;
+
+    if (o.json) {
+        std::cout << out.dump(2) << "\n";
+        return 0;
+    }
+    std::cout << std::fixed << std::setprecision(1);
+    std::cout << "network        " << o.net << "\n"
+              << "car edges      " << g.num_edges() << " (vClass " << o.vclass << ")\n"
+              << "transitions    " << g.num_transitions() << "\n"
+              << "junctions      " << g.num_junctions() << "\n"
+              << "total length   " << total / 1000 << " km\n";
+    if (g.geo_referenced())
+        std::cout << std::setprecision(5) << "bounding box   lon " << min_lon << " .. " << max_lon
+                  << ", lat " << min_lat << " .. " << max_lat << "\n";
+    std::cout << "components     " << components.count << " strongly connected, largest "
+              << components.largest_size << " edges\n";
+    std::cout << "features       (min / mean / max)\n" << std::setprecision(3);
+    for (const auto& [name, s] : features.items())
+        std::cout << "  " << std::left << std::setw(20) << name << std::right << std::setw(10)
+                  << s["min"].get<double>() << std::setw(10) << s["mean"].get<double>()
+                  << std::setw(10) << s["max"].get<double>() << "\n";
+    return 0;
+}
+
+int route(const RouteOptions& o) {
+    const graph::RoadGraph g = load_graph(o.net, o.vclass);
+    const Endpoint from = resolve_endpoint(g, o.from, "--from");
+    const Endpoint to = resolve_endpoint(g, o.to, "--to");
+    Eigen::VectorXd edge_cost(g.num_edges());
+    double max_speed = 0;
+    for (std::size_t e = 0; e < g.num_edges(); ++e) {
+        edge_cost[e] = o.cost == "time" ? g.travel_time_s(EdgeIndex(e)) : g.length_m(EdgeIndex(e));
+        max_speed = std::max(max_speed, g.speed_mps(EdgeIndex(e)));
+    }
+    const Eigen::VectorXd transition_cost = Eigen::VectorXd::Zero(g.num_transitions());
+    // Straight-line A*: the geometry is in metres, so distance / fastest speed bounds time.
+    const auto heuristic =
+        graph::straight_line_heuristic(g, to.edge, o.cost == "time" ? 1.0 / max_speed : 1.0);
+    const auto path = graph::shortest_path(g, edge_cost, transition_cost, from.edge, to.edge,
+                                           heuristic);
+    if (!path) {
+        std::cerr << "routepref route: no route from '" << g.edge_id(from.edge) << "' to '"
+                  << g.edge_id(to.edge) << "'\n";
+        return 1;
+    }
+    const json route = route_json(g, path->edges, {{"cost", path->cost}, {"cost_type", o.cost}});
+    if (o.format == "geojson") {
+        std::cout << geojson_collection({route_feature(g, path->edges, route)}).dump(2) << "\n";
+    } else {
+        json out = route;
+        out["from_snap_m"] = from.snap_m;
+        out["to_snap_m"] = to.snap_m;
+        out["geojson"] = geojson_collection({route_feature(g, path->edges, route)});
+        std::cout << out.dump(2) << "\n";
+    }
+    return 0;
+}
+
+}  // namespace routepref::tools
