@@ -26,9 +26,9 @@ std::optional<Path> shortest_path(const RoadGraph& graph, const Eigen::VectorXd&
                                   const Eigen::VectorXd& transition_cost, EdgeIndex from,
                                   EdgeIndex to, const Heuristic& heuristic = {});
 
-// An admissible A* heuristic for travel-time-proportional costs: straight-line distance from
-// the end of an edge to the start of `to`, divided by the fastest speed in the graph, times
-// `cost_per_second`. Needs a geo-referenced or metric graph (uses the xy shapes).
+// A* heuristic: `cost_per_metre` times the straight-line distance (xy shapes) from the end of
+// an edge to the start of `to`. Admissible only where every path covers that distance and
+// costs at least `cost_per_metre` per metre (for time: 1 / the fastest speed).
 Heuristic straight_line_heuristic(const RoadGraph& graph, EdgeIndex to, double cost_per_metre);
 
 // Strongly connected components of the edge graph (Boost.Graph). component[e] in

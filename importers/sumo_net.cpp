@@ -8,7 +8,7 @@
 #include <cmath>
 #include <memory>
 #include <pugixml.hpp>
-#include <sstream>
+#include <cctype>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -18,9 +18,26 @@ using graph::LonLat;
 using graph::XY;
 
 std::string read_maybe_gzipped(const std::string& path) {
-    gzFile f = gzopen(path.c_str(), "rb");  // reads plain files unchanged
-    if (!f) throw ParseError(path, 0, "cannot open file");
+    std::FILE* raw = std::fopen(path.c_str(), "rb");
+    if (!raw) throw ParseError(path, 0, "cannot open file");
+    unsigned char magic[2] = {0, 0};
+    const bool gzipped = std::fread(magic, 1, 2, raw) == 2 && magic[0] == 0x1f && magic[1] == 0x8b;
+    std::fseek(raw, 0, SEEK_END);
+    const long size = std::ftell(raw);
+    std::fseek(raw, 0, SEEK_SET);
     std::string data;
+    if (!gzipped) {  // one read into a buffer of the right size
+        data.resize(static_cast<std::size_t>(std::max(0L, size)));
+        const std::size_t got = std::fread(data.data(), 1, data.size(), raw);
+        std::fclose(raw);
+        if (got != data.size()) throw ParseError(path, 0, "cannot read file");
+        return data;
+    }
+    std::fclose(raw);
+    gzFile f = gzopen(path.c_str(), "rb");
+    if (!f) throw ParseError(path, 0, "cannot open file");
+    gzbuffer(f, 1 << 18);
+    data.reserve(static_cast<std::size_t>(size) * 8);  // typical XML compression ratio
     char buffer[1 << 16];
     int n;
     while ((n = gzread(f, buffer, sizeof buffer)) > 0) data.append(buffer, n);
@@ -34,24 +51,28 @@ std::string read_maybe_gzipped(const std::string& path) {
 
 namespace {
 
-// Maps byte offsets in the document to 1-based line numbers.
-class LineIndex {
-public:
-    explicit LineIndex(const std::string& text) {
-        for (std::size_t i = 0; i < text.size(); ++i)
-            if (text[i] == '\n') m_newlines.push_back(i);
-    }
-    std::size_t line_of(std::ptrdiff_t offset) const {
-        if (offset < 0) return 0;
-        return static_cast<std::size_t>(std::lower_bound(m_newlines.begin(), m_newlines.end(),
-                                                         static_cast<std::size_t>(offset)) -
-                                        m_newlines.begin()) +
-               1;
-    }
+// Maps byte offsets in the document to 1-based line numbers. Built only when an error is
+// reported (from a fresh read of the file: in-place parsing overwrites the buffer), so the
+// happy path pays nothing for it.
+std::size_t line_of(const std::string& path, std::ptrdiff_t offset) {
+    if (offset < 0) return 0;
+    const std::string text = read_maybe_gzipped(path);
+    const auto end = text.begin() + std::min<std::ptrdiff_t>(offset, text.size());
+    return static_cast<std::size_t>(std::count(text.begin(), end, '\n')) + 1;
+}
 
-private:
-    std::vector<std::size_t> m_newlines;
-};
+// Splits on ASCII whitespace without allocating.
+template <class F>
+void for_each_word(std::string_view s, F&& f) {
+    std::size_t i = 0;
+    while (i < s.size()) {
+        while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
+        std::size_t j = i;
+        while (j < s.size() && !std::isspace(static_cast<unsigned char>(s[j]))) ++j;
+        if (j > i) f(s.substr(i, j - i));
+        i = j;
+    }
+}
 
 // Geo-reference of a SUMO network: net = projected + netOffset; projected -> lon/lat by PROJ.
 class NetProjection {
@@ -92,13 +113,18 @@ public:
         : m_path(path), m_options(options), m_diag(diagnostics) {}
 
     graph::RoadGraph read() {
-        m_text = read_maybe_gzipped(m_path);
-        m_lines = std::make_unique<LineIndex>(m_text);
         pugi::xml_document doc;
+        // Plain files go straight to pugixml (its own buffered read is the fastest path);
+        // gzipped ones are inflated first. Either way the DOM's strings live in `doc`.
+        const bool gzipped = m_path.ends_with(".gz");
+        if (gzipped) m_text = read_maybe_gzipped(m_path);
         const auto result =
-            doc.load_buffer_inplace(m_text.data(), m_text.size(), pugi::parse_default);
+            gzipped ? doc.load_buffer_inplace(m_text.data(), m_text.size(), pugi::parse_default)
+                    : doc.load_file(m_path.c_str(), pugi::parse_default);
+        if (result.status == pugi::status_file_not_found || result.status == pugi::status_io_error)
+            throw ParseError(m_path, 0, "cannot open file");
         if (!result)
-            throw ParseError(m_path, m_lines->line_of(result.offset),
+            throw ParseError(m_path, line_of(m_path, result.offset),
                              std::string("malformed XML: ") + result.description());
         const pugi::xml_node net = doc.child("net");
         if (!net) throw ParseError(m_path, 0, "no <net> element: not a SUMO network");
@@ -109,13 +135,15 @@ public:
             if (type.starts_with("traffic_light")) m_traffic_lights.insert(j.attribute("id").value());
             m_junction_xy[j.attribute("id").value()] = {number(j, "x", 0.0), number(j, "y", 0.0)};
         }
+        m_edges.reserve(static_cast<std::size_t>(
+            std::distance(net.children("edge").begin(), net.children("edge").end())));
         for (pugi::xml_node e : net.children("edge")) read_edge(e);
         for (pugi::xml_node c : net.children("connection")) read_connection(c);
         return std::move(m_builder).build();
     }
 
 private:
-    std::size_t line(pugi::xml_node n) const { return m_lines->line_of(n.offset_debug()); }
+    std::size_t line(pugi::xml_node n) const { return line_of(m_path, n.offset_debug()); }
 
     [[noreturn]] void fail(pugi::xml_node n, const std::string& what) const {
         throw ParseError(m_path, line(n), what);
@@ -138,15 +166,14 @@ private:
 
     std::vector<XY> shape(pugi::xml_node n, const char* name) const {
         std::vector<XY> points;
-        std::istringstream words(n.attribute(name).value());
-        for (std::string w; words >> w;) {
+        for_each_word(n.attribute(name).value(), [&](std::string_view w) {
             const auto comma = w.find(',');
-            if (comma == std::string::npos) fail(n, std::string(name) + " point '" + w + "' lacks a comma");
+            if (comma == std::string_view::npos)
+                fail(n, std::string(name) + " point '" + std::string(w) + "' lacks a comma");
             const auto second = w.find(',', comma + 1);  // a z coordinate may follow
-            points.push_back({parse_double(n, name, std::string_view(w).substr(0, comma)),
-                              parse_double(n, name,
-                                           std::string_view(w).substr(comma + 1, second - comma - 1))});
-        }
+            points.push_back({parse_double(n, name, w.substr(0, comma)),
+                              parse_double(n, name, w.substr(comma + 1, second - comma - 1))});
+        });
         return points;
     }
 
@@ -173,10 +200,11 @@ private:
 
     bool allows(pugi::xml_node lane) const {
         auto has = [&](const char* attr) {
-            std::istringstream words(lane.attribute(attr).value());
-            for (std::string w; words >> w;)
-                if (w == m_options.vclass || w == "all") return true;
-            return false;
+            bool found = false;
+            for_each_word(lane.attribute(attr).value(), [&](std::string_view w) {
+                found = found || w == m_options.vclass || w == "all";
+            });
+            return found;
         };
         if (lane.attribute("allow")) return has("allow");
         if (lane.attribute("disallow")) return !has("disallow");
@@ -184,11 +212,12 @@ private:
     }
 
     void read_edge(pugi::xml_node e) {
-        const std::string id = e.attribute("id").value();
-        if (id.empty()) fail(e, "<edge> without id");
-        m_known_edges.insert(id);
-        const std::string function = e.attribute("function").value();
+        const std::string_view id_view = e.attribute("id").value();
+        if (id_view.empty()) fail(e, "<edge> without id");
+        EdgeInfo& info = m_edges[id_view];
+        const std::string_view function = e.attribute("function").value();
         if (!function.empty() && function != "normal") return;
+        const std::string id(id_view);
 
         std::vector<bool> lane_ok;
         std::vector<pugi::xml_node> usable;
@@ -200,7 +229,8 @@ private:
             if (lane_ok.back()) usable.push_back(lane);
         }
         if (lane_ok.empty()) fail(e, "edge '" + id + "' has no lanes");
-        m_lanes_allowed[id] = lane_ok;
+        info.normal = true;
+        info.lane_allowed = lane_ok;
         if (usable.empty()) return;
 
         graph::EdgeSpec spec;
@@ -243,47 +273,53 @@ private:
         spec.length_m = std::max(spec.length_m, 0.1);
         if (m_projection->valid())
             for (XY p : spec.shape_xy) spec.shape_lonlat.push_back(m_projection->to_lonlat(p));
-        m_builder.add_edge(std::move(spec));
+        info.index = m_builder.add_edge(std::move(spec));
     }
 
     void read_connection(pugi::xml_node c) {
-        const std::string from = c.attribute("from").value(), to = c.attribute("to").value();
-        if (!m_known_edges.count(from)) fail(c, "connection from unknown edge '" + from + "'");
-        if (!m_known_edges.count(to)) fail(c, "connection to unknown edge '" + to + "'");
-        auto fl = m_lanes_allowed.find(from), tl = m_lanes_allowed.find(to);
-        if (fl == m_lanes_allowed.end() || tl == m_lanes_allowed.end()) return;  // internal
+        const std::string_view from = c.attribute("from").value(), to = c.attribute("to").value();
+        const auto fi = m_edges.find(from), ti = m_edges.find(to);
+        if (fi == m_edges.end()) fail(c, "connection from unknown edge '" + std::string(from) + "'");
+        if (ti == m_edges.end()) fail(c, "connection to unknown edge '" + std::string(to) + "'");
+        const EdgeInfo &a = fi->second, &b = ti->second;
+        if (!a.normal || !b.normal) return;  // internal lanes
         const double from_lane = number(c, "fromLane", -1), to_lane = number(c, "toLane", -1);
-        if (from_lane < 0 || from_lane >= fl->second.size())
-            fail(c, "connection from '" + from + "': no lane " + c.attribute("fromLane").value());
-        if (to_lane < 0 || to_lane >= tl->second.size())
-            fail(c, "connection to '" + to + "': no lane " + c.attribute("toLane").value());
-        if (!fl->second[static_cast<std::size_t>(from_lane)] ||
-            !tl->second[static_cast<std::size_t>(to_lane)])
+        if (from_lane < 0 || from_lane >= a.lane_allowed.size())
+            fail(c, "connection from '" + std::string(from) + "': no lane " +
+                        c.attribute("fromLane").value());
+        if (to_lane < 0 || to_lane >= b.lane_allowed.size())
+            fail(c, "connection to '" + std::string(to) + "': no lane " +
+                        c.attribute("toLane").value());
+        if (!a.lane_allowed[static_cast<std::size_t>(from_lane)] ||
+            !b.lane_allowed[static_cast<std::size_t>(to_lane)] || !a.index.valid() ||
+            !b.index.valid())
             return;
-        const auto a = m_builder.find_edge(from), b = m_builder.find_edge(to);
-        if (!a || !b) return;
         const std::string dir = c.attribute("dir").value();
         graph::TurnClass turn = graph::TurnClass::straight;
         if (dir == "l" || dir == "L") turn = graph::TurnClass::left;
         else if (dir == "r" || dir == "R") turn = graph::TurnClass::right;
         else if (dir == "t") turn = graph::TurnClass::uturn;
         else if (dir != "s") {
-            m_diag.warn("connection '" + from + "' -> '" + to + "': dir '" + dir +
-                        "', read as straight");
+            m_diag.warn("connection '" + std::string(from) + "' -> '" + std::string(to) +
+                        "': dir '" + dir + "', read as straight");
         }
-        m_builder.add_transition(*a, *b, turn);
+        m_builder.add_transition(a.index, b.index, turn);
     }
 
     std::string m_path;
     const SumoNetOptions& m_options;
     Diagnostics& m_diag;
     std::string m_text;
-    std::unique_ptr<LineIndex> m_lines;
     std::unique_ptr<NetProjection> m_projection;
     std::unordered_set<std::string> m_traffic_lights;
     std::unordered_map<std::string, XY> m_junction_xy;
-    std::unordered_set<std::string> m_known_edges;
-    std::unordered_map<std::string, std::vector<bool>> m_lanes_allowed;  // normal edges only
+    // Every edge of the file by id (views into the DOM, which outlives the map).
+    struct EdgeInfo {
+        bool normal = false;            // not internal, crossing or walking area
+        std::vector<bool> lane_allowed;  // normal edges: which lanes the class may use
+        graph::EdgeIndex index;          // valid when the edge was kept
+    };
+    std::unordered_map<std::string_view, EdgeInfo> m_edges;
     graph::RoadGraphBuilder m_builder;
 };
 

@@ -86,17 +86,12 @@ int route(const RouteOptions& o) {
     const Endpoint from = resolve_endpoint(g, o.from, "--from");
     const Endpoint to = resolve_endpoint(g, o.to, "--to");
     Eigen::VectorXd edge_cost(g.num_edges());
-    double max_speed = 0;
-    for (std::size_t e = 0; e < g.num_edges(); ++e) {
+    for (std::size_t e = 0; e < g.num_edges(); ++e)
         edge_cost[e] = o.cost == "time" ? g.travel_time_s(EdgeIndex(e)) : g.length_m(EdgeIndex(e));
-        max_speed = std::max(max_speed, g.speed_mps(EdgeIndex(e)));
-    }
     const Eigen::VectorXd transition_cost = Eigen::VectorXd::Zero(g.num_transitions());
-    // Straight-line A*: the geometry is in metres, so distance / fastest speed bounds time.
-    const auto heuristic =
-        graph::straight_line_heuristic(g, to.edge, o.cost == "time" ? 1.0 / max_speed : 1.0);
-    const auto path = graph::shortest_path(g, edge_cost, transition_cost, from.edge, to.edge,
-                                           heuristic);
+    // Plain Dijkstra: SUMO lane lengths need not cover the straight line between junctions
+    // (internal lanes are not edges here), so a straight-line A* bound would not be safe.
+    const auto path = graph::shortest_path(g, edge_cost, transition_cost, from.edge, to.edge);
     if (!path) {
         std::cerr << "routepref route: no route from '" << g.edge_id(from.edge) << "' to '"
                   << g.edge_id(to.edge) << "'\n";

@@ -1,0 +1,192 @@
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <limits>
+#include <random>
+
+#include "graph/features.hpp"
+#include "graph/shortest_path.hpp"
+#include "tests/test_graphs.hpp"
+
+namespace routepref::graph {
+namespace {
+
+// a T junction:     N
+//                   |
+//          W ------ C ------ E
+constexpr const char* kTee = R"(
+junction W 0 0
+junction C 100 0
+junction E 200 0
+junction N 100 100
+edge wc W C speed=10 class=primary lanes=2
+edge cw C W
+edge ce C E class=highway.residential_link light=1
+edge cn C N speed=5 length=150
+edge nc N C
+turn wc ce
+turn wc cn
+turn wc cw
+turn nc cw
+turn nc ce right   # stated explicitly
+)";
+
+TEST(TinyGraph, ParsesEdgesTransitionsAndTurnClasses) {
+    const RoadGraph g = parse_tiny_graph(kTee);
+    ASSERT_EQ(g.num_edges(), 5u);
+    ASSERT_EQ(g.num_transitions(), 5u);
+    const EdgeIndex wc = *g.find_edge("wc"), cn = *g.find_edge("cn"), ce = *g.find_edge("ce");
+    EXPECT_DOUBLE_EQ(g.length_m(wc), 100.0);
+    EXPECT_DOUBLE_EQ(g.travel_time_s(wc), 10.0);
+    EXPECT_DOUBLE_EQ(g.length_m(cn), 150.0);
+    EXPECT_EQ(g.road_class(ce), RoadClass::residential);
+    EXPECT_TRUE(g.traffic_light(ce));
+    EXPECT_EQ(g.lanes(wc), 2);
+    EXPECT_EQ(g.turn(*g.find_transition(wc, ce)), TurnClass::straight);
+    EXPECT_EQ(g.turn(*g.find_transition(wc, cn)), TurnClass::left);
+    EXPECT_NEAR(g.turn_angle_deg(*g.find_transition(wc, cn)), 90.0, 1e-12);
+    EXPECT_EQ(g.turn(*g.find_transition(wc, *g.find_edge("cw"))), TurnClass::uturn);
+    EXPECT_EQ(g.turn(*g.find_transition(*g.find_edge("nc"), *g.find_edge("cw"))), TurnClass::right);
+    EXPECT_FALSE(g.find_transition(cn, wc).has_value());
+    // in-CSR lists exactly the transitions whose target is the edge
+    for (std::size_t e = 0; e < g.num_edges(); ++e)
+        for (auto i = g.first_in()[e]; i < g.first_in()[e + 1]; ++i)
+            EXPECT_EQ(g.transition_target(TransitionIndex(g.in_transitions()[i])).value(), e);
+}
+
+TEST(TinyGraph, ErrorsNameTheLine) {
+    try {
+        parse_tiny_graph("junction A 0 0\njunction B 1 x\n");
+        FAIL() << "expected an error";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("line 2"), std::string::npos) << e.what();
+    }
+}
+
+TEST(Features, ValuesFollowTheirDefinitions) {
+    const RoadGraph g = parse_tiny_graph(kTee);
+    const FeatureMatrices f = compute_features(
+        g, {"travel_time", "turn_left", "length", "class_primary", "time_residential",
+            "traffic_light", "lanes", "turn_uturn"});
+    ASSERT_EQ(f.edge_columns, (std::vector<int>{0, 2, 3, 4, 5, 6}));
+    ASSERT_EQ(f.transition_columns, (std::vector<int>{1, 7}));
+    const auto wc = g.find_edge("wc")->value(), ce = g.find_edge("ce")->value();
+    EXPECT_DOUBLE_EQ(f.edge(wc, 0), 10.0);
+    EXPECT_DOUBLE_EQ(f.edge(wc, 1), 100.0);
+    EXPECT_DOUBLE_EQ(f.edge(wc, 2), 1.0);
+    EXPECT_DOUBLE_EQ(f.edge(ce, 2), 0.0);
+    EXPECT_DOUBLE_EQ(f.edge(ce, 3), 100.0 / 13.89);
+    EXPECT_DOUBLE_EQ(f.edge(wc, 3), 0.0);
+    EXPECT_DOUBLE_EQ(f.edge(ce, 4), 1.0);
+    EXPECT_DOUBLE_EQ(f.edge(wc, 5), 2.0);
+    const auto left = g.find_transition(*g.find_edge("wc"), *g.find_edge("cn"))->value();
+    EXPECT_DOUBLE_EQ(f.transition(left, 0), 1.0);
+    EXPECT_DOUBLE_EQ(f.transition(left, 1), 0.0);
+    EXPECT_THROW(compute_features(g, {"no_such_feature"}), std::invalid_argument);
+    EXPECT_THROW(compute_features(g, {"length", "length"}), std::invalid_argument);
+
+    Eigen::VectorXd theta(8), ec, tc;
+    theta << 1, 2, 0.5, 0, 0, 0, 0, 3;
+    costs(f, theta, ec, tc);
+    EXPECT_DOUBLE_EQ(ec[wc], 10.0 + 50.0);
+    EXPECT_DOUBLE_EQ(tc[left], 2.0);
+}
+
+TEST(Geometry, TurnClassThresholds) {
+    EXPECT_EQ(turn_class_from_angle(0), TurnClass::straight);
+    EXPECT_EQ(turn_class_from_angle(29.9), TurnClass::straight);
+    EXPECT_EQ(turn_class_from_angle(45), TurnClass::left);
+    EXPECT_EQ(turn_class_from_angle(-140), TurnClass::right);
+    EXPECT_EQ(turn_class_from_angle(179), TurnClass::uturn);
+    EXPECT_NEAR(haversine_m({13.4, 52.5}, {13.4, 52.6}), 11119.5, 1.0);
+}
+
+// Brute force: the cheapest of all edge-simple paths (with non-negative costs an optimal
+// path never repeats an edge).
+double brute_force_cost(const RoadGraph& g, const Eigen::VectorXd& ec, const Eigen::VectorXd& tc,
+                        std::uint32_t from, std::uint32_t to) {
+    double best = std::numeric_limits<double>::infinity();
+    std::vector<bool> used(g.num_edges(), false);
+    std::function<void(std::uint32_t, double)> dfs = [&](std::uint32_t e, double cost) {
+        if (cost >= best) return;
+        if (e == to) {
+            best = cost;
+            return;
+        }
+        used[e] = true;
+        for (auto t = g.first_out()[e]; t < g.first_out()[e + 1]; ++t) {
+            const auto a = g.transition_targets()[t];
+            if (!used[a]) dfs(a, cost + tc[t] + ec[a]);
+        }
+        used[e] = false;
+    };
+    dfs(from, 0);
+    return best;
+}
+
+TEST(ShortestPath, EqualsBruteForceWithTurnCosts) {
+    const RoadGraph g = testing::grid_graph(3, 3, 7);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(0.0, 5.0);
+    for (int round = 0; round < 20; ++round) {
+        Eigen::VectorXd ec(g.num_edges()), tc(g.num_transitions());
+        for (auto& c : ec) c = u(rng);
+        for (auto& c : tc) c = u(rng) * (round % 2);  // half the rounds without turn costs
+        const auto from = static_cast<std::uint32_t>(rng() % g.num_edges());
+        const auto to = static_cast<std::uint32_t>(rng() % g.num_edges());
+        const auto p = shortest_path(g, ec, tc, EdgeIndex(from), EdgeIndex(to));
+        ASSERT_TRUE(p);
+        EXPECT_NEAR(p->cost, brute_force_cost(g, ec, tc, from, to), 1e-9);
+        // the reported cost is the cost of the reported path
+        double again = 0;
+        for (std::size_t i = 1; i < p->edges.size(); ++i) {
+            const auto t = g.find_transition(p->edges[i - 1], p->edges[i]);
+            ASSERT_TRUE(t);
+            again += tc[t->value()] + ec[p->edges[i].value()];
+        }
+        EXPECT_NEAR(again, p->cost, 1e-9);
+        EXPECT_EQ(p->edges.front().value(), from);
+        EXPECT_EQ(p->edges.back().value(), to);
+    }
+}
+
+TEST(ShortestPath, AStarEqualsDijkstra) {
+    const RoadGraph g = testing::grid_graph(6, 6, 3);
+    Eigen::VectorXd ec(g.num_edges());
+    double vmax = 0;
+    for (std::size_t e = 0; e < g.num_edges(); ++e) {
+        ec[e] = g.travel_time_s(EdgeIndex(e));
+        vmax = std::max(vmax, g.speed_mps(EdgeIndex(e)));
+    }
+    const Eigen::VectorXd tc = Eigen::VectorXd::Zero(g.num_transitions());
+    for (std::uint32_t to = 0; to < g.num_edges(); to += 5) {
+        const auto plain = shortest_path(g, ec, tc, EdgeIndex(0), EdgeIndex(to));
+        // lengths are up to 20% shorter than the drawn spacing, so scale the bound down
+        const auto astar = shortest_path(g, ec, tc, EdgeIndex(0), EdgeIndex(to),
+                                         straight_line_heuristic(g, EdgeIndex(to), 0.8 / vmax));
+        ASSERT_TRUE(plain && astar);
+        EXPECT_NEAR(plain->cost, astar->cost, 1e-9);
+    }
+}
+
+TEST(Components, OneWayStreetSplitsComponents) {
+    const RoadGraph g = parse_tiny_graph(R"(
+junction A 0 0
+junction B 100 0
+junction C 200 0
+edge ab A B
+edge ba B A
+edge bc B C
+turn ab ba
+turn ba ab
+turn ab bc
+)");
+    const Components c = strong_components(g);
+    EXPECT_EQ(c.count, 2u);
+    EXPECT_EQ(c.largest_size, 2u);
+    EXPECT_EQ(c.component[g.find_edge("ab")->value()], 0u);
+    EXPECT_EQ(c.component[g.find_edge("bc")->value()], 1u);
+}
+
+}  // namespace
+}  // namespace routepref::graph
