@@ -39,3 +39,6 @@ set_tests_properties(cli.malformed_net PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.malformed_net_message COMMAND ${RP} net-info --net ${PROJECT_SOURCE_DIR}/tests/fixtures/bad_length.net.xml)
 set_tests_properties(cli.malformed_net_message PROPERTIES
   PASS_REGULAR_EXPRESSION "bad_length.net.xml:5: <lane> attribute length=\"abc\" is not a number")
+
+routepref_test(maxent_test maxent_test.cpp)
+target_link_libraries(maxent_test PRIVATE routepref_maxent)

@@ -1,0 +1,187 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <random>
+
+#include "maxent/likelihood.hpp"
+#include "tests/test_graphs.hpp"
+
+namespace routepref::maxent {
+namespace {
+
+const std::vector<std::string> kFeatures = {"travel_time", "length", "traffic_light",
+                                            "class_residential", "turn_left", "turn_right",
+                                            "turn_uturn", "turn_straight"};
+
+// Brute force: enumerate every path from o that ends at the first visit of d, pruning a
+// branch once its weight drops below 1e-22 of the cheapest path's (the pruned tail is then
+// far below the 1e-8 tolerance). Returns log Z and the expected feature counts.
+struct Enumerated {
+    double log_z;
+    Eigen::VectorXd expected;
+    std::size_t paths = 0;
+};
+
+Enumerated enumerate(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
+                     const Eigen::VectorXd& theta, std::uint32_t o, std::uint32_t d,
+                     double shortest) {
+    Eigen::VectorXd ec, tc;
+    graph::costs(f, theta, ec, tc);
+    const double cutoff = shortest + std::log(1e22);
+    double z = 0;
+    Eigen::VectorXd weighted = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(f.size()));
+    Eigen::VectorXd counts = weighted;
+    std::size_t paths = 0;
+    std::function<void(std::uint32_t, double)> dfs = [&](std::uint32_t e, double cost) {
+        if (cost > cutoff) return;
+        if (e == d) {
+            // weights relative to the cheapest path, to stay in range
+            const double w = std::exp(-(cost - shortest));
+            z += w;
+            weighted += w * counts;
+            ++paths;
+            return;
+        }
+        for (auto t = g.first_out()[e]; t < g.first_out()[e + 1]; ++t) {
+            const auto a = g.transition_targets()[t];
+            Eigen::VectorXd add = Eigen::VectorXd::Zero(counts.size());
+            for (std::size_t c = 0; c < f.edge_columns.size(); ++c) add[f.edge_columns[c]] = f.edge(a, c);
+            for (std::size_t c = 0; c < f.transition_columns.size(); ++c)
+                add[f.transition_columns[c]] = f.transition(t, c);
+            counts += add;
+            dfs(a, cost + tc[t] + ec[a]);
+            counts -= add;
+        }
+    };
+    dfs(o, 0);
+    return {std::log(z) - shortest, weighted / z, paths};
+}
+
+struct Case {
+    graph::RoadGraph graph;
+    graph::FeatureMatrices features;
+    std::vector<Trip> trips;
+    Eigen::VectorXd theta;
+};
+
+Case make_case(unsigned seed) {
+    Case c{testing::grid_graph(2, 3, seed), {}, {}, {}};
+    c.features = graph::compute_features(c.graph, kFeatures);
+    c.theta.resize(static_cast<Eigen::Index>(kFeatures.size()));
+    // every move costs >= 2.5 + ~0.3: cycles (U-turns included) are expensive enough for the
+    // enumeration to converge fast, but cheap enough to carry real mass
+    c.theta << 0.25, 0.004, 0.6, 0.4, 1.0, 0.7, 1.5, 0.3;
+    std::mt19937 rng(seed);
+    const auto n = static_cast<std::uint32_t>(c.graph.num_edges());
+    for (int i = 0; i < 12; ++i) {
+        // a random walk without revisiting the destination
+        std::uint32_t e = rng() % n;
+        Trip trip{{e}};
+        for (int step = 0; step < 6; ++step) {
+            const auto b = c.graph.first_out()[e], end = c.graph.first_out()[e + 1];
+            e = c.graph.transition_targets()[b + rng() % (end - b)];
+            trip.edges.push_back(e);
+        }
+        const auto d = trip.edges.back();
+        const auto first = std::find(trip.edges.begin(), trip.edges.end(), d);
+        trip.edges.erase(first + 1, trip.edges.end());
+        if (trip.edges.size() >= 2) c.trips.push_back(trip);
+    }
+    return c;
+}
+
+TEST(Likelihood, EqualsBruteForceEnumeration) {
+    for (unsigned seed : {1u, 2u, 3u}) {
+        Case c = make_case(seed);
+        ASSERT_GE(c.trips.size(), 5u);
+        Likelihood lik(c.graph, c.features, c.trips);
+        const Evaluation ev = lik.evaluate(c.theta, 1);
+        ASSERT_FALSE(ev.diverged);
+
+        double nll = 0;
+        Eigen::VectorXd grad = Eigen::VectorXd::Zero(c.theta.size());
+        Eigen::VectorXd ec, tc;
+        graph::costs(c.features, c.theta, ec, tc);
+        DestinationSolver solver(c.graph);
+        for (const auto& trip : c.trips) {
+            solver.backward(ec, tc, trip.edges.back());
+            const double shortest = -solver.log_z(trip.edges.front()) - 1.0;  // a lower bound
+            const Enumerated en = enumerate(c.graph, c.features, c.theta, trip.edges.front(),
+                                            trip.edges.back(), shortest);
+            const Eigen::VectorXd obs = path_features(c.graph, c.features, trip.edges);
+            nll += c.theta.dot(obs) + en.log_z;
+            grad += obs - en.expected;
+            EXPECT_NEAR(solver.log_z(trip.edges.front()), en.log_z, 1e-9 * std::abs(en.log_z));
+            EXPECT_GT(en.paths, 1000u);  // cycles: far more paths than simple ones
+        }
+        EXPECT_NEAR(ev.nll, nll, 1e-8 * std::abs(nll));
+        for (Eigen::Index j = 0; j < grad.size(); ++j)
+            EXPECT_NEAR(ev.gradient[j], grad[j], 1e-8 * std::max(1.0, grad.cwiseAbs().maxCoeff()))
+                << kFeatures[j];
+    }
+}
+
+TEST(Likelihood, GradientEqualsFiniteDifferences) {
+    Case c = make_case(4);
+    Likelihood lik(c.graph, c.features, c.trips);
+    const Evaluation ev = lik.evaluate(c.theta, 1);
+    for (Eigen::Index j = 0; j < c.theta.size(); ++j) {
+        const double h = 1e-5 * std::max(1.0, std::abs(c.theta[j]));
+        Eigen::VectorXd up = c.theta, down = c.theta;
+        up[j] += h;
+        down[j] -= h;
+        const double fd = (lik.evaluate(up, 1).nll - lik.evaluate(down, 1).nll) / (2 * h);
+        EXPECT_NEAR(ev.gradient[j], fd, 1e-6 * std::max(1.0, std::abs(fd))) << kFeatures[j];
+    }
+}
+
+TEST(Likelihood, SameBitsForAnyThreadCount) {
+    const graph::RoadGraph g = testing::grid_graph(6, 6, 9);
+    const auto f = graph::compute_features(g, kFeatures);
+    Case c = make_case(5);  // reuse its trip-making on a bigger grid below
+    std::mt19937 rng(5);
+    std::vector<Trip> trips;
+    for (int i = 0; i < 60; ++i) {
+        std::uint32_t e = rng() % g.num_edges();
+        Trip t{{e}};
+        for (int s = 0; s < 10; ++s) {
+            const auto b = g.first_out()[e], end = g.first_out()[e + 1];
+            e = g.transition_targets()[b + rng() % (end - b)];
+            t.edges.push_back(e);
+        }
+        t.edges.erase(std::find(t.edges.begin(), t.edges.end(), t.edges.back()) + 1, t.edges.end());
+        if (t.edges.size() > 1) trips.push_back(t);
+    }
+    Likelihood lik(g, f, trips);
+    const Evaluation one = lik.evaluate(c.theta, 1), two = lik.evaluate(c.theta, 2),
+                     three = lik.evaluate(c.theta, 3);
+    EXPECT_EQ(one.nll, two.nll);
+    EXPECT_EQ(one.nll, three.nll);
+    for (Eigen::Index j = 0; j < one.gradient.size(); ++j) {
+        EXPECT_EQ(one.gradient[j], two.gradient[j]);
+        EXPECT_EQ(one.gradient[j], three.gradient[j]);
+    }
+}
+
+TEST(Likelihood, DetectsDivergence) {
+    Case c = make_case(6);
+    Likelihood lik(c.graph, c.features, c.trips);
+    // almost free cycles: Z is infinite, which must be reported, not returned as a number
+    Eigen::VectorXd cheap = Eigen::VectorXd::Constant(c.theta.size(), 1e-4);
+    const Evaluation ev = lik.evaluate(cheap, 1);
+    EXPECT_TRUE(ev.diverged);
+    EXPECT_TRUE(std::isinf(ev.nll));
+}
+
+TEST(Likelihood, RejectsInvalidTrips) {
+    Case c = make_case(7);
+    // two edges that are not connected by a transition
+    std::uint32_t a = 0, b = 0;
+    for (; b < c.graph.num_edges(); ++b)
+        if (!c.graph.find_transition(graph::EdgeIndex(a), graph::EdgeIndex(b)) && b != a) break;
+    EXPECT_THROW(Likelihood(c.graph, c.features, {Trip{{a, b}}}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace routepref::maxent
