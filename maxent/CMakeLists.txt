@@ -1,3 +1,6 @@
 add_library(routepref_maxent
-  likelihood.cpp)
+  likelihood.cpp
+  sampler.cpp
+  trainer.cpp)
+target_include_directories(routepref_maxent PRIVATE ${LBFGSPP_INCLUDE_DIR})
 target_link_libraries(routepref_maxent PUBLIC routepref_graph PRIVATE OpenMP::OpenMP_CXX)

@@ -1,0 +1,81 @@
+#include "maxent/sampler.hpp"
+
+#include <omp.h>
+
+#include <cmath>
+#include <random>
+#include <stdexcept>
+
+#include "graph/shortest_path.hpp"
+
+namespace routepref::maxent {
+
+std::vector<Trip> sample_trips(const graph::RoadGraph& graph,
+                               const graph::FeatureMatrices& features,
+                               const Eigen::VectorXd& theta, const SampleOptions& options) {
+    Eigen::VectorXd edge_cost, transition_cost;
+    graph::costs(features, theta, edge_cost, transition_cost);
+    if ((edge_cost.array() < 0).any() || (transition_cost.array() < 0).any())
+        throw std::invalid_argument("the profile gives negative costs");
+    const auto components = graph::strong_components(graph);
+    std::vector<std::uint32_t> pool;
+    for (std::uint32_t e = 0; e < graph.num_edges(); ++e)
+        if (components.component[e] == 0) pool.push_back(e);
+    if (pool.size() < 2) throw std::runtime_error("the network has no two connected edges");
+
+    std::vector<Trip> trips(options.trips);
+    std::vector<char> failed(options.trips, 0);
+    const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+#pragma omp parallel num_threads(threads)
+    {
+        DestinationSolver solver(graph);
+#pragma omp for schedule(dynamic, 4)
+        for (std::size_t i = 0; i < options.trips; ++i) {
+            std::seed_seq seq{static_cast<std::uint32_t>(options.seed),
+                              static_cast<std::uint32_t>(options.seed >> 32),
+                              static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(i >> 32)};
+            std::mt19937_64 rng(seq);
+            std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
+            std::uint32_t o = 0, d = 0;
+            for (int attempt = 0;; ++attempt) {
+                o = pool[pick(rng)], d = pool[pick(rng)];
+                const auto a = graph.shape_xy(graph::EdgeIndex(o)).front();
+                const auto b = graph.shape_xy(graph::EdgeIndex(d)).back();
+                if (o != d && (std::hypot(a.x - b.x, a.y - b.y) >= options.min_distance_m ||
+                               attempt > 1000))
+                    break;
+            }
+            if (solver.backward(edge_cost, transition_cost, d) != PassStatus::converged) {
+                failed[i] = 1;
+                continue;
+            }
+            std::uniform_real_distribution<double> u(0.0, 1.0);
+            const auto first_out = graph.first_out();
+            const auto targets = graph.transition_targets();
+            Trip& trip = trips[i];
+            trip.edges.push_back(o);
+            for (std::uint32_t e = o; e != d;) {
+                // inverse CDF over the outgoing moves; the last move with mass takes the rest
+                double r = u(rng);
+                std::uint32_t next = graph::EdgeIndex::kInvalid;
+                for (auto t = first_out[e]; t < first_out[e + 1]; ++t) {
+                    const double p = solver.policy(t);
+                    if (p <= 0) continue;
+                    next = targets[t];
+                    if ((r -= p) < 0) break;
+                }
+                e = next;
+                trip.edges.push_back(e);
+                if (trip.edges.size() > 100 * graph.num_edges()) {
+                    failed[i] = 1;
+                    break;
+                }
+            }
+        }
+    }
+    for (char f : failed)
+        if (f) throw std::runtime_error("sampling diverged: the weights make cycles too cheap");
+    return trips;
+}
+
+}  // namespace routepref::maxent

@@ -1,0 +1,192 @@
+#include "maxent/trainer.hpp"
+
+#include <LBFGSB.h>
+
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <ostream>
+
+namespace routepref::maxent {
+
+std::string to_string(TrainStatus s) {
+    switch (s) {
+        case TrainStatus::converged: return "converged";
+        case TrainStatus::iteration_limit: return "iteration_limit";
+        case TrainStatus::line_search_failed: return "line_search_failed";
+        case TrainStatus::numerical_problem: return "numerical_problem";
+    }
+    return "numerical_problem";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// The per-trip loss as a function of u = theta * scale, for LBFGSpp.
+class Objective {
+public:
+    Objective(const Likelihood& lik, const Eigen::VectorXd& scale, const TrainOptions& options)
+        : m_lik(lik), m_scale(scale), m_options(options), m_start(Clock::now()) {}
+
+    double operator()(const Eigen::VectorXd& u, Eigen::VectorXd& grad) {
+        ++m_evaluations;
+        const Eigen::VectorXd theta = u.cwiseQuotient(m_scale);
+        const Evaluation ev = m_lik.evaluate(theta, m_options.threads);
+        const double n = std::max<double>(1, static_cast<double>(ev.trips));
+        if (ev.diverged) {
+            grad.setZero();
+            return std::numeric_limits<double>::infinity();
+        }
+        m_last_nll = ev.nll / n;
+        grad = ((ev.gradient + 2 * m_options.l2 * theta) / n).cwiseQuotient(m_scale);
+        return (ev.nll + m_options.l2 * theta.squaredNorm()) / n;
+    }
+
+    // Called by the line search once per iteration.
+    void on_iteration(double loss, const Eigen::VectorXd& grad) {
+        ++m_iterations;
+        if (m_options.progress)
+            *m_options.progress << "iteration " << std::setw(3) << m_iterations << "  loss "
+                                << std::setprecision(10) << loss << "  |grad| "
+                                << std::setprecision(3) << grad.norm() << "  "
+                                << std::setprecision(3) << seconds() << " s\n";
+    }
+    double seconds() const {
+        return std::chrono::duration<double>(Clock::now() - m_start).count();
+    }
+    int evaluations() const { return m_evaluations; }
+    double last_nll() const { return m_last_nll; }
+
+private:
+    const Likelihood& m_lik;
+    Eigen::VectorXd m_scale;
+    const TrainOptions& m_options;
+    Clock::time_point m_start;
+    int m_evaluations = 0, m_iterations = 0;
+    double m_last_nll = 0;
+};
+
+// More-Thuente, restricted to the convergent region: halve the step until the objective is
+// finite there, then search in [0, that step] only (see trainer.hpp for why that is safe).
+template <typename Scalar>
+class GuardedLineSearch {
+public:
+    using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+
+    template <typename Foo>
+    static void LineSearch(Foo& f, Scalar& fx, Vector& x, Vector& grad, Scalar& step,
+                           const Scalar& step_max, const Vector& drt, const Vector& xp,
+                           const LBFGSpp::LBFGSBParam<Scalar>& param) {
+        Scalar limit = step_max;
+        for (int halvings = 0;; ++halvings) {
+            Vector trial = xp + step * drt;
+            Vector g(grad.size());
+            if (std::isfinite(f(trial, g))) break;
+            if (halvings >= 60) throw std::runtime_error("no convergent step along the search direction");
+            step /= 2;
+            limit = step;
+        }
+        LBFGSpp::LineSearchMoreThuente<Scalar>::LineSearch(f, fx, x, grad, step, limit, drt, xp,
+                                                           param);
+        f.on_iteration(fx, grad);
+    }
+};
+
+// Infinity norm of the projected gradient on the box u >= 0 (LBFGSpp's convergence measure).
+double projected_gradient_norm(const Eigen::VectorXd& u, const Eigen::VectorXd& g) {
+    return ((u - g).cwiseMax(0.0) - u).cwiseAbs().maxCoeff();
+}
+
+}  // namespace
+
+TrainResult train(const Likelihood& likelihood, const TrainOptions& options) {
+    const Eigen::Index k = likelihood.observed_total().size();
+    const double n = std::max<double>(1, static_cast<double>(likelihood.num_trips()));
+    Eigen::VectorXd scale = likelihood.observed_total() / n;
+    for (Eigen::Index j = 0; j < k; ++j)
+        if (!(scale[j] > 1e-12)) scale[j] = 1;
+
+    TrainResult result;
+    Objective objective(likelihood, scale, options);
+    // Start where every feature adds about one unit of cost per trip; scale up until the
+    // passes converge there.
+    Eigen::VectorXd u = Eigen::VectorXd::Ones(k), grad(k);
+    double fx = objective(u, grad);
+    for (int i = 0; !std::isfinite(fx) && i < 30; ++i) {
+        u *= 2;
+        fx = objective(u, grad);
+    }
+    if (!std::isfinite(fx)) {
+        result.message = "no convergent starting point: are the features all zero on a cycle?";
+        result.theta = u.cwiseQuotient(scale);
+        return result;
+    }
+
+    LBFGSpp::LBFGSBParam<double> param;
+    param.epsilon = options.epsilon;
+    param.epsilon_rel = 0;
+    param.past = 0;  // no objective-change exit: "converged" means a small projected gradient
+    param.max_iterations = options.max_iterations;
+    param.max_linesearch = 40;
+    LBFGSpp::LBFGSBSolver<double, GuardedLineSearch> solver(param);
+    const Eigen::VectorXd lb = Eigen::VectorXd::Zero(k);
+    const Eigen::VectorXd ub = Eigen::VectorXd::Constant(k, std::numeric_limits<double>::infinity());
+    try {
+        result.iterations = solver.minimize(objective, u, fx, lb, ub);
+        Eigen::VectorXd g(k);
+        objective(u, g);
+        result.projected_gradient_norm = projected_gradient_norm(u, g);
+        if (!std::isfinite(fx)) {
+            result.status = TrainStatus::numerical_problem;
+            result.message = "the objective is not finite at the end";
+        } else if (result.projected_gradient_norm <= options.epsilon) {
+            result.status = TrainStatus::converged;
+        } else {
+            result.status = TrainStatus::iteration_limit;
+            result.message = "stopped after " + std::to_string(result.iterations) +
+                             " iterations, projected gradient " +
+                             std::to_string(result.projected_gradient_norm);
+        }
+    } catch (const std::exception& e) {
+        // LBFGSpp throws when the line search cannot make progress; u is the last point.
+        result.status = TrainStatus::line_search_failed;
+        result.message = e.what();
+        Eigen::VectorXd g(k);
+        fx = objective(u, g);
+        result.projected_gradient_norm = std::numeric_limits<double>::quiet_NaN();
+    }
+    result.theta = u.cwiseQuotient(scale);
+    Eigen::VectorXd g(k);
+    result.loss = objective(u, g);
+    result.nll_per_trip = objective.last_nll();
+    result.evaluations = objective.evaluations();
+    result.seconds = objective.seconds();
+    return result;
+}
+
+L2Selection select_l2(const Likelihood& train_set, const Likelihood& validation,
+                      const std::vector<double>& grid, const TrainOptions& options) {
+    L2Selection best;
+    double best_nll = std::numeric_limits<double>::infinity();
+    for (double l2 : grid) {
+        TrainOptions o = options;
+        o.l2 = l2;
+        TrainResult r = train(train_set, o);
+        const Evaluation ev = validation.evaluate(r.theta, options.threads);
+        const double nll = ev.nll / std::max<double>(1, static_cast<double>(ev.trips));
+        best.grid.emplace_back(l2, nll);
+        if (options.progress)
+            *options.progress << "l2 " << l2 << ": validation NLL per trip " << nll << " ("
+                              << to_string(r.status) << ")\n";
+        if (nll < best_nll) {
+            best_nll = nll;
+            best.l2 = l2;
+            best.result = std::move(r);
+        }
+    }
+    return best;
+}
+
+}  // namespace routepref::maxent

@@ -1,0 +1,57 @@
+#pragma once
+// Training: minimise (NLL(theta) + l2 * |theta|^2) / trips over theta >= 0 with L-BFGS-B
+// (LBFGSpp). Non-negative weights on non-negative features keep every cost >= 0.
+//
+// Staying convergent. Z is finite only inside R = {theta : spectral radius of M(theta) < 1}.
+// The entries of M are exp(-linear in theta), so the spectral radius is log-convex in theta
+// (Kingman 1961) and R is convex. The start is scaled up until it lies in R, and the line
+// search (GuardedLineSearch in trainer.cpp) halves a trial step until it lands in R and then
+// never looks beyond it: by convexity every point the More-Thuente search then tries lies in
+// R as well. A diverged evaluation is therefore never mistaken for a number.
+//
+// Optimisation runs on u = theta * s, where s is each feature's mean count per trip, so that
+// every coordinate moves a trip's cost by about the same amount (one step size fits all).
+#include <Eigen/Core>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "maxent/likelihood.hpp"
+
+namespace routepref::maxent {
+
+enum class TrainStatus { converged, iteration_limit, line_search_failed, numerical_problem };
+std::string to_string(TrainStatus s);
+
+struct TrainOptions {
+    double l2 = 0;            // lambda, in theta units, on the summed NLL
+    int max_iterations = 200;
+    double epsilon = 1e-6;    // projected gradient norm (of the per-trip loss, in u) at convergence
+    int threads = 0;
+    std::ostream* progress = nullptr;  // iteration, loss, gradient norm, seconds
+};
+
+struct TrainResult {
+    TrainStatus status = TrainStatus::numerical_problem;
+    std::string message;
+    Eigen::VectorXd theta;
+    int iterations = 0;
+    int evaluations = 0;
+    double loss = 0;             // per trip, with the L2 term
+    double nll_per_trip = 0;     // without it
+    double projected_gradient_norm = 0;
+    double seconds = 0;
+};
+
+TrainResult train(const Likelihood& likelihood, const TrainOptions& options);
+
+struct L2Selection {
+    double l2 = 0;
+    TrainResult result;
+    std::vector<std::pair<double, double>> grid;  // (l2, validation NLL per trip)
+};
+// Trains once per l2 in `grid` and keeps the best by validation NLL per trip.
+L2Selection select_l2(const Likelihood& train_set, const Likelihood& validation,
+                      const std::vector<double>& grid, const TrainOptions& options);
+
+}  // namespace routepref::maxent
