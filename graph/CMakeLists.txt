@@ -1,5 +1,6 @@
 add_library(routepref_graph
   features.cpp
+  fingerprint.cpp
   geometry.cpp
   road_class.cpp
   road_graph.cpp

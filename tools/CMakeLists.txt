@@ -1,5 +1,7 @@
 add_executable(routepref
   common.cpp
   main.cpp
+  model_commands.cpp
   net_commands.cpp)
-target_link_libraries(routepref PRIVATE routepref_importers CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(routepref PRIVATE
+  routepref_importers routepref_maxent routepref_store CLI11::CLI11 nlohmann_json::nlohmann_json)

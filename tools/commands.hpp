@@ -2,6 +2,7 @@
 // The sub-commands of `routepref`. main.cpp owns the parser (CLI11); each command takes
 // its validated options and returns the process exit code. Results go to stdout, progress
 // and problems to stderr.
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -18,10 +19,56 @@ int net_info(const NetInfoOptions& o);
 struct RouteOptions {
     std::string net;
     std::string vclass = "passenger";
-    std::string cost = "time";  // time | length
+    std::string cost = "time";  // time | length (ignored with a model)
+    std::string model;          // a trained model: route by its learned costs
+    std::string db = "routepref.db";
     std::string from, to;       // EDGE or LON,LAT
     std::string format = "json";  // json | geojson
 };
 int route(const RouteOptions& o);
+
+}  // namespace routepref::tools
+
+namespace routepref::tools {
+
+struct TripsImportOptions {
+    std::string net;
+    std::string vclass = "passenger";
+    std::string db = "routepref.db";
+    std::vector<std::string> files;
+};
+int trips_import(const TripsImportOptions& o);
+
+struct SampleOptions {
+    std::string net;
+    std::string vclass = "passenger";
+    std::string db = "routepref.db";
+    std::string profile;
+    std::size_t trips = 1000;
+    std::uint64_t seed = 1;
+    double min_distance_m = 300;
+};
+int sample(const SampleOptions& o);
+
+struct TrainOptions {
+    std::string net;
+    std::string vclass = "passenger";
+    std::string db = "routepref.db";
+    std::string model;
+    std::vector<std::string> features;
+    std::optional<double> l2;  // none: chosen on the validation split from a small grid
+    int max_iterations = 200;
+    int threads = 0;
+};
+int train(const TrainOptions& o);
+
+struct ModelOptions {
+    std::string db = "routepref.db";
+    std::string action;  // list | show | export
+    std::string name;
+    bool json = false;
+    std::string format = "json";
+};
+int model(const ModelOptions& o);
 
 }  // namespace routepref::tools

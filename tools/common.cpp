@@ -5,8 +5,13 @@
 #include <iostream>
 #include <stdexcept>
 
+#include <fstream>
+
+#include "graph/features.hpp"
+#include "graph/fingerprint.hpp"
 #include "graph/shortest_path.hpp"
 #include "importers/network.hpp"
+#include "store/database.hpp"
 
 namespace routepref::tools {
 
@@ -85,6 +90,55 @@ json route_feature(const graph::RoadGraph& g, const std::vector<graph::EdgeIndex
 
 json geojson_collection(std::vector<json> features) {
     return {{"type", "FeatureCollection"}, {"features", std::move(features)}};
+}
+
+Profile read_profile(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error(path + ": cannot open profile");
+    json j;
+    try {
+        j = json::parse(in);
+    } catch (const json::parse_error& e) {
+        throw std::runtime_error(path + ": not valid JSON: " + e.what());
+    }
+    if (!j.is_object() || !j.contains("weights") || !j["weights"].is_object())
+        throw std::runtime_error(path + ": a profile needs {\"name\": ..., \"weights\": {feature: weight}}");
+    Profile p;
+    p.name = j.value("name", std::string("profile"));
+    for (const auto& [feature, w] : j["weights"].items()) {
+        graph::feature_kind(feature);  // throws on unknown names
+        if (!w.is_number() || w.get<double>() < 0)
+            throw std::runtime_error(path + ": weight of '" + feature + "' must be a number >= 0");
+        p.features.push_back(feature);
+        p.weights.push_back(w.get<double>());
+    }
+    if (p.features.empty()) throw std::runtime_error(path + ": the profile has no weights");
+    return p;
+}
+
+std::vector<std::uint32_t> edge_indices(const graph::RoadGraph& g, const std::vector<std::string>& ids) {
+    std::vector<std::uint32_t> out;
+    out.reserve(ids.size());
+    for (const auto& id : ids) {
+        const auto e = g.find_edge(id);
+        if (!e) throw std::runtime_error("stored trip uses edge '" + id + "', which the network lacks");
+        out.push_back(e->value());
+    }
+    return out;
+}
+
+UsableModel load_model(const std::string& db, const std::string& name, const graph::RoadGraph& g,
+                       const std::string& net_path) {
+    store::Database database(db);
+    const auto m = database.model(name);
+    if (!m) throw std::runtime_error("no model '" + name + "' in " + db);
+    const std::string fp = graph::fingerprint(g);
+    if (m->network_fingerprint != fp)
+        throw std::runtime_error("model '" + name + "' was trained on network " +
+                                 m->network_fingerprint + " (" + m->network_path + "), not on " +
+                                 net_path + " (" + fp + "); train it on this network first");
+    return {m->features, Eigen::Map<const Eigen::VectorXd>(m->weights.data(),
+                                                           static_cast<Eigen::Index>(m->weights.size()))};
 }
 
 }  // namespace routepref::tools

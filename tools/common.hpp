@@ -1,5 +1,6 @@
 #pragma once
 // Helpers shared by the sub-commands: loading a network with progress, endpoints, JSON.
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -26,5 +27,25 @@ nlohmann::json route_json(const graph::RoadGraph& g, const std::vector<graph::Ed
 nlohmann::json route_feature(const graph::RoadGraph& g, const std::vector<graph::EdgeIndex>& edges,
                              const nlohmann::json& properties);
 nlohmann::json geojson_collection(std::vector<nlohmann::json> features);
+
+// A profile file: {"name": "...", "weights": {"travel_time": 1.0, ...}}. Throws naming the
+// file on unknown features or negative weights.
+struct Profile {
+    std::string name;
+    std::vector<std::string> features;
+    std::vector<double> weights;
+};
+Profile read_profile(const std::string& path);
+
+// Edge ids of stored trips -> edge indices of `g`. Throws if an id is missing.
+std::vector<std::uint32_t> edge_indices(const graph::RoadGraph& g, const std::vector<std::string>& ids);
+
+// A stored model's weights for use on `g`; refuses a model trained on another network.
+struct UsableModel {
+    std::vector<std::string> features;
+    Eigen::VectorXd theta;
+};
+UsableModel load_model(const std::string& db, const std::string& name, const graph::RoadGraph& g,
+                       const std::string& net_path);
 
 }  // namespace routepref::tools

@@ -34,7 +34,59 @@ int main(int argc, char** argv) {
     rt->add_option("--to", ro.to, "destination: EDGE or LON,LAT")->required();
     rt->add_option("--format", ro.format, "json (route with GeoJSON inside) or geojson")
         ->check(CLI::IsMember({"json", "geojson"}))->capture_default_str();
+    rt->add_option("--model", ro.model, "route by a trained model's learned costs");
+    rt->add_option("--db", ro.db, "database")->capture_default_str();
     rt->callback([&] { run = [&] { return route(ro); }; });
+
+    auto* trips = app.add_subcommand("trips", "The trip log");
+    trips->require_subcommand(1);
+    TripsImportOptions ti;
+    auto* tim = trips->add_subcommand("import", "Import trips: edge-id lines or SUMO route files");
+    tim->add_option("files", ti.files, "trip files (one trip per line, or .rou.xml)")
+        ->required()->check(CLI::ExistingFile);
+    tim->add_option("--net", ti.net, "network the trips run on")->required()->check(CLI::ExistingFile);
+    tim->add_option("--vclass", ti.vclass, "vehicle class")->capture_default_str();
+    tim->add_option("--db", ti.db, "database")->capture_default_str();
+    tim->callback([&] { run = [&] { return trips_import(ti); }; });
+
+    SampleOptions so;
+    auto* sa = app.add_subcommand("sample", "Sample trips from a profile's MaxEnt route distribution");
+    sa->add_option("--net", so.net, "network file")->required()->check(CLI::ExistingFile);
+    sa->add_option("--profile", so.profile, "profile JSON: {\"name\", \"weights\": {feature: w}}")
+        ->required()->check(CLI::ExistingFile);
+    sa->add_option("--trips", so.trips, "number of trips")->capture_default_str();
+    sa->add_option("--seed", so.seed, "random seed")->capture_default_str();
+    sa->add_option("--min-distance", so.min_distance_m, "least origin-destination distance (m)")
+        ->capture_default_str();
+    sa->add_option("--vclass", so.vclass, "vehicle class")->capture_default_str();
+    sa->add_option("--db", so.db, "database")->capture_default_str();
+    sa->callback([&] { run = [&] { return sample(so); }; });
+
+    TrainOptions tr;
+    auto* tra = app.add_subcommand("train", "Learn feature weights from the stored trips (MaxEnt IRL)");
+    tra->add_option("--net", tr.net, "network file")->required()->check(CLI::ExistingFile);
+    tra->add_option("--model", tr.model, "name to store the model under")->required();
+    tra->add_option("--features", tr.features, "comma-separated feature names")->delimiter(',');
+    tra->add_option("--l2", tr.l2, "L2 weight (default: chosen on the validation split)");
+    tra->add_option("--max-iterations", tr.max_iterations, "L-BFGS-B iterations")->capture_default_str();
+    tra->add_option("--threads", tr.threads, "threads (0: all cores)")->capture_default_str();
+    tra->add_option("--vclass", tr.vclass, "vehicle class")->capture_default_str();
+    tra->add_option("--db", tr.db, "database")->capture_default_str();
+    tra->callback([&] { run = [&] { return train(tr); }; });
+
+    ModelOptions mo;
+    auto* mod = app.add_subcommand("model", "List, show or export trained models");
+    mod->add_option("action", mo.action, "list | show | export")
+        ->required()->check(CLI::IsMember({"list", "show", "export"}));
+    mod->add_option("name", mo.name, "model name (show, export)");
+    mod->add_flag("--json", mo.json, "machine-readable output");
+    mod->add_option("--format", mo.format, "export format")->check(CLI::IsMember({"json"}))
+        ->capture_default_str();
+    mod->add_option("--db", mo.db, "database")->capture_default_str();
+    mod->callback([&] {
+        if (mo.action != "list" && mo.name.empty()) throw CLI::ValidationError("model " + mo.action + " needs NAME");
+        run = [&] { return model(mo); };
+    });
 
     CLI11_PARSE(app, argc, argv);
     try {

@@ -86,9 +86,16 @@ int route(const RouteOptions& o) {
     const Endpoint from = resolve_endpoint(g, o.from, "--from");
     const Endpoint to = resolve_endpoint(g, o.to, "--to");
     Eigen::VectorXd edge_cost(g.num_edges());
-    for (std::size_t e = 0; e < g.num_edges(); ++e)
-        edge_cost[e] = o.cost == "time" ? g.travel_time_s(EdgeIndex(e)) : g.length_m(EdgeIndex(e));
-    const Eigen::VectorXd transition_cost = Eigen::VectorXd::Zero(g.num_transitions());
+    Eigen::VectorXd transition_cost = Eigen::VectorXd::Zero(g.num_transitions());
+    std::string cost_type = o.cost;
+    if (!o.model.empty()) {
+        const UsableModel m = load_model(o.db, o.model, g, o.net);
+        graph::costs(graph::compute_features(g, m.features), m.theta, edge_cost, transition_cost);
+        cost_type = "model:" + o.model;
+    } else {
+        for (std::size_t e = 0; e < g.num_edges(); ++e)
+            edge_cost[e] = o.cost == "time" ? g.travel_time_s(EdgeIndex(e)) : g.length_m(EdgeIndex(e));
+    }
     // Plain Dijkstra: SUMO lane lengths need not cover the straight line between junctions
     // (internal lanes are not edges here), so a straight-line A* bound would not be safe.
     const auto path = graph::shortest_path(g, edge_cost, transition_cost, from.edge, to.edge);
@@ -97,7 +104,7 @@ int route(const RouteOptions& o) {
                   << g.edge_id(to.edge) << "'\n";
         return 1;
     }
-    const json route = route_json(g, path->edges, {{"cost", path->cost}, {"cost_type", o.cost}});
+    const json route = route_json(g, path->edges, {{"cost", path->cost}, {"cost_type", cost_type}});
     if (o.format == "geojson") {
         std::cout << geojson_collection({route_feature(g, path->edges, route)}).dump(2) << "\n";
     } else {

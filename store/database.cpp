@@ -1,0 +1,289 @@
+#include "store/database.hpp"
+
+#include <sqlite3.h>
+
+#include <cstring>
+#include <nlohmann/json.hpp>
+
+namespace routepref::store {
+
+namespace {
+
+// RAII prepared statement with typed binds.
+class Statement {
+public:
+    Statement(sqlite3* db, const char* sql) : m_db(db) {
+        if (sqlite3_prepare_v2(db, sql, -1, &m_stmt, nullptr) != SQLITE_OK)
+            throw StoreError(std::string("SQL error: ") + sqlite3_errmsg(db) + " in: " + sql);
+    }
+    ~Statement() { sqlite3_finalize(m_stmt); }
+    Statement(const Statement&) = delete;
+    Statement& operator=(const Statement&) = delete;
+
+    Statement& bind(int i, const std::string& s) {
+        check(sqlite3_bind_text(m_stmt, i, s.data(), static_cast<int>(s.size()), SQLITE_TRANSIENT));
+        return *this;
+    }
+    Statement& bind(int i, std::int64_t v) {
+        check(sqlite3_bind_int64(m_stmt, i, v));
+        return *this;
+    }
+    Statement& bind(int i, double v) {
+        check(sqlite3_bind_double(m_stmt, i, v));
+        return *this;
+    }
+    Statement& bind_blob(int i, const void* data, std::size_t n) {
+        check(sqlite3_bind_blob(m_stmt, i, data, static_cast<int>(n), SQLITE_TRANSIENT));
+        return *this;
+    }
+    Statement& bind_null(int i) {
+        check(sqlite3_bind_null(m_stmt, i));
+        return *this;
+    }
+    // True while there is a row.
+    bool step() {
+        const int rc = sqlite3_step(m_stmt);
+        if (rc == SQLITE_ROW) return true;
+        if (rc == SQLITE_DONE) return false;
+        throw StoreError(std::string("SQL error: ") + sqlite3_errmsg(m_db));
+    }
+    void reset() {
+        sqlite3_reset(m_stmt);
+        sqlite3_clear_bindings(m_stmt);
+    }
+    std::int64_t integer(int c) const { return sqlite3_column_int64(m_stmt, c); }
+    double real(int c) const { return sqlite3_column_double(m_stmt, c); }
+    bool is_null(int c) const { return sqlite3_column_type(m_stmt, c) == SQLITE_NULL; }
+    std::string text(int c) const {
+        const auto* p = sqlite3_column_text(m_stmt, c);
+        return p ? std::string(reinterpret_cast<const char*>(p), sqlite3_column_bytes(m_stmt, c))
+                 : std::string();
+    }
+    std::vector<double> doubles(int c) const {
+        const auto n = static_cast<std::size_t>(sqlite3_column_bytes(m_stmt, c));
+        std::vector<double> v(n / sizeof(double));
+        if (n) std::memcpy(v.data(), sqlite3_column_blob(m_stmt, c), v.size() * sizeof(double));
+        return v;
+    }
+
+private:
+    void check(int rc) {
+        if (rc != SQLITE_OK) throw StoreError(std::string("SQL bind error: ") + sqlite3_errmsg(m_db));
+    }
+    sqlite3* m_db;
+    sqlite3_stmt* m_stmt = nullptr;
+};
+
+// Migrations, one per version step; migration i takes user_version i to i + 1.
+const char* const kMigrations[] = {
+    R"(CREATE TABLE networks (
+         id INTEGER PRIMARY KEY,
+         path TEXT NOT NULL,
+         fingerprint TEXT NOT NULL UNIQUE,
+         edges INTEGER NOT NULL,
+         transitions INTEGER NOT NULL,
+         added TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%SZ', 'now')));
+       CREATE TABLE trips (
+         id INTEGER PRIMARY KEY,
+         network_id INTEGER NOT NULL REFERENCES networks(id),
+         edges TEXT NOT NULL,          -- JSON array of edge ids
+         times TEXT,                   -- JSON array of entry times (s) or NULL
+         source TEXT NOT NULL,
+         split TEXT NOT NULL CHECK (split IN ('train', 'validation', 'test')),
+         added TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%SZ', 'now')));
+       CREATE INDEX trips_by_network ON trips(network_id, split);
+       CREATE INDEX trips_by_source ON trips(source);
+       CREATE TABLE models (
+         id INTEGER PRIMARY KEY,
+         name TEXT NOT NULL UNIQUE,
+         network_fingerprint TEXT NOT NULL,
+         network_path TEXT NOT NULL,
+         features TEXT NOT NULL,       -- JSON array of feature names
+         weights BLOB NOT NULL,        -- little-endian IEEE doubles, one per feature
+         l2 REAL NOT NULL,
+         metrics TEXT NOT NULL,        -- JSON object
+         created TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%SZ', 'now')));)",
+};
+static_assert(std::size(kMigrations) == Database::kSchemaVersion);
+
+}  // namespace
+
+std::string split_for(const std::string& key) {
+    std::uint64_t h = 14695981039346656037ull;
+    for (unsigned char c : key) h = (h ^ c) * 1099511628211ull;
+    // splitmix64 finaliser: the low digit of FNV alone is poorly mixed
+    h ^= h >> 30, h *= 0xbf58476d1ce4e5b9ull, h ^= h >> 27, h *= 0x94d049bb133111ebull, h ^= h >> 31;
+    const auto bucket = h % 10;
+    return bucket < 8 ? "train" : bucket == 8 ? "validation" : "test";
+}
+
+Database::Database(const std::string& path) : m_path(path) {
+    if (sqlite3_open_v2(path.c_str(), &m_db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr) !=
+        SQLITE_OK) {
+        const std::string msg = m_db ? sqlite3_errmsg(m_db) : "out of memory";
+        sqlite3_close(m_db);
+        throw StoreError(path + ": cannot open database: " + msg);
+    }
+    sqlite3_busy_timeout(m_db, 5000);
+    try {
+        exec("PRAGMA foreign_keys = ON; PRAGMA journal_mode = WAL;");
+        migrate();
+    } catch (...) {
+        sqlite3_close(m_db);
+        throw;
+    }
+}
+
+Database::~Database() { sqlite3_close(m_db); }
+
+void Database::exec(const std::string& sql) const {
+    char* err = nullptr;
+    if (sqlite3_exec(m_db, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+        const std::string msg = err ? err : "unknown error";
+        sqlite3_free(err);
+        throw StoreError(m_path + ": " + msg);
+    }
+}
+
+int Database::schema_version() const {
+    Statement s(m_db, "PRAGMA user_version");
+    s.step();
+    return static_cast<int>(s.integer(0));
+}
+
+void Database::migrate() {
+    const int version = schema_version();
+    if (version > kSchemaVersion)
+        throw StoreError(m_path + ": database schema version " + std::to_string(version) +
+                         " is newer than this routepref understands (" +
+                         std::to_string(kSchemaVersion) + ")");
+    for (int v = version; v < kSchemaVersion; ++v)
+        transaction([&] {
+            exec(kMigrations[v]);
+            exec("PRAGMA user_version = " + std::to_string(v + 1));
+        });
+}
+
+void Database::transaction(const std::function<void()>& f) {
+    exec("BEGIN IMMEDIATE");
+    try {
+        f();
+        exec("COMMIT");
+    } catch (...) {
+        sqlite3_exec(m_db, "ROLLBACK", nullptr, nullptr, nullptr);
+        throw;
+    }
+}
+
+std::int64_t Database::network(const std::string& path, const std::string& fingerprint,
+                               std::size_t edges, std::size_t transitions) {
+    std::int64_t id = 0;
+    transaction([&] {
+        Statement find(m_db, "SELECT id FROM networks WHERE fingerprint = ?");
+        find.bind(1, fingerprint);
+        if (find.step()) {
+            id = find.integer(0);
+            return;
+        }
+        Statement add(m_db,
+                      "INSERT INTO networks (path, fingerprint, edges, transitions) VALUES (?, ?, ?, ?)");
+        add.bind(1, path).bind(2, fingerprint).bind(3, static_cast<std::int64_t>(edges));
+        add.bind(4, static_cast<std::int64_t>(transitions));
+        add.step();
+        id = sqlite3_last_insert_rowid(m_db);
+    });
+    return id;
+}
+
+std::size_t Database::add_trips(std::int64_t network_id, const std::vector<TripRow>& trips) {
+    transaction([&] {
+        Statement add(m_db,
+                      "INSERT INTO trips (network_id, edges, times, source, split) VALUES (?, ?, ?, ?, ?)");
+        for (const auto& t : trips) {
+            add.bind(1, network_id).bind(2, nlohmann::json(t.edges).dump());
+            if (t.times.empty()) add.bind_null(3);
+            else add.bind(3, nlohmann::json(t.times).dump());
+            add.bind(4, t.source).bind(5, t.split);
+            add.step();
+            add.reset();
+        }
+    });
+    return trips.size();
+}
+
+std::vector<TripRow> Database::trips(const std::string& fingerprint, const std::string& split) const {
+    Statement q(m_db,
+                "SELECT t.id, t.edges, t.times, t.source, t.split FROM trips t JOIN networks n "
+                "ON n.id = t.network_id WHERE n.fingerprint = ? AND (? = '' OR t.split = ?) "
+                "ORDER BY t.id");
+    q.bind(1, fingerprint).bind(2, split).bind(3, split);
+    std::vector<TripRow> out;
+    while (q.step()) {
+        TripRow r;
+        r.id = q.integer(0);
+        r.edges = nlohmann::json::parse(q.text(1)).get<std::vector<std::string>>();
+        if (!q.is_null(2)) r.times = nlohmann::json::parse(q.text(2)).get<std::vector<double>>();
+        r.source = q.text(3);
+        r.split = q.text(4);
+        out.push_back(std::move(r));
+    }
+    return out;
+}
+
+bool Database::has_source(const std::string& source) const {
+    Statement q(m_db, "SELECT 1 FROM trips WHERE source = ? LIMIT 1");
+    q.bind(1, source);
+    return q.step();
+}
+
+void Database::save_model(const ModelRow& m) {
+    if (m.features.size() != m.weights.size())
+        throw StoreError("model '" + m.name + "': features and weights differ in number");
+    transaction([&] {
+        Statement del(m_db, "DELETE FROM models WHERE name = ?");
+        del.bind(1, m.name);
+        del.step();
+        Statement add(m_db,
+                      "INSERT INTO models (name, network_fingerprint, network_path, features, "
+                      "weights, l2, metrics) VALUES (?, ?, ?, ?, ?, ?, ?)");
+        add.bind(1, m.name).bind(2, m.network_fingerprint).bind(3, m.network_path);
+        add.bind(4, nlohmann::json(m.features).dump());
+        add.bind_blob(5, m.weights.data(), m.weights.size() * sizeof(double));
+        add.bind(6, m.l2).bind(7, m.metrics_json);
+        add.step();
+    });
+}
+
+namespace {
+ModelRow read_model(const Statement& q) {
+    ModelRow m;
+    m.name = q.text(0);
+    m.network_fingerprint = q.text(1);
+    m.network_path = q.text(2);
+    m.features = nlohmann::json::parse(q.text(3)).get<std::vector<std::string>>();
+    m.weights = q.doubles(4);
+    m.l2 = q.real(5);
+    m.metrics_json = q.text(6);
+    m.created = q.text(7);
+    return m;
+}
+constexpr const char* kModelColumns =
+    "SELECT name, network_fingerprint, network_path, features, weights, l2, metrics, created "
+    "FROM models";
+}  // namespace
+
+std::optional<ModelRow> Database::model(const std::string& name) const {
+    Statement q(m_db, (std::string(kModelColumns) + " WHERE name = ?").c_str());
+    q.bind(1, name);
+    if (!q.step()) return std::nullopt;
+    return read_model(q);
+}
+
+std::vector<ModelRow> Database::models() const {
+    Statement q(m_db, (std::string(kModelColumns) + " ORDER BY name").c_str());
+    std::vector<ModelRow> out;
+    while (q.step()) out.push_back(read_model(q));
+    return out;
+}
+
+}  // namespace routepref::store

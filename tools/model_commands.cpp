@@ -1,0 +1,237 @@
+// Sub-commands around the trip log and the MaxEnt models: trips import, sample, train, model.
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "graph/features.hpp"
+#include "graph/fingerprint.hpp"
+#include "importers/trip_file.hpp"
+#include "maxent/sampler.hpp"
+#include "maxent/trainer.hpp"
+#include "store/database.hpp"
+#include "tools/commands.hpp"
+#include "tools/common.hpp"
+
+namespace routepref::tools {
+
+using graph::EdgeIndex;
+using nlohmann::json;
+
+namespace {
+
+// Default model features: time, road classes drivers are known to avoid, lights and turns.
+const std::vector<std::string> kDefaultFeatures = {
+    "travel_time", "traffic_light", "class_residential", "class_living_street",
+    "class_service", "turn_left", "turn_right", "turn_uturn"};
+
+std::uint64_t content_hash(const std::string& s) {
+    std::uint64_t h = 14695981039346656037ull;
+    for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
+    return h;
+}
+
+std::vector<std::string> edge_ids(const graph::RoadGraph& g, const std::vector<std::uint32_t>& edges) {
+    std::vector<std::string> ids;
+    ids.reserve(edges.size());
+    for (auto e : edges) ids.push_back(g.edge_id(EdgeIndex(e)));
+    return ids;
+}
+
+std::vector<maxent::Trip> to_trips(const graph::RoadGraph& g, const std::vector<store::TripRow>& rows) {
+    std::vector<maxent::Trip> trips;
+    trips.reserve(rows.size());
+    for (const auto& r : rows) trips.push_back({edge_indices(g, r.edges)});
+    return trips;
+}
+
+json model_json(const store::ModelRow& m) {
+    json weights = json::object();
+    for (std::size_t i = 0; i < m.features.size(); ++i) weights[m.features[i]] = m.weights[i];
+    return {{"name", m.name},
+            {"features", m.features},
+            {"weights", weights},
+            {"l2", m.l2},
+            {"metrics", json::parse(m.metrics_json)},
+            {"network_fingerprint", m.network_fingerprint},
+            {"network_path", m.network_path},
+            {"created", m.created}};
+}
+
+}  // namespace
+
+int trips_import(const TripsImportOptions& o) {
+    const graph::RoadGraph g = load_graph(o.net, o.vclass);
+    store::Database db(o.db);
+    // Read and check every file before writing anything: one bad file imports nothing.
+    std::vector<store::TripRow> rows;
+    std::size_t skipped_files = 0;
+    for (const auto& file : o.files) {
+        const auto trips = importers::read_trip_file(file, g);
+        std::string all;
+        for (const auto& t : trips) all += json(edge_ids(g, t.edges)).dump() + "\n";
+        const std::string source = "file:" + file + "#" + std::to_string(content_hash(all));
+        if (db.has_source(source)) {
+            std::cerr << file << ": already imported, skipped\n";
+            ++skipped_files;
+            continue;
+        }
+        for (std::size_t i = 0; i < trips.size(); ++i) {
+            store::TripRow r;
+            r.edges = edge_ids(g, trips[i].edges);
+            r.source = source;
+            r.split = store::split_for(source + "#" + std::to_string(i));
+            rows.push_back(std::move(r));
+        }
+        std::cerr << file << ": " << trips.size() << " trips\n";
+    }
+    const auto net_id = db.network(o.net, graph::fingerprint(g), g.num_edges(), g.num_transitions());
+    db.add_trips(net_id, rows);
+    std::cout << json{{"imported", rows.size()}, {"skipped_files", skipped_files}, {"db", o.db}}.dump()
+              << "\n";
+    return 0;
+}
+
+int sample(const SampleOptions& o) {
+    const graph::RoadGraph g = load_graph(o.net, o.vclass);
+    const Profile p = read_profile(o.profile);
+    const auto f = graph::compute_features(g, p.features);
+    maxent::SampleOptions so;
+    so.trips = o.trips;
+    so.seed = o.seed;
+    so.min_distance_m = o.min_distance_m;
+    std::cerr << "sampling " << o.trips << " trips from profile '" << p.name << "' ...\n";
+    const auto trips = maxent::sample_trips(
+        g, f, Eigen::Map<const Eigen::VectorXd>(p.weights.data(), static_cast<Eigen::Index>(p.weights.size())),
+        so);
+    store::Database db(o.db);
+    const std::string source = "sample:" + p.name + ":seed=" + std::to_string(o.seed) +
+                               ":n=" + std::to_string(o.trips);
+    if (db.has_source(source)) {
+        std::cerr << "these trips (" << source << ") are already stored, nothing added\n";
+        std::cout << json{{"added", 0}, {"source", source}}.dump() << "\n";
+        return 0;
+    }
+    std::vector<store::TripRow> rows;
+    double edges = 0;
+    for (std::size_t i = 0; i < trips.size(); ++i) {
+        store::TripRow r;
+        r.edges = edge_ids(g, trips[i].edges);
+        r.source = source;
+        r.split = store::split_for(source + "#" + std::to_string(i));
+        edges += static_cast<double>(r.edges.size());
+        rows.push_back(std::move(r));
+    }
+    db.add_trips(db.network(o.net, graph::fingerprint(g), g.num_edges(), g.num_transitions()), rows);
+    std::cout << json{{"added", rows.size()},
+                      {"source", source},
+                      {"mean_edges_per_trip", edges / std::max<double>(1, rows.size())}}
+                     .dump()
+              << "\n";
+    return 0;
+}
+
+int train(const TrainOptions& o) {
+    const graph::RoadGraph g = load_graph(o.net, o.vclass);
+    const auto names = o.features.empty() ? kDefaultFeatures : o.features;
+    const auto f = graph::compute_features(g, names);
+    const std::string fp = graph::fingerprint(g);
+    store::Database db(o.db);
+    const auto train_trips = to_trips(g, db.trips(fp, "train"));
+    const auto validation_trips = to_trips(g, db.trips(fp, "validation"));
+    if (train_trips.empty())
+        throw std::runtime_error("no training trips for this network in " + o.db +
+                                 " (run `routepref trips import` or `routepref sample` first)");
+    std::cerr << "training '" << o.model << "' on " << train_trips.size() << " trips ("
+              << validation_trips.size() << " for validation), features: ";
+    for (const auto& n : names) std::cerr << n << " ";
+    std::cerr << "\n";
+    const maxent::Likelihood train_lik(g, f, train_trips);
+    const maxent::Likelihood validation_lik(g, f, validation_trips);
+
+    maxent::TrainOptions to;
+    to.max_iterations = o.max_iterations;
+    to.threads = o.threads;
+    to.progress = &std::cerr;
+    maxent::TrainResult result;
+    double l2 = 0;
+    json grid = json::array();
+    if (o.l2 || validation_trips.empty()) {
+        to.l2 = l2 = o.l2.value_or(0.0);
+        result = maxent::train(train_lik, to);
+    } else {
+        const auto sel = maxent::select_l2(train_lik, validation_lik, {0.0, 0.1, 1.0, 10.0}, to);
+        l2 = sel.l2;
+        result = sel.result;
+        for (const auto& [l, nll] : sel.grid) grid.push_back({{"l2", l}, {"validation_nll_per_trip", nll}});
+    }
+    const auto v = validation_lik.evaluate(result.theta, o.threads);
+    json metrics = {{"status", maxent::to_string(result.status)},
+                    {"message", result.message},
+                    {"iterations", result.iterations},
+                    {"evaluations", result.evaluations},
+                    {"seconds", result.seconds},
+                    {"train_trips", train_trips.size()},
+                    {"validation_trips", validation_trips.size()},
+                    {"train_nll_per_trip", result.nll_per_trip},
+                    {"validation_nll_per_trip",
+                     v.trips ? json(v.nll / static_cast<double>(v.trips)) : json(nullptr)},
+                    {"projected_gradient_norm", result.projected_gradient_norm},
+                    {"l2_grid", grid}};
+    if (result.status == maxent::TrainStatus::numerical_problem)
+        throw std::runtime_error("training failed: " + result.message);
+    store::ModelRow m;
+    m.name = o.model;
+    m.network_fingerprint = fp;
+    m.network_path = o.net;
+    m.features = names;
+    m.weights.assign(result.theta.data(), result.theta.data() + result.theta.size());
+    m.l2 = l2;
+    m.metrics_json = metrics.dump();
+    db.save_model(m);
+    std::cout << model_json(*db.model(o.model)).dump(2) << "\n";
+    if (result.status != maxent::TrainStatus::converged)
+        std::cerr << "warning: training did not converge (" << maxent::to_string(result.status)
+                  << ": " << result.message << "); the model was saved with that status\n";
+    return 0;
+}
+
+int model(const ModelOptions& o) {
+    store::Database db(o.db);
+    if (o.action == "list") {
+        const auto models = db.models();
+        if (o.json) {
+            json all = json::array();
+            for (const auto& m : models) all.push_back(model_json(m));
+            std::cout << all.dump(2) << "\n";
+            return 0;
+        }
+        std::cout << std::left << std::setw(20) << "name" << std::setw(22) << "created"
+                  << std::setw(18) << "status" << "features\n";
+        for (const auto& m : models) {
+            const auto metrics = json::parse(m.metrics_json);
+            std::cout << std::setw(20) << m.name << std::setw(22) << m.created << std::setw(18)
+                      << metrics.value("status", std::string("?")) << m.features.size() << "\n";
+        }
+        return 0;
+    }
+    const auto m = db.model(o.name);
+    if (!m) throw std::runtime_error("no model '" + o.name + "' in " + o.db);
+    const json j = model_json(*m);
+    if (o.action == "export" || o.json) {
+        std::cout << j.dump(2) << "\n";
+        return 0;
+    }
+    std::cout << "model     " << m->name << " (" << m->created << ")\n"
+              << "network   " << m->network_path << " [" << m->network_fingerprint << "]\n"
+              << "l2        " << m->l2 << "\n"
+              << "status    " << j["metrics"].value("status", std::string("?")) << "\n"
+              << "weights\n";
+    for (std::size_t i = 0; i < m->features.size(); ++i)
+        std::cout << "  " << std::left << std::setw(22) << m->features[i] << std::right
+                  << std::setprecision(6) << m->weights[i] << "\n";
+    std::cout << "metrics   " << j["metrics"].dump() << "\n";
+    return 0;
+}
+
+}  // namespace routepref::tools
