@@ -24,6 +24,7 @@ target_link_libraries(duarouter_test PRIVATE routepref_importers pugixml::pugixm
 # CLI smoke tests: the real binary on real files.
 set(RP $<TARGET_FILE:routepref>)
 set(DRT /usr/share/sumo/tools/game/DRT/osm.net.xml)
+set(A10KW /usr/share/sumo/tools/game/A10KW/osm.net.xml)
 add_test(NAME cli.net_info_json COMMAND ${RP} net-info --net ${PROJECT_SOURCE_DIR}/data/cross.net.xml --json)
 set_tests_properties(cli.net_info_json PROPERTIES
   PASS_REGULAR_EXPRESSION "\"edges\": 9,.*\"total_length_m\": 894.4")
@@ -45,3 +46,27 @@ target_link_libraries(maxent_test PRIVATE routepref_maxent)
 
 routepref_test(recovery_test recovery_test.cpp)
 target_link_libraries(recovery_test PRIVATE routepref_maxent routepref_importers)
+
+routepref_test(store_test store_test.cpp)
+target_link_libraries(store_test PRIVATE routepref_store SQLite::SQLite3)
+
+set(CROSS ${PROJECT_SOURCE_DIR}/data/cross.net.xml)
+set(PROFILE ${PROJECT_SOURCE_DIR}/data/profiles/cautious.json)
+add_test(NAME cli.trips_import COMMAND sh -c
+  "rm -f $<TARGET_FILE_DIR:routepref>/cli_trips.db* && ${RP} trips import --net ${CROSS} --db $<TARGET_FILE_DIR:routepref>/cli_trips.db ${PROJECT_SOURCE_DIR}/tests/fixtures/cross_trips.txt && ${RP} trips import --net ${CROSS} --db $<TARGET_FILE_DIR:routepref>/cli_trips.db ${PROJECT_SOURCE_DIR}/tests/fixtures/cross_trips.txt")
+set_tests_properties(cli.trips_import PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"imported\":3.*\"imported\":0,\"skipped_files\":1")
+add_test(NAME cli.trips_import_bad COMMAND ${RP} trips import --net ${CROSS}
+  --db ${CMAKE_CURRENT_BINARY_DIR}/cli_bad.db ${PROJECT_SOURCE_DIR}/tests/fixtures/cross_trips_bad.txt)
+set_tests_properties(cli.trips_import_bad PROPERTIES
+  PASS_REGULAR_EXPRESSION "cross_trips_bad.txt:3: no transition from 'CE' to 'CN'")
+add_test(NAME cli.trips_import_bad_exit COMMAND ${RP} trips import --net ${CROSS}
+  --db ${CMAKE_CURRENT_BINARY_DIR}/cli_bad.db ${PROJECT_SOURCE_DIR}/tests/fixtures/cross_trips_bad.txt)
+set_tests_properties(cli.trips_import_bad_exit PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.interrupted_training COMMAND ${PROJECT_SOURCE_DIR}/tests/interrupted_training.sh ${RP} ${PROFILE})
+set_tests_properties(cli.interrupted_training PROPERTIES
+  ENVIRONMENT SUMO_HOME=/usr/share/sumo PASS_REGULAR_EXPRESSION "database valid, model intact")
+add_test(NAME cli.model_other_network_refused COMMAND sh -c
+  "D=$<TARGET_FILE_DIR:routepref>/cli_refuse.db; rm -f $D*; ${RP} sample --net ${A10KW} --profile ${PROFILE} --trips 100 --db $D && ${RP} train --net ${A10KW} --model x --l2 0 --db $D && ${RP} route --net ${DRT} --model x --db $D --from 13.52,52.43 --to 13.54,52.435")
+set_tests_properties(cli.model_other_network_refused PROPERTIES
+  PASS_REGULAR_EXPRESSION "model 'x' was trained on network [0-9a-f]+ \\(.*A10KW/osm.net.xml\\), not on")

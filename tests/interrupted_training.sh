@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# An interrupted training run (SIGKILL mid-way) must leave the database valid and the
+# previously saved model of the same name untouched.
+set -euo pipefail
+RP=$1
+NET=/usr/share/sumo/tools/game/DRT/osm.net.xml
+dir=$(mktemp -d); trap 'rm -rf "$dir"' EXIT
+db=$dir/t.db
+"$RP" sample --net $NET --profile "$2" --trips 600 --seed 3 --db "$db" >/dev/null 2>&1
+"$RP" train --net $NET --model m --l2 0 --max-iterations 2 --db "$db" >/dev/null 2>&1
+before=$("$RP" model export m --db "$db" 2>/dev/null)
+"$RP" train --net $NET --model m --l2 0 --db "$db" >/dev/null 2>&1 &
+pid=$!
+sleep 2
+kill -9 $pid
+wait $pid 2>/dev/null || true
+check=$(sqlite3 "$db" "PRAGMA integrity_check")
+[ "$check" = "ok" ] || { echo "integrity_check: $check"; exit 1; }
+after=$("$RP" model export m --db "$db" 2>/dev/null)
+[ "$before" = "$after" ] || { echo "the saved model changed"; exit 1; }
+echo "database valid, model intact"
