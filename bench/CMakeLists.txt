@@ -1,2 +1,6 @@
 add_executable(import_bench import_bench.cpp)
 target_link_libraries(import_bench PRIVATE routepref_importers pugixml::pugixml)
+
+add_executable(gradient_bench gradient_bench.cpp)
+target_link_libraries(gradient_bench PRIVATE routepref_maxent routepref_importers
+  nlohmann_json::nlohmann_json ZLIB::ZLIB)

@@ -115,6 +115,38 @@ RoadGraph RoadGraphBuilder::build() && {
     return g;
 }
 
+RoadGraph induced_subgraph(const RoadGraph& g, const std::vector<bool>& keep) {
+    RoadGraphBuilder b;
+    std::vector<std::uint32_t> new_index(g.num_edges(), EdgeIndex::kInvalid);
+    for (std::size_t i = 0; i < g.num_edges(); ++i) {
+        if (!keep[i]) continue;
+        const EdgeIndex e(static_cast<std::uint32_t>(i));
+        EdgeSpec spec;
+        spec.id = g.edge_id(e);
+        spec.from_junction = g.junction_id(g.from_junction(e));
+        spec.to_junction = g.junction_id(g.to_junction(e));
+        spec.length_m = g.length_m(e);
+        spec.speed_mps = g.speed_mps(e);
+        spec.lanes = g.lanes(e);
+        spec.road_class = g.road_class(e);
+        spec.priority = g.priority(e);
+        spec.traffic_light = g.traffic_light(e);
+        const auto xy = g.shape_xy(e);
+        spec.shape_xy.assign(xy.begin(), xy.end());
+        const auto ll = g.shape_lonlat(e);
+        spec.shape_lonlat.assign(ll.begin(), ll.end());
+        new_index[i] = b.add_edge(std::move(spec)).value();
+    }
+    for (std::size_t t = 0; t < g.num_transitions(); ++t) {
+        const TransitionIndex ti(static_cast<std::uint32_t>(t));
+        const auto from = new_index[g.transition_source(ti).value()];
+        const auto to = new_index[g.transition_target(ti).value()];
+        if (from != EdgeIndex::kInvalid && to != EdgeIndex::kInvalid)
+            b.add_transition(EdgeIndex(from), EdgeIndex(to), g.turn(ti), g.turn_angle_deg(ti));
+    }
+    return std::move(b).build();
+}
+
 namespace {
 
 double parse_number(std::string_view s, int line) {

@@ -117,6 +117,10 @@ private:
     std::vector<PendingTransition> m_transitions;
 };
 
+// The subgraph of the edges with keep[e] set and the transitions between them (for example
+// the largest strongly connected component). Edge order is preserved.
+RoadGraph induced_subgraph(const RoadGraph& graph, const std::vector<bool>& keep);
+
 // A small text format for hand-drawn test graphs, one statement per line:
 //   junction NAME X Y                 (metres)
 //   edge ID FROM TO [speed=M/S] [lanes=N] [class=NAME] [priority=N] [light=0|1] [length=M]

@@ -2,6 +2,10 @@
 
 #include <omp.h>
 
+#include <Eigen/Sparse>
+#include <Eigen/SparseLU>
+#include <memory>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -200,6 +204,33 @@ Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatric
     for (auto& [d, dest] : by_destination) m_destinations.push_back(std::move(dest));
 }
 
+namespace {
+
+// One sparse LU of A = I - M (M = exp(-move cost) over every transition) serves every
+// destination. With G = A^-1, the destination-absorbing partition function is
+//   z^d = G e_d / G_dd                                   (first-passage decomposition)
+// and the forward pass y = (I - M_d)^-T r, r = p0 / z^d, follows from Sherman-Morrison
+// (M_d drops d's outgoing moves, and z^d . r = N_d):
+//   y = G^T (r - N_d e_d) + N_d e_d,  N_d = trips to d,
+// so each destination costs one solve with A and one with A^T (factorised separately:
+// a plain solve is twice as fast as Eigen's transposed one). Expected move counts are
+// n(k,a) = y_k m(k,a) z_a for k != d. Destinations are solved in fixed blocks of
+// kBlock right-hand sides, so the arithmetic does not depend on the thread count.
+constexpr Eigen::Index kBlock = 8;
+// Below this, z at an origin is too close to the underflow limit for the unscaled
+// factorisation; that destination is solved by the scaled passes instead.
+constexpr double kSmallestSafeZ = 1e-280;
+
+using SparseLU = Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>>;
+
+void factorise(SparseLU& lu, const Eigen::SparseMatrix<double>& a) {
+    lu.setPivotThreshold(0.0);  // I - M is an M-matrix: diagonal pivots are stable
+    lu.isSymmetric(true);       // road graphs are structurally near-symmetric
+    lu.compute(a);
+}
+
+}  // namespace
+
 Evaluation Likelihood::evaluate(const Eigen::VectorXd& theta, int threads,
                                 const SolverOptions& options) const {
     const auto k = static_cast<Eigen::Index>(m_features.size());
@@ -209,54 +240,125 @@ Evaluation Likelihood::evaluate(const Eigen::VectorXd& theta, int threads,
     if ((edge_cost.array() < 0).any() || (transition_cost.array() < 0).any())
         throw std::invalid_argument("negative costs: weights must keep every cost >= 0");
 
+    const auto n = static_cast<Eigen::Index>(m_graph.num_edges());
+    const std::size_t nt = m_graph.num_transitions();
+    const auto targets = m_graph.transition_targets();
+    std::vector<std::uint32_t> sources(nt);
+    std::vector<double> m(nt);
+    std::vector<Eigen::Triplet<double>> entries;
+    entries.reserve(static_cast<std::size_t>(n) + nt);
+    for (Eigen::Index e = 0; e < n; ++e) entries.emplace_back(e, e, 1.0);
+    for (std::size_t t = 0; t < nt; ++t) {
+        sources[t] = m_graph.transition_source(graph::TransitionIndex(static_cast<std::uint32_t>(t))).value();
+        m[t] = std::exp(-(transition_cost[t] + edge_cost[targets[t]]));
+        entries.emplace_back(sources[t], targets[t], -m[t]);
+    }
+    Eigen::SparseMatrix<double> a(n, n);
+    a.setFromTriplets(entries.begin(), entries.end());
+    SparseLU lu, lu_t;
+    if (options.shared_factorisation) {
+        factorise(lu, a);
+        factorise(lu_t, Eigen::SparseMatrix<double>(a.transpose()));
+    }
+    const bool factorised = options.shared_factorisation && lu.info() == Eigen::Success &&
+                            lu_t.info() == Eigen::Success;
+
     const std::size_t nd = m_destinations.size();
     std::vector<double> nll(nd, 0.0);
     Eigen::MatrixXd grad(k, static_cast<Eigen::Index>(nd));  // one column per destination
     std::vector<char> diverged(nd, 0);
+    std::vector<char> scaled(nd, 0);  // solved by the scaled passes
     const int n_threads = threads > 0 ? threads : omp_get_max_threads();
     const auto& fe = m_features.edge;
     const auto& ft = m_features.transition;
-    const auto targets = m_graph.transition_targets();
+    const std::size_t n_blocks = (nd + kBlock - 1) / kBlock;
+
+    // Expected feature counts from expected move counts n(t) (a callable t -> n).
+    auto accumulate = [&](auto&& moves, Eigen::VectorXd& expected) {
+        expected.setZero();
+        for (std::size_t t = 0; t < nt; ++t) {
+            const double c = moves(t);
+            if (c == 0) continue;
+            for (std::size_t j = 0; j < m_features.edge_columns.size(); ++j)
+                expected[m_features.edge_columns[j]] += c * fe(targets[t], static_cast<Eigen::Index>(j));
+            for (std::size_t j = 0; j < m_features.transition_columns.size(); ++j)
+                expected[m_features.transition_columns[j]] += c * ft(t, static_cast<Eigen::Index>(j));
+        }
+    };
 
 #pragma omp parallel num_threads(n_threads)
     {
-        DestinationSolver solver(m_graph);
+        std::unique_ptr<DestinationSolver> solver;  // made on first need
         Eigen::VectorXd expected(k);
+        Eigen::MatrixXd rhs, z_block, y_block;
 #pragma omp for schedule(dynamic, 1)
-        for (std::size_t i = 0; i < nd; ++i) {
-            const Destination& dest = m_destinations[i];
-            if (solver.backward(edge_cost, transition_cost, dest.edge, options) !=
-                    PassStatus::converged ||
-                solver.forward(dest.origins, options) != PassStatus::converged) {
-                diverged[i] = 1;
-                continue;
-            }
-            double value = theta.dot(dest.observed);
-            for (const auto& [o, n] : dest.origins) value += n * solver.log_z(o);
-            nll[i] = value;
-            // Expected counts: every move charges its transition features and the features
-            // of the edge it enters.
-            expected.setZero();
-            const auto& moves = solver.expected_moves();
-            const auto first_out = m_graph.first_out();
-            for (std::size_t j = 1; j < solver.order().size(); ++j) {
-                const auto e = solver.order()[j];
-                for (auto t = first_out[e]; t < first_out[e + 1]; ++t) {
-                    const double n = moves[t];
-                    if (n == 0) continue;
-                    for (std::size_t c = 0; c < m_features.edge_columns.size(); ++c)
-                        expected[m_features.edge_columns[c]] += n * fe(targets[t], static_cast<Eigen::Index>(c));
-                    for (std::size_t c = 0; c < m_features.transition_columns.size(); ++c)
-                        expected[m_features.transition_columns[c]] += n * ft(t, static_cast<Eigen::Index>(c));
+        for (std::size_t b = 0; b < n_blocks; ++b) {
+            const std::size_t first = b * kBlock, last = std::min(nd, first + kBlock);
+            const auto cols = static_cast<Eigen::Index>(last - first);
+            if (factorised) {
+                rhs.setZero(n, cols);
+                for (std::size_t i = first; i < last; ++i)
+                    rhs(m_destinations[i].edge, static_cast<Eigen::Index>(i - first)) = 1;
+                z_block = lu.solve(rhs);
+                rhs.setZero();
+                for (std::size_t i = first; i < last; ++i) {
+                    const auto c = static_cast<Eigen::Index>(i - first);
+                    const Destination& dest = m_destinations[i];
+                    const double gdd = z_block(dest.edge, c);
+                    bool ok = std::isfinite(gdd) && gdd >= 1 - 1e-9;
+                    for (const auto& [o, count] : dest.origins) {
+                        const double z = z_block(o, c) / gdd;
+                        ok = ok && std::isfinite(z) && z >= kSmallestSafeZ;
+                        if (ok) rhs(o, c) += count / z;
+                    }
+                    if (!ok) {
+                        scaled[i] = 1;
+                        rhs.col(c).setZero();
+                        continue;
+                    }
+                    z_block.col(c) /= gdd;
+                    rhs(dest.edge, c) -= static_cast<double>(dest.trips);
                 }
+                y_block = lu_t.solve(rhs);
+            } else {
+                for (std::size_t i = first; i < last; ++i) scaled[i] = 1;
             }
-            grad.col(static_cast<Eigen::Index>(i)) = dest.observed - expected;
+            for (std::size_t i = first; i < last; ++i) {
+                const Destination& dest = m_destinations[i];
+                const auto c = static_cast<Eigen::Index>(i - first);
+                double value = theta.dot(dest.observed);
+                if (!scaled[i]) {
+                    const auto z = z_block.col(c);
+                    const auto y = y_block.col(c);
+                    for (const auto& [o, count] : dest.origins) value += count * std::log(z[o]);
+                    accumulate(
+                        [&](std::size_t t) {
+                            const auto from = sources[t];
+                            return from == dest.edge ? 0.0 : y[from] * m[t] * z[targets[t]];
+                        },
+                        expected);
+                } else {
+                    if (!solver) solver = std::make_unique<DestinationSolver>(m_graph);
+                    if (solver->backward(edge_cost, transition_cost, dest.edge, options) !=
+                            PassStatus::converged ||
+                        solver->forward(dest.origins, options) != PassStatus::converged) {
+                        diverged[i] = 1;
+                        continue;
+                    }
+                    for (const auto& [o, count] : dest.origins) value += count * solver->log_z(o);
+                    const auto& moves = solver->expected_moves();
+                    accumulate([&](std::size_t t) { return moves[t]; }, expected);
+                }
+                nll[i] = value;
+                grad.col(static_cast<Eigen::Index>(i)) = dest.observed - expected;
+            }
         }
     }
     Evaluation result;
     result.trips = m_num_trips;
     result.gradient = Eigen::VectorXd::Zero(k);
     for (std::size_t i = 0; i < nd; ++i) {  // fixed order: same sums for any thread count
+        result.scaled_destinations += scaled[i];
         if (diverged[i]) {
             result.diverged = true;
             continue;

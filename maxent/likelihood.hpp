@@ -10,7 +10,13 @@
 // not charged. NLL = sum over trips of [cost(trip) + log Z(e0, eT)]; its gradient is the
 // observed minus the expected feature counts.
 //
-// Algorithm, per destination d (destinations run in parallel, one workspace per thread):
+// Two algorithms, one result. The fast one (Likelihood::evaluate, see likelihood.cpp)
+// factorises I - M once and solves every destination with two triangular solves; it is used
+// wherever Z at the origins stays far above the underflow limit. The scaled passes below are
+// exact for any trip length and take over for the remaining destinations (and when the
+// factorisation fails because the weights leave the convergent region).
+//
+// Scaled passes, per destination d (one workspace per thread):
 //  1. Dijkstra on the reversed graph gives pot[k] = cheapest cost k -> d and a settle order.
 //  2. Scaled backward pass: Z(k, d) = exp(-pot[k]) w[k] with
 //       w[k] = sum_a exp(-(c(k,a) + pot[a] - pot[k])) w[a],  w[d] = 1.
@@ -23,9 +29,7 @@
 //     policy P(k,a) = exp(-(c + pot[a] - pot[k])) w[a] / w[k], by Gauss-Seidel sweeps in
 //     reverse settle order (flow runs towards d), then expected move counts x[k] P(k,a).
 //  Cost per destination: one Dijkstra plus O(transitions) per sweep, independent of the
-//  number of trips; no factorisation, memory O(edges + transitions) per thread. (A sparse
-//  LU of I - M shared by all destinations would need a destination-independent scaling, and
-//  no such scaling keeps long trips above the underflow limit.)
+//  number of trips; memory O(edges + transitions) per thread.
 //
 // Divergence. Z is finite only while every cycle costs enough (spectral radius of
 // M = exp(-c) below 1). A pass that does not converge within `max_sweeps`, or whose weights
@@ -48,6 +52,9 @@ struct Trip {
 struct SolverOptions {
     double tolerance = 1e-14;  // largest relative change of a sweep at convergence
     int max_sweeps = 5000;
+    // Solve destinations through one shared sparse LU where that is numerically safe;
+    // false forces the scaled per-destination passes everywhere (for tests).
+    bool shared_factorisation = true;
 };
 
 enum class PassStatus { converged, diverged };
@@ -91,6 +98,7 @@ struct Evaluation {
     Eigen::VectorXd gradient;    // d nll / d theta
     bool diverged = false;
     std::size_t trips = 0;
+    std::size_t scaled_destinations = 0;  // solved by the scaled passes (see evaluate())
 };
 
 // The likelihood of a fixed set of trips on a fixed graph and feature set. Trips are

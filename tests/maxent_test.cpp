@@ -91,13 +91,24 @@ Case make_case(unsigned seed) {
     return c;
 }
 
-TEST(Likelihood, EqualsBruteForceEnumeration) {
+class BothAlgorithms : public ::testing::TestWithParam<bool> {
+protected:
+    SolverOptions options() const {
+        SolverOptions o;
+        o.shared_factorisation = GetParam();
+        return o;
+    }
+};
+
+TEST_P(BothAlgorithms, EqualBruteForceEnumeration) {
     for (unsigned seed : {1u, 2u, 3u}) {
         Case c = make_case(seed);
         ASSERT_GE(c.trips.size(), 5u);
         Likelihood lik(c.graph, c.features, c.trips);
-        const Evaluation ev = lik.evaluate(c.theta, 1);
+        const Evaluation ev = lik.evaluate(c.theta, 1, options());
         ASSERT_FALSE(ev.diverged);
+        // the algorithm asked for is the one that ran
+        EXPECT_EQ(ev.scaled_destinations, GetParam() ? 0u : lik.num_destinations());
 
         double nll = 0;
         Eigen::VectorXd grad = Eigen::VectorXd::Zero(c.theta.size());
@@ -122,19 +133,23 @@ TEST(Likelihood, EqualsBruteForceEnumeration) {
     }
 }
 
-TEST(Likelihood, GradientEqualsFiniteDifferences) {
+TEST_P(BothAlgorithms, GradientEqualsFiniteDifferences) {
     Case c = make_case(4);
     Likelihood lik(c.graph, c.features, c.trips);
-    const Evaluation ev = lik.evaluate(c.theta, 1);
+    const Evaluation ev = lik.evaluate(c.theta, 1, options());
     for (Eigen::Index j = 0; j < c.theta.size(); ++j) {
         const double h = 1e-5 * std::max(1.0, std::abs(c.theta[j]));
         Eigen::VectorXd up = c.theta, down = c.theta;
         up[j] += h;
         down[j] -= h;
-        const double fd = (lik.evaluate(up, 1).nll - lik.evaluate(down, 1).nll) / (2 * h);
+        const double fd =
+            (lik.evaluate(up, 1, options()).nll - lik.evaluate(down, 1, options()).nll) / (2 * h);
         EXPECT_NEAR(ev.gradient[j], fd, 1e-6 * std::max(1.0, std::abs(fd))) << kFeatures[j];
     }
 }
+
+INSTANTIATE_TEST_SUITE_P(Likelihood, BothAlgorithms, ::testing::Bool(),
+                         [](const auto& info) { return info.param ? "SharedLU" : "ScaledPasses"; });
 
 TEST(Likelihood, SameBitsForAnyThreadCount) {
     const graph::RoadGraph g = testing::grid_graph(6, 6, 9);
@@ -156,6 +171,7 @@ TEST(Likelihood, SameBitsForAnyThreadCount) {
     Likelihood lik(g, f, trips);
     const Evaluation one = lik.evaluate(c.theta, 1), two = lik.evaluate(c.theta, 2),
                      three = lik.evaluate(c.theta, 3);
+    EXPECT_GT(lik.num_destinations(), 8u);  // more than one block of destinations
     EXPECT_EQ(one.nll, two.nll);
     EXPECT_EQ(one.nll, three.nll);
     for (Eigen::Index j = 0; j < one.gradient.size(); ++j) {
