@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "graph/shortest_path.hpp"
+#include "maxent/likelihood.hpp"
 #include "importers/sumo_net.hpp"
 #include "maxent/sampler.hpp"
 
@@ -62,20 +63,6 @@ int main(int argc, char** argv) {
     maxent::Evaluation ev1, ev2;
     const double one = time_it(1, ev1), all = time_it(0, ev2);
 
-    // Sweep statistics on the first destinations, for the bandwidth estimate: one backward
-    // sweep reads per edge its first_out (4 B) and w (8 B), per transition target (4 B),
-    // weight (8 B) and w[target] (8 B); the forward sweep is the same shape.
-    Eigen::VectorXd ec, tc;
-    graph::costs(f, theta, ec, tc);
-    maxent::DestinationSolver solver(g);
-    double sweeps = 0;
-    const std::size_t probe = std::min<std::size_t>(50, trips.size());
-    for (std::size_t i = 0; i < probe; ++i) {
-        solver.backward(ec, tc, trips[i].edges.back());
-        sweeps += solver.backward_sweeps();
-    }
-    sweeps /= static_cast<double>(probe);
-
     // the instance for ref_maxent.py (edge features of the state entered, per transition
     // the transition features), same cost weights and trips
     nlohmann::json inst;
@@ -109,7 +96,10 @@ int main(int argc, char** argv) {
     std::vector<double> ge, gt;
     for (int c : f.edge_columns) ge.push_back(ev1.gradient[c]);
     for (int c : f.transition_columns) gt.push_back(ev1.gradient[c]);
-    const double bytes_per_sweep = 12.0 * g.num_edges() + 20.0 * g.num_transitions();
+    // Memory traffic of the inner loop, counted low: each block of right-hand sides streams
+    // both factors once (8 B value + 4 B row index per nonzero); vectors are not counted.
+    const double streamed =
+        12.0 * static_cast<double>(ev1.factor_nonzeros) * static_cast<double>(ev1.solve_blocks);
     nlohmann::json r = {{"net", argv[1]},
                         {"states", g.num_edges()},
                         {"transitions", g.num_transitions()},
@@ -124,7 +114,9 @@ int main(int argc, char** argv) {
                         {"seconds_all_threads", all},
                         {"same_result_any_threads", ev1.nll == ev2.nll && ev1.gradient == ev2.gradient},
                         {"scaled_destinations", ev1.scaled_destinations},
-                        {"mean_backward_sweeps", sweeps},
-                        {"bytes_per_sweep", bytes_per_sweep}};
+                        {"factor_nonzeros", ev1.factor_nonzeros},
+                        {"solve_blocks", ev1.solve_blocks},
+                        {"factor_gb_streamed", streamed / 1e9},
+                        {"effective_gb_per_s_1_thread", streamed / 1e9 / one}};
     std::cout << r.dump() << "\n";
 }

@@ -357,6 +357,10 @@ Evaluation Likelihood::evaluate(const Eigen::VectorXd& theta, int threads,
     Evaluation result;
     result.trips = m_num_trips;
     result.gradient = Eigen::VectorXd::Zero(k);
+    if (factorised) {
+        result.factor_nonzeros = static_cast<std::size_t>(lu.nnzL() + lu.nnzU() + lu_t.nnzL() + lu_t.nnzU());
+        result.solve_blocks = n_blocks;
+    }
     for (std::size_t i = 0; i < nd; ++i) {  // fixed order: same sums for any thread count
         result.scaled_destinations += scaled[i];
         if (diverged[i]) {

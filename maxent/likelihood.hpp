@@ -99,6 +99,8 @@ struct Evaluation {
     bool diverged = false;
     std::size_t trips = 0;
     std::size_t scaled_destinations = 0;  // solved by the scaled passes (see evaluate())
+    std::size_t factor_nonzeros = 0;      // nonzeros of the L and U factors of I - M and its transpose
+    std::size_t solve_blocks = 0;         // blocks of right-hand sides solved with them
 };
 
 // The likelihood of a fixed set of trips on a fixed graph and feature set. Trips are

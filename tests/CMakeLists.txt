@@ -73,3 +73,7 @@ set_tests_properties(cli.model_other_network_refused PROPERTIES
 
 routepref_test(long_trips_test long_trips_test.cpp)
 target_link_libraries(long_trips_test PRIVATE routepref_maxent routepref_importers)
+add_test(NAME cli.demo COMMAND ${RP} demo --profile ${PROFILE} --trips 600
+  --db ${CMAKE_CURRENT_BINARY_DIR}/cli_demo.db)
+set_tests_properties(cli.demo PROPERTIES
+  PASS_REGULAR_EXPRESSION "training: converged.*cosine\\(learned, true\\) +0\\.99")

@@ -71,4 +71,14 @@ struct ModelOptions {
 };
 int model(const ModelOptions& o);
 
+struct DemoOptions {
+    std::string net = "/usr/share/sumo/tools/game/DRT/osm.net.xml";
+    std::string profile;
+    std::string db = "routepref-demo.db";  // recreated on every run
+    std::size_t trips = 2000;
+    std::uint64_t seed = 42;
+};
+// Samples trips from a known profile, learns from them, prints learned next to true weights.
+int demo(const DemoOptions& o);
+
 }  // namespace routepref::tools

@@ -88,6 +88,16 @@ int main(int argc, char** argv) {
         run = [&] { return model(mo); };
     });
 
+    DemoOptions de;
+    auto* dem = app.add_subcommand("demo", "Sample drivers with a known profile, learn, compare");
+    dem->add_option("--profile", de.profile, "the drivers' true weights (profile JSON)")
+        ->required()->check(CLI::ExistingFile);
+    dem->add_option("--net", de.net, "network file")->check(CLI::ExistingFile)->capture_default_str();
+    dem->add_option("--trips", de.trips, "trips to sample")->capture_default_str();
+    dem->add_option("--seed", de.seed, "random seed")->capture_default_str();
+    dem->add_option("--db", de.db, "database (recreated)")->capture_default_str();
+    dem->callback([&] { run = [&] { return demo(de); }; });
+
     CLI11_PARSE(app, argc, argv);
     try {
         return run();

@@ -92,57 +92,61 @@ int trips_import(const TripsImportOptions& o) {
     return 0;
 }
 
-int sample(const SampleOptions& o) {
-    const graph::RoadGraph g = load_graph(o.net, o.vclass);
-    const Profile p = read_profile(o.profile);
+namespace {
+
+struct SampleSummary {
+    std::size_t added = 0;
+    std::string source;
+    double mean_edges = 0;
+};
+
+// Samples trips from a profile and stores them (nothing if this sample is stored already).
+SampleSummary sample_into(store::Database& db, const graph::RoadGraph& g, const std::string& net,
+                          const Profile& p, std::size_t n, std::uint64_t seed, double min_distance) {
     const auto f = graph::compute_features(g, p.features);
     maxent::SampleOptions so;
-    so.trips = o.trips;
-    so.seed = o.seed;
-    so.min_distance_m = o.min_distance_m;
-    std::cerr << "sampling " << o.trips << " trips from profile '" << p.name << "' ...\n";
+    so.trips = n;
+    so.seed = seed;
+    so.min_distance_m = min_distance;
+    SampleSummary summary;
+    summary.source = "sample:" + p.name + ":seed=" + std::to_string(seed) + ":n=" + std::to_string(n);
+    if (db.has_source(summary.source)) {
+        std::cerr << "these trips (" << summary.source << ") are already stored, nothing added\n";
+        return summary;
+    }
+    std::cerr << "sampling " << n << " trips from profile '" << p.name << "' ...\n";
     const auto trips = maxent::sample_trips(
         g, f, Eigen::Map<const Eigen::VectorXd>(p.weights.data(), static_cast<Eigen::Index>(p.weights.size())),
         so);
-    store::Database db(o.db);
-    const std::string source = "sample:" + p.name + ":seed=" + std::to_string(o.seed) +
-                               ":n=" + std::to_string(o.trips);
-    if (db.has_source(source)) {
-        std::cerr << "these trips (" << source << ") are already stored, nothing added\n";
-        std::cout << json{{"added", 0}, {"source", source}}.dump() << "\n";
-        return 0;
-    }
     std::vector<store::TripRow> rows;
     double edges = 0;
     for (std::size_t i = 0; i < trips.size(); ++i) {
         store::TripRow r;
         r.edges = edge_ids(g, trips[i].edges);
-        r.source = source;
-        r.split = store::split_for(source + "#" + std::to_string(i));
+        r.source = summary.source;
+        r.split = store::split_for(summary.source + "#" + std::to_string(i));
         edges += static_cast<double>(r.edges.size());
         rows.push_back(std::move(r));
     }
-    db.add_trips(db.network(o.net, graph::fingerprint(g), g.num_edges(), g.num_transitions()), rows);
-    std::cout << json{{"added", rows.size()},
-                      {"source", source},
-                      {"mean_edges_per_trip", edges / std::max<double>(1, rows.size())}}
-                     .dump()
-              << "\n";
-    return 0;
+    db.add_trips(db.network(net, graph::fingerprint(g), g.num_edges(), g.num_transitions()), rows);
+    summary.added = rows.size();
+    summary.mean_edges = edges / std::max<double>(1, static_cast<double>(rows.size()));
+    return summary;
 }
 
-int train(const TrainOptions& o) {
-    const graph::RoadGraph g = load_graph(o.net, o.vclass);
-    const auto names = o.features.empty() ? kDefaultFeatures : o.features;
+// Trains on the stored train split (l2 given, or chosen on the validation split) and saves
+// the model. Throws if training hit a numerical problem.
+store::ModelRow train_into(store::Database& db, const graph::RoadGraph& g, const std::string& net,
+                           const std::string& name, const std::vector<std::string>& names,
+                           std::optional<double> l2_given, int max_iterations, int threads) {
     const auto f = graph::compute_features(g, names);
     const std::string fp = graph::fingerprint(g);
-    store::Database db(o.db);
     const auto train_trips = to_trips(g, db.trips(fp, "train"));
     const auto validation_trips = to_trips(g, db.trips(fp, "validation"));
     if (train_trips.empty())
-        throw std::runtime_error("no training trips for this network in " + o.db +
-                                 " (run `routepref trips import` or `routepref sample` first)");
-    std::cerr << "training '" << o.model << "' on " << train_trips.size() << " trips ("
+        throw std::runtime_error("no training trips for this network in the database (run "
+                                 "`routepref trips import` or `routepref sample` first)");
+    std::cerr << "training '" << name << "' on " << train_trips.size() << " trips ("
               << validation_trips.size() << " for validation), features: ";
     for (const auto& n : names) std::cerr << n << " ";
     std::cerr << "\n";
@@ -150,14 +154,14 @@ int train(const TrainOptions& o) {
     const maxent::Likelihood validation_lik(g, f, validation_trips);
 
     maxent::TrainOptions to;
-    to.max_iterations = o.max_iterations;
-    to.threads = o.threads;
+    to.max_iterations = max_iterations;
+    to.threads = threads;
     to.progress = &std::cerr;
     maxent::TrainResult result;
     double l2 = 0;
     json grid = json::array();
-    if (o.l2 || validation_trips.empty()) {
-        to.l2 = l2 = o.l2.value_or(0.0);
+    if (l2_given || validation_trips.empty()) {
+        to.l2 = l2 = l2_given.value_or(0.0);
         result = maxent::train(train_lik, to);
     } else {
         const auto sel = maxent::select_l2(train_lik, validation_lik, {0.0, 0.1, 1.0, 10.0}, to);
@@ -165,7 +169,9 @@ int train(const TrainOptions& o) {
         result = sel.result;
         for (const auto& [l, nll] : sel.grid) grid.push_back({{"l2", l}, {"validation_nll_per_trip", nll}});
     }
-    const auto v = validation_lik.evaluate(result.theta, o.threads);
+    if (result.status == maxent::TrainStatus::numerical_problem)
+        throw std::runtime_error("training failed: " + result.message);
+    const auto v = validation_lik.evaluate(result.theta, threads);
     json metrics = {{"status", maxent::to_string(result.status)},
                     {"message", result.message},
                     {"iterations", result.iterations},
@@ -178,21 +184,76 @@ int train(const TrainOptions& o) {
                      v.trips ? json(v.nll / static_cast<double>(v.trips)) : json(nullptr)},
                     {"projected_gradient_norm", result.projected_gradient_norm},
                     {"l2_grid", grid}};
-    if (result.status == maxent::TrainStatus::numerical_problem)
-        throw std::runtime_error("training failed: " + result.message);
     store::ModelRow m;
-    m.name = o.model;
+    m.name = name;
     m.network_fingerprint = fp;
-    m.network_path = o.net;
+    m.network_path = net;
     m.features = names;
     m.weights.assign(result.theta.data(), result.theta.data() + result.theta.size());
     m.l2 = l2;
     m.metrics_json = metrics.dump();
     db.save_model(m);
-    std::cout << model_json(*db.model(o.model)).dump(2) << "\n";
     if (result.status != maxent::TrainStatus::converged)
         std::cerr << "warning: training did not converge (" << maxent::to_string(result.status)
                   << ": " << result.message << "); the model was saved with that status\n";
+    return *db.model(name);
+}
+
+}  // namespace
+
+int sample(const SampleOptions& o) {
+    const graph::RoadGraph g = load_graph(o.net, o.vclass);
+    store::Database db(o.db);
+    const auto s = sample_into(db, g, o.net, read_profile(o.profile), o.trips, o.seed, o.min_distance_m);
+    std::cout << json{{"added", s.added}, {"source", s.source}, {"mean_edges_per_trip", s.mean_edges}}.dump()
+              << "\n";
+    return 0;
+}
+
+int train(const TrainOptions& o) {
+    const graph::RoadGraph g = load_graph(o.net, o.vclass);
+    store::Database db(o.db);
+    const auto m = train_into(db, g, o.net, o.model, o.features.empty() ? kDefaultFeatures : o.features,
+                              o.l2, o.max_iterations, o.threads);
+    std::cout << model_json(m).dump(2) << "\n";
+    return 0;
+}
+
+int demo(const DemoOptions& o) {
+    for (const char* ext : {"", "-wal", "-shm"}) std::remove((o.db + ext).c_str());
+    const graph::RoadGraph g = load_graph(o.net, "passenger");
+    const Profile p = read_profile(o.profile);
+    store::Database db(o.db);
+    const auto s = sample_into(db, g, o.net, p, o.trips, o.seed, 300);
+    const auto m = train_into(db, g, o.net, "demo", p.features, std::nullopt, 200, 0);
+
+    // Held-out comparison on the test split: learned weights against the true ones.
+    const auto f = graph::compute_features(g, p.features);
+    const auto test = to_trips(g, db.trips(graph::fingerprint(g), "test"));
+    const maxent::Likelihood test_lik(g, f, test);
+    const Eigen::Map<const Eigen::VectorXd> truth(p.weights.data(), static_cast<Eigen::Index>(p.weights.size()));
+    const Eigen::Map<const Eigen::VectorXd> learned(m.weights.data(), static_cast<Eigen::Index>(m.weights.size()));
+    const double n = std::max<double>(1, static_cast<double>(test.size()));
+    const double nll_learned = test_lik.evaluate(learned).nll / n;
+    const double nll_truth = test_lik.evaluate(truth).nll / n;
+    const double cosine = learned.dot(truth) / (learned.norm() * truth.norm());
+    const auto metrics = json::parse(m.metrics_json);
+
+    std::cout << "routepref demo: " << s.added << " trips sampled from profile '" << p.name
+              << "' on " << o.net << " (" << g.num_edges() << " car edges), mean "
+              << std::fixed << std::setprecision(1) << s.mean_edges << " edges per trip\n"
+              << "training: " << metrics["status"].get<std::string>() << " after "
+              << metrics["iterations"].get<int>() << " iterations, l2 " << m.l2 << "\n\n"
+              << std::left << std::setw(20) << "feature" << std::right << std::setw(10) << "true"
+              << std::setw(10) << "learned" << "\n";
+    for (std::size_t i = 0; i < p.features.size(); ++i)
+        std::cout << std::left << std::setw(20) << p.features[i] << std::right << std::setprecision(3)
+                  << std::setw(10) << p.weights[i] << std::setw(10) << m.weights[i] << "\n";
+    std::cout << "\ncosine(learned, true)          " << std::setprecision(4) << cosine << "\n"
+              << "held-out NLL per trip, learned " << std::setprecision(4) << nll_learned << "\n"
+              << "held-out NLL per trip, true    " << nll_truth << "  (" << test.size()
+              << " test trips)\n"
+              << "state in " << o.db << "\n";
     return 0;
 }
 
