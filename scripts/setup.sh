@@ -8,10 +8,10 @@ packages=(
   build-essential cmake pkg-config git
   sumo sumo-tools
   libboost-graph-dev libeigen3-dev liblbfgspp-dev libsqlite3-dev sqlite3
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev
   libpugixml-dev zlib1g-dev libproj-dev
   libcli11-dev nlohmann-json3-dev
-  python3-numpy python3-scipy
+  python3-numpy python3-scipy   # for the reference in bench/ only
 )
 missing=()
 for p in "${packages[@]}"; do
