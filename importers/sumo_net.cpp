@@ -143,6 +143,13 @@ public:
     }
 
 private:
+    // What the reader knows of each edge of the file (kept in m_edges, keyed by id).
+    struct EdgeInfo {
+        bool normal = false;            // not internal, crossing or walking area
+        std::vector<bool> lane_allowed;  // normal edges: which lanes the class may use
+        graph::EdgeIndex index;          // valid when the edge was kept
+    };
+
     std::size_t line(pugi::xml_node n) const { return line_of(m_path, n.offset_debug()); }
 
     [[noreturn]] void fail(pugi::xml_node n, const std::string& what) const {
@@ -276,32 +283,50 @@ private:
         info.index = m_builder.add_edge(std::move(spec));
     }
 
+    // Connections come grouped by their from-edge: remember the last lookup.
+    const EdgeInfo& lookup(pugi::xml_node c, std::string_view id, const char* role,
+                           std::pair<std::string_view, const EdgeInfo*>& last) {
+        if (last.second && last.first == id) return *last.second;
+        const auto it = m_edges.find(id);
+        if (it == m_edges.end())
+            fail(c, std::string("connection ") + role + " unknown edge '" + std::string(id) + "'");
+        last = {id, &it->second};
+        return it->second;
+    }
+
     void read_connection(pugi::xml_node c) {
-        const std::string_view from = c.attribute("from").value(), to = c.attribute("to").value();
-        const auto fi = m_edges.find(from), ti = m_edges.find(to);
-        if (fi == m_edges.end()) fail(c, "connection from unknown edge '" + std::string(from) + "'");
-        if (ti == m_edges.end()) fail(c, "connection to unknown edge '" + std::string(to) + "'");
-        const EdgeInfo &a = fi->second, &b = ti->second;
+        // one pass over the attributes instead of one search per name
+        std::string_view from, to, from_lane_s, to_lane_s, dir;
+        for (pugi::xml_attribute a : c.attributes()) {
+            const std::string_view name = a.name();
+            if (name == "from") from = a.value();
+            else if (name == "to") to = a.value();
+            else if (name == "fromLane") from_lane_s = a.value();
+            else if (name == "toLane") to_lane_s = a.value();
+            else if (name == "dir") dir = a.value();
+        }
+        const EdgeInfo& a = lookup(c, from, "from", m_last_from);
+        const EdgeInfo& b = lookup(c, to, "to", m_last_to);
         if (!a.normal || !b.normal) return;  // internal lanes
-        const double from_lane = number(c, "fromLane", -1), to_lane = number(c, "toLane", -1);
+        const double from_lane = from_lane_s.empty() ? -1 : parse_double(c, "fromLane", from_lane_s);
+        const double to_lane = to_lane_s.empty() ? -1 : parse_double(c, "toLane", to_lane_s);
         if (from_lane < 0 || from_lane >= a.lane_allowed.size())
-            fail(c, "connection from '" + std::string(from) + "': no lane " +
-                        c.attribute("fromLane").value());
+            fail(c, "connection from '" + std::string(from) + "': no lane '" +
+                        std::string(from_lane_s) + "'");
         if (to_lane < 0 || to_lane >= b.lane_allowed.size())
-            fail(c, "connection to '" + std::string(to) + "': no lane " +
-                        c.attribute("toLane").value());
+            fail(c, "connection to '" + std::string(to) + "': no lane '" +
+                        std::string(to_lane_s) + "'");
         if (!a.lane_allowed[static_cast<std::size_t>(from_lane)] ||
             !b.lane_allowed[static_cast<std::size_t>(to_lane)] || !a.index.valid() ||
             !b.index.valid())
             return;
-        const std::string dir = c.attribute("dir").value();
         graph::TurnClass turn = graph::TurnClass::straight;
         if (dir == "l" || dir == "L") turn = graph::TurnClass::left;
         else if (dir == "r" || dir == "R") turn = graph::TurnClass::right;
         else if (dir == "t") turn = graph::TurnClass::uturn;
         else if (dir != "s") {
             m_diag.warn("connection '" + std::string(from) + "' -> '" + std::string(to) +
-                        "': dir '" + dir + "', read as straight");
+                        "': dir '" + std::string(dir) + "', read as straight");
         }
         m_builder.add_transition(a.index, b.index, turn);
     }
@@ -314,12 +339,8 @@ private:
     std::unordered_set<std::string> m_traffic_lights;
     std::unordered_map<std::string, XY> m_junction_xy;
     // Every edge of the file by id (views into the DOM, which outlives the map).
-    struct EdgeInfo {
-        bool normal = false;            // not internal, crossing or walking area
-        std::vector<bool> lane_allowed;  // normal edges: which lanes the class may use
-        graph::EdgeIndex index;          // valid when the edge was kept
-    };
     std::unordered_map<std::string_view, EdgeInfo> m_edges;
+    std::pair<std::string_view, const EdgeInfo*> m_last_from{}, m_last_to{};
     graph::RoadGraphBuilder m_builder;
 };
 

@@ -77,3 +77,6 @@ add_test(NAME cli.demo COMMAND ${RP} demo --profile ${PROFILE} --trips 600
   --db ${CMAKE_CURRENT_BINARY_DIR}/cli_demo.db)
 set_tests_properties(cli.demo PROPERTIES
   PASS_REGULAR_EXPRESSION "training: converged.*cosine\\(learned, true\\) +0\\.99")
+
+routepref_test(trip_file_test trip_file_test.cpp)
+target_link_libraries(trip_file_test PRIVATE routepref_importers)

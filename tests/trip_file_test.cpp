@@ -1,0 +1,63 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "importers/sumo_net.hpp"
+#include "importers/trip_file.hpp"
+
+namespace routepref::importers {
+namespace {
+
+const std::string kData = ROUTEPREF_DATA_DIR;
+const std::string kFixtures = std::string(ROUTEPREF_SOURCE_DIR) + "/tests/fixtures";
+
+graph::RoadGraph cross() {
+    Diagnostics d;
+    return read_sumo_net(kData + "/cross.net.xml", {}, d);
+}
+
+std::vector<std::string> ids(const graph::RoadGraph& g, const EdgeSequence& s) {
+    std::vector<std::string> out;
+    for (auto e : s.edges) out.push_back(g.edge_id(graph::EdgeIndex(e)));
+    return out;
+}
+
+TEST(TripFile, ReadsEdgeLines) {
+    const auto g = cross();
+    const auto trips = read_trip_file(kFixtures + "/cross_trips.txt", g);
+    ASSERT_EQ(trips.size(), 3u);
+    EXPECT_EQ(ids(g, trips[0]), (std::vector<std::string>{"WC", "CN"}));
+    EXPECT_EQ(ids(g, trips[1]), (std::vector<std::string>{"WC", "CS"}));  // comma separated
+    EXPECT_EQ(trips[0].line, 2u);  // after the comment line
+}
+
+TEST(TripFile, ReadsSumoRouteFiles) {
+    const auto g = cross();
+    const auto trips = read_trip_file(kFixtures + "/cross_routes.rou.xml", g);
+    ASSERT_EQ(trips.size(), 3u);
+    EXPECT_EQ(ids(g, trips[2]), (std::vector<std::string>{"NC", "CE"}));
+    EXPECT_EQ(trips[1].line, 7u);
+}
+
+void expect_error(const std::string& text, const std::string& needle) {
+    const auto path = (std::filesystem::temp_directory_path() / "routepref_bad_trips.txt").string();
+    std::ofstream(path) << text;
+    try {
+        read_trip_file(path, cross());
+        FAIL() << "expected a ParseError";
+    } catch (const ParseError& e) {
+        EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+}
+
+TEST(TripFile, BadTripsNameFileAndLine) {
+    expect_error("WC CN\nWC XX\n", "routepref_bad_trips.txt:2: unknown edge 'XX'");
+    expect_error("WC CN\n\nCE CN\n", ":3: no transition from 'CE' to 'CN'");
+    expect_error("<routes>\n<vehicle id=\"a\">\n<route edges=\"WC CB\"/>\n</vehicle>\n</routes>\n",
+                 ":3: unknown edge 'CB'");
+    expect_error("<routes>\n<vehicle id=\"a\">\n<route edges=\"WC CN\"/>\n</vehicle>\n", ":4: malformed XML");
+}
+
+}  // namespace
+}  // namespace routepref::importers
