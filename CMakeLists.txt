@@ -26,6 +26,7 @@ target_include_directories(routepref_options INTERFACE ${CMAKE_CURRENT_SOURCE_DI
 add_subdirectory(graph)
 add_subdirectory(importers)
 add_subdirectory(maxent)
+add_subdirectory(predict)
 add_subdirectory(store)
 add_subdirectory(tools)
 

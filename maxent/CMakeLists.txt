@@ -1,5 +1,6 @@
 add_library(routepref_maxent
   likelihood.cpp
+  origin_solver.cpp
   sampler.cpp
   trainer.cpp)
 target_include_directories(routepref_maxent PRIVATE ${LBFGSPP_INCLUDE_DIR})

@@ -80,3 +80,6 @@ set_tests_properties(cli.demo PROPERTIES
 
 routepref_test(trip_file_test trip_file_test.cpp)
 target_link_libraries(trip_file_test PRIVATE routepref_importers)
+
+routepref_test(predict_test predict_test.cpp)
+target_link_libraries(predict_test PRIVATE routepref_predict)

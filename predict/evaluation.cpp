@@ -1,0 +1,107 @@
+#include "predict/evaluation.hpp"
+
+#include <cmath>
+#include <unordered_set>
+
+namespace routepref::predict {
+
+using graph::EdgeIndex;
+
+double distance_match(const graph::RoadGraph& g, const std::vector<EdgeIndex>& truth,
+                      const std::vector<EdgeIndex>& predicted) {
+    std::unordered_set<EdgeIndex> used(predicted.begin(), predicted.end());
+    double total = 0, matched = 0;
+    for (auto e : truth) {
+        total += g.length_m(e);
+        if (used.count(e)) matched += g.length_m(e);
+    }
+    return total > 0 ? matched / total : 1.0;
+}
+
+namespace {
+std::vector<EdgeIndex> edges_of(const maxent::Trip& t) {
+    std::vector<EdgeIndex> out;
+    for (auto e : t.edges) out.push_back(EdgeIndex(e));
+    return out;
+}
+}  // namespace
+
+RouteMetrics evaluate_routes(const graph::RoadGraph& g, const std::string& method,
+                             const RoutePredictor& predict, const std::vector<maxent::Trip>& test,
+                             const RouteModel* model_for_nll) {
+    RouteMetrics m;
+    m.method = method;
+    double nll = 0;
+    for (const auto& trip : test) {
+        if (trip.edges.size() < 2) continue;
+        const auto truth = edges_of(trip);
+        const auto p = predict(truth.front(), truth.back());
+        const double match = p ? distance_match(g, truth, p->edges) : 0.0;
+        m.distance_match += match;
+        m.share_90 += match >= 0.9;
+        m.exact += p && p->edges == truth;
+        if (model_for_nll)
+            nll += model_for_nll->cost(truth) + model_for_nll->log_partition(truth.front(), truth.back());
+        ++m.trips;
+    }
+    if (m.trips) {
+        const double n = static_cast<double>(m.trips);
+        m.distance_match /= n, m.share_90 /= n, m.exact /= n;
+        if (model_for_nll) m.nll_per_trip = nll / n;
+    }
+    return m;
+}
+
+std::vector<EdgeIndex> observed_prefix(const graph::RoadGraph& g, const maxent::Trip& trip,
+                                       double fraction) {
+    double total = 0;
+    for (auto e : trip.edges) total += g.length_m(EdgeIndex(e));
+    std::vector<EdgeIndex> prefix;
+    double covered = 0;
+    for (std::size_t i = 0; i + 1 < trip.edges.size(); ++i) {
+        prefix.push_back(EdgeIndex(trip.edges[i]));
+        covered += g.length_m(EdgeIndex(trip.edges[i]));
+        if (covered >= fraction * total) break;
+    }
+    return prefix;
+}
+
+std::vector<DestinationMetrics> evaluate_destinations(const graph::RoadGraph& g,
+                                                      DestinationPredictor& predictor,
+                                                      const DestinationPrior& prior,
+                                                      const std::vector<maxent::Trip>& test,
+                                                      const std::vector<double>& fractions) {
+    std::vector<DestinationMetrics> out;
+    std::vector<double> prior_p(prior.log_prior.size());
+    for (std::size_t e = 0; e < prior_p.size(); ++e) prior_p[e] = std::exp(prior.log_prior[e]);
+    const auto prior_top = DestinationPredictor::top_k(prior_p, 5);
+    const auto prior_centroid = predictor.centroid_xy(prior_p);
+    for (double f : fractions) {
+        DestinationMetrics model{"model", f}, base{"prior", f};
+        for (const auto& trip : test) {
+            if (trip.edges.size() < 2) continue;
+            const EdgeIndex truth(trip.edges.back());
+            const auto truth_xy = predictor.midpoint_xy(truth);
+            const auto p = predictor.posterior(observed_prefix(g, trip, f));
+            const auto top = DestinationPredictor::top_k(p, 5);
+            auto score = [&](DestinationMetrics& m, const auto& ranked, graph::XY centroid) {
+                m.top1 += !ranked.empty() && ranked[0].first == truth;
+                for (const auto& [e, prob] : ranked) m.top5 += e == truth;
+                m.mean_error_m += std::hypot(centroid.x - truth_xy.x, centroid.y - truth_xy.y);
+                ++m.trips;
+            };
+            score(model, top, predictor.centroid_xy(p));
+            score(base, prior_top, prior_centroid);
+        }
+        for (auto* m : {&model, &base})
+            if (m->trips) {
+                const double n = static_cast<double>(m->trips);
+                m->top1 /= n, m->top5 /= n, m->mean_error_m /= n;
+            }
+        out.push_back(model);
+        out.push_back(base);
+    }
+    return out;
+}
+
+}  // namespace routepref::predict

@@ -1,0 +1,143 @@
+#include "predict/route_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+#include <set>
+#include <stdexcept>
+
+namespace routepref::predict {
+
+using graph::EdgeIndex;
+
+RouteModel::RouteModel(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
+                       const Eigen::VectorXd& theta)
+    : m_graph(graph) {
+    graph::costs(features, theta, m_edge_cost, m_transition_cost);
+    if ((m_edge_cost.array() < 0).any() || (m_transition_cost.array() < 0).any())
+        throw std::invalid_argument("the model gives negative costs");
+    // A* bound: a path from the end of edge e to the start of t covers the straight line
+    // between them with the shapes of the edges it enters plus the junction gaps between
+    // them. Each edge i "owns" its shape length plus its largest outgoing gap, so the cost
+    // per metre is at least min_i cost_i / (shape_i + gap_i); the gap at e's own end is
+    // subtracted from the distance.
+    const auto n = graph.num_edges();
+    m_max_gap.assign(n, 0.0);
+    for (std::size_t t = 0; t < graph.num_transitions(); ++t) {
+        const graph::TransitionIndex ti(static_cast<std::uint32_t>(t));
+        const auto k = graph.transition_source(ti), a = graph.transition_target(ti);
+        const auto p = graph.shape_xy(k).back(), q = graph.shape_xy(a).front();
+        m_max_gap[k.value()] = std::max(m_max_gap[k.value()], std::hypot(p.x - q.x, p.y - q.y));
+    }
+    m_cost_per_metre = std::numeric_limits<double>::infinity();
+    for (std::size_t e = 0; e < n; ++e) {
+        const double extent = graph::polyline_length_m(graph.shape_xy(EdgeIndex(e))) + m_max_gap[e];
+        if (extent > 0) m_cost_per_metre = std::min(m_cost_per_metre, m_edge_cost[e] / extent);
+    }
+    if (!std::isfinite(m_cost_per_metre)) m_cost_per_metre = 0;
+}
+
+graph::Heuristic RouteModel::heuristic(EdgeIndex to) const {
+    const auto goal = m_graph.shape_xy(to).front();
+    return [this, goal](EdgeIndex e) {
+        const auto p = m_graph.shape_xy(e).back();
+        const double d = std::hypot(p.x - goal.x, p.y - goal.y) - m_max_gap[e.value()];
+        return d > 0 ? m_cost_per_metre * d : 0.0;
+    };
+}
+
+std::optional<graph::Path> RouteModel::most_likely(EdgeIndex from, EdgeIndex to) const {
+    return graph::shortest_path(m_graph, m_edge_cost, m_transition_cost, from, to,
+                                m_cost_per_metre > 0 ? heuristic(to) : graph::Heuristic{});
+}
+
+double RouteModel::log_partition(EdgeIndex from, EdgeIndex to) const {
+    maxent::DestinationSolver solver(m_graph);
+    if (solver.backward(m_edge_cost, m_transition_cost, to.value()) != maxent::PassStatus::converged)
+        throw std::runtime_error("the model's partition function diverges");
+    return solver.log_z(from.value());
+}
+
+double RouteModel::cost(const std::vector<EdgeIndex>& edges) const {
+    double c = 0;
+    for (std::size_t i = 1; i < edges.size(); ++i) {
+        const auto t = m_graph.find_transition(edges[i - 1], edges[i]);
+        if (!t)
+            throw std::invalid_argument("no transition from '" + m_graph.edge_id(edges[i - 1]) +
+                                        "' to '" + m_graph.edge_id(edges[i]) + "'");
+        c += m_transition_cost[t->value()] + m_edge_cost[edges[i].value()];
+    }
+    return c;
+}
+
+double RouteModel::probability(const std::vector<EdgeIndex>& edges) const {
+    if (edges.empty()) return 0;
+    if (std::find(edges.begin(), edges.end() - 1, edges.back()) != edges.end() - 1)
+        return 0;  // the destination absorbs: such a path cannot happen
+    return std::exp(-cost(edges) - log_partition(edges.front(), edges.back()));
+}
+
+std::vector<ScoredRoute> RouteModel::alternatives(EdgeIndex from, EdgeIndex to, int k,
+                                                  std::uint64_t seed) const {
+    std::vector<ScoredRoute> out;
+    const auto best = most_likely(from, to);
+    if (!best || k <= 0) return out;
+    maxent::DestinationSolver solver(m_graph);
+    if (solver.backward(m_edge_cost, m_transition_cost, to.value()) != maxent::PassStatus::converged)
+        throw std::runtime_error("the model's partition function diverges");
+    const double log_z = solver.log_z(from.value());
+    auto score = [&](std::vector<EdgeIndex> edges) {
+        ScoredRoute r;
+        r.cost = cost(edges);
+        r.probability = std::exp(-r.cost - log_z);
+        r.edges = std::move(edges);
+        return r;
+    };
+    std::set<std::vector<EdgeIndex>> seen = {best->edges};
+    out.push_back(score(best->edges));
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const auto first_out = m_graph.first_out();
+    const auto targets = m_graph.transition_targets();
+    // Draw until k distinct routes or the draws stop finding new ones.
+    for (int draws = 0, misses = 0; static_cast<int>(out.size()) < k && draws < 1000 * k && misses < 200 * k;
+         ++draws) {
+        std::vector<EdgeIndex> path = {from};
+        for (auto e = from.value(); e != to.value();) {
+            double r = u(rng);
+            std::uint32_t next = e;
+            for (auto t = first_out[e]; t < first_out[e + 1]; ++t) {
+                const double p = solver.policy(t);
+                if (p <= 0) continue;
+                next = targets[t];
+                if ((r -= p) < 0) break;
+            }
+            e = next;
+            path.push_back(EdgeIndex(e));
+            if (path.size() > 20 * m_graph.num_edges()) break;
+        }
+        if (path.back() != to || !seen.insert(path).second) {
+            ++misses;
+            continue;
+        }
+        out.push_back(score(std::move(path)));
+    }
+    std::stable_sort(out.begin() + 1, out.end(),
+                     [](const auto& a, const auto& b) { return a.probability > b.probability; });
+    return out;
+}
+
+std::vector<std::pair<EdgeIndex, double>> RouteModel::next_edge_probabilities(EdgeIndex at,
+                                                                             EdgeIndex to) const {
+    maxent::DestinationSolver solver(m_graph);
+    if (solver.backward(m_edge_cost, m_transition_cost, to.value()) != maxent::PassStatus::converged)
+        throw std::runtime_error("the model's partition function diverges");
+    std::vector<std::pair<EdgeIndex, double>> out;
+    const auto first_out = m_graph.first_out();
+    for (auto t = first_out[at.value()]; t < first_out[at.value() + 1]; ++t)
+        out.emplace_back(m_graph.transition_target(graph::TransitionIndex(t)), solver.policy(t));
+    return out;
+}
+
+}  // namespace routepref::predict

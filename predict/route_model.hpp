@@ -1,0 +1,65 @@
+#pragma once
+// Route questions under a learned model: the most likely route, k genuinely different
+// alternatives, the probability of a given route and next-edge probabilities.
+//
+// Alternatives are drawn from the model's own route distribution (exact sampling with the
+// destination's policy) and deduplicated, then ranked by probability; the most likely route
+// always comes first. Sampling was chosen over k-shortest paths with a diversity rule because
+// it needs no overlap threshold: routes that differ by a one-edge detour are rare exactly
+// when the model says such detours are unlikely, and every route it returns carries a
+// meaningful probability.
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "graph/features.hpp"
+#include "graph/road_graph.hpp"
+#include "graph/shortest_path.hpp"
+#include "maxent/likelihood.hpp"
+
+namespace routepref::predict {
+
+struct ScoredRoute {
+    std::vector<graph::EdgeIndex> edges;
+    double cost = 0;
+    double probability = 0;  // P(route | origin, destination) under the model
+};
+
+class RouteModel {
+public:
+    // theta is ordered as features.names. Throws std::invalid_argument on negative costs.
+    RouteModel(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
+               const Eigen::VectorXd& theta);
+
+    const graph::RoadGraph& graph() const { return m_graph; }
+    const Eigen::VectorXd& edge_cost() const { return m_edge_cost; }
+    const Eigen::VectorXd& transition_cost() const { return m_transition_cost; }
+
+    // Minimum learned cost (A* with an admissible straight-line bound).
+    std::optional<graph::Path> most_likely(graph::EdgeIndex from, graph::EdgeIndex to) const;
+    // log Z(from, to); -inf when `to` cannot be reached. Throws if the model diverges.
+    double log_partition(graph::EdgeIndex from, graph::EdgeIndex to) const;
+    // Cost of a path (every move charged); throws if a move is not a transition.
+    double cost(const std::vector<graph::EdgeIndex>& edges) const;
+    // P(route | its first edge, its last edge).
+    double probability(const std::vector<graph::EdgeIndex>& edges) const;
+    // The most likely route and up to k - 1 distinct others, most probable first.
+    std::vector<ScoredRoute> alternatives(graph::EdgeIndex from, graph::EdgeIndex to, int k,
+                                          std::uint64_t seed = 1) const;
+    // P(next edge | at edge `at`, heading for `to`), over the transitions out of `at`.
+    std::vector<std::pair<graph::EdgeIndex, double>> next_edge_probabilities(graph::EdgeIndex at,
+                                                                             graph::EdgeIndex to) const;
+    // Lower bound on the cost per metre of straight-line distance (for A*).
+    double cost_per_metre_bound() const { return m_cost_per_metre; }
+
+private:
+    graph::Heuristic heuristic(graph::EdgeIndex to) const;
+
+    const graph::RoadGraph& m_graph;
+    Eigen::VectorXd m_edge_cost, m_transition_cost;
+    std::vector<double> m_max_gap;  // largest jump from an edge's end to a successor's start
+    double m_cost_per_metre = 0;
+};
+
+}  // namespace routepref::predict

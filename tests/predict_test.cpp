@@ -1,0 +1,146 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+
+#include "maxent/likelihood.hpp"
+#include "predict/destination.hpp"
+#include "predict/route_model.hpp"
+#include "tests/test_graphs.hpp"
+
+namespace routepref::predict {
+namespace {
+
+using graph::EdgeIndex;
+
+const std::vector<std::string> kFeatures = {"travel_time", "length", "traffic_light",
+                                            "turn_left", "turn_right", "turn_uturn"};
+
+struct Fixture {
+    graph::RoadGraph g = testing::grid_graph(2, 3, 21);
+    graph::FeatureMatrices f = graph::compute_features(g, kFeatures);
+    Eigen::VectorXd theta = (Eigen::VectorXd(6) << 0.3, 0.004, 0.6, 1.0, 0.7, 1.5).finished();
+    RouteModel model{g, f, theta};
+};
+
+// Every path from o ending at the first visit of d, pruned below 1e-20 of the best weight.
+std::vector<std::pair<std::vector<EdgeIndex>, double>> enumerate(const RouteModel& m, EdgeIndex o,
+                                                                 EdgeIndex d) {
+    const auto& g = m.graph();
+    const double best = m.most_likely(o, d)->cost;
+    std::vector<std::pair<std::vector<EdgeIndex>, double>> paths;
+    std::vector<EdgeIndex> path = {o};
+    std::function<void(double)> dfs = [&](double cost) {
+        if (cost > best + std::log(1e20)) return;
+        const auto e = path.back();
+        if (e == d) {
+            paths.emplace_back(path, cost);
+            return;
+        }
+        for (auto t = g.first_out()[e.value()]; t < g.first_out()[e.value() + 1]; ++t) {
+            const auto a = g.transition_targets()[t];
+            path.push_back(EdgeIndex(a));
+            dfs(cost + m.transition_cost()[t] + m.edge_cost()[a]);
+            path.pop_back();
+        }
+    };
+    dfs(0);
+    return paths;
+}
+
+TEST(RouteModel, EnumeratedPathProbabilitiesSumToOneAndTheBestIsTheMostLikely) {
+    Fixture fx;
+    for (auto [o, d] : {std::pair{0u, 9u}, std::pair{3u, 13u}, std::pair{12u, 1u}}) {
+        const auto paths = enumerate(fx.model, EdgeIndex(o), EdgeIndex(d));
+        ASSERT_GT(paths.size(), 100u);
+        double sum = 0, best_p = 0;
+        std::vector<EdgeIndex> best_path;
+        for (const auto& [p, cost] : paths) {
+            const double prob = fx.model.probability(p);
+            EXPECT_NEAR(prob, std::exp(-cost - fx.model.log_partition(EdgeIndex(o), EdgeIndex(d))),
+                        1e-12);
+            sum += prob;
+            if (prob > best_p) best_p = prob, best_path = p;
+        }
+        EXPECT_NEAR(sum, 1.0, 1e-9);
+        EXPECT_EQ(fx.model.most_likely(EdgeIndex(o), EdgeIndex(d))->edges, best_path);
+
+        // next-edge probabilities at the origin: the enumerated mass of each first move
+        std::map<std::uint32_t, double> first_move;
+        for (const auto& [p, cost] : paths) first_move[p[1].value()] += fx.model.probability(p);
+        double total = 0;
+        for (const auto& [a, prob] : fx.model.next_edge_probabilities(EdgeIndex(o), EdgeIndex(d))) {
+            EXPECT_NEAR(prob, first_move[a.value()], 1e-9);
+            total += prob;
+        }
+        EXPECT_NEAR(total, 1.0, 1e-12);
+    }
+}
+
+TEST(RouteModel, AlternativesAreDistinctAndCarryTheirProbability) {
+    Fixture fx;
+    const auto alts = fx.model.alternatives(EdgeIndex(0), EdgeIndex(9), 5, 7);
+    ASSERT_EQ(alts.size(), 5u);
+    EXPECT_EQ(alts[0].edges, fx.model.most_likely(EdgeIndex(0), EdgeIndex(9))->edges);
+    for (std::size_t i = 0; i < alts.size(); ++i) {
+        EXPECT_NEAR(alts[i].probability, fx.model.probability(alts[i].edges), 1e-12);
+        EXPECT_EQ(alts[i].edges.front(), EdgeIndex(0));
+        EXPECT_EQ(alts[i].edges.back(), EdgeIndex(9));
+        for (std::size_t j = 0; j < i; ++j) EXPECT_NE(alts[i].edges, alts[j].edges);
+        if (i > 1) EXPECT_LE(alts[i].probability, alts[i - 1].probability);
+    }
+}
+
+TEST(RouteModel, AStarEqualsDijkstraOnLearnedCosts) {
+    const auto g = testing::grid_graph(8, 8, 5);
+    const auto f = graph::compute_features(g, kFeatures);
+    const RouteModel m(g, f, (Eigen::VectorXd(6) << 0.2, 0.001, 0.5, 1.0, 0.3, 2.0).finished());
+    ASSERT_GT(m.cost_per_metre_bound(), 0);
+    for (std::uint32_t to = 1; to < g.num_edges(); to += 7) {
+        const auto astar = m.most_likely(EdgeIndex(0), EdgeIndex(to));
+        const auto plain = graph::shortest_path(g, m.edge_cost(), m.transition_cost(), EdgeIndex(0),
+                                                EdgeIndex(to));
+        ASSERT_TRUE(astar && plain);
+        EXPECT_NEAR(astar->cost, plain->cost, 1e-9);
+    }
+}
+
+TEST(Destinations, PosteriorEqualsPriorTimesPartitionRatio) {
+    Fixture fx;
+    const auto n = fx.g.num_edges();
+    std::vector<double> counts(n, 0.0);
+    counts[5] = 3, counts[9] = 1;
+    const auto prior = DestinationPrior::from_counts(counts, 0.5);
+    DestinationPredictor pred(fx.g, fx.model.edge_cost(), fx.model.transition_cost(), prior);
+    // a partial trip A -> ... -> B
+    const std::vector<EdgeIndex> partial = {EdgeIndex(0), EdgeIndex(fx.g.transition_targets()[fx.g.first_out()[0]])};
+    const auto p = pred.posterior(partial);
+    // oracle: the absorbing partition functions Z(B, d) / Z(A, d) from the backward pass
+    std::vector<double> expected(n, 0.0);
+    double sum = 0;
+    maxent::DestinationSolver solver(fx.g);
+    for (std::uint32_t d = 0; d < n; ++d) {
+        solver.backward(fx.model.edge_cost(), fx.model.transition_cost(), d);
+        expected[d] = std::exp(prior.log_prior[d] + solver.log_z(partial.back().value()) -
+                               solver.log_z(partial.front().value()));
+        sum += expected[d];
+    }
+    double total = 0;
+    for (std::uint32_t d = 0; d < n; ++d) {
+        EXPECT_NEAR(p[d], expected[d] / sum, 1e-10) << d;
+        total += p[d];
+    }
+    EXPECT_NEAR(total, 1.0, 1e-12);
+    // the origin alone gives the prior (every edge is reachable on this grid)
+    const auto p0 = pred.posterior({EdgeIndex(0)});
+    for (std::uint32_t d = 0; d < n; ++d) EXPECT_NEAR(p0[d], std::exp(prior.log_prior[d]), 1e-12);
+    const auto areas = pred.areas(p, 150);
+    double mass = 0;
+    for (const auto& a : areas) mass += a.probability;
+    EXPECT_NEAR(mass, 1.0, 1e-12);
+    EXPECT_GE(areas.front().probability, areas.back().probability);
+}
+
+}  // namespace
+}  // namespace routepref::predict
