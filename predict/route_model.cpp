@@ -100,9 +100,10 @@ std::vector<ScoredRoute> RouteModel::alternatives(EdgeIndex from, EdgeIndex to, 
     std::uniform_real_distribution<double> u(0.0, 1.0);
     const auto first_out = m_graph.first_out();
     const auto targets = m_graph.transition_targets();
-    // Draw until k distinct routes or the draws stop finding new ones.
-    for (int draws = 0, misses = 0; static_cast<int>(out.size()) < k && draws < 1000 * k && misses < 200 * k;
-         ++draws) {
+    // A fixed number of draws, then the k most probable distinct routes among them: likely
+    // alternatives are drawn early and often, so the ranking is stable.
+    const int budget = std::max(200, 50 * k);
+    for (int draws = 0; k > 1 && draws < budget; ++draws) {
         std::vector<EdgeIndex> path = {from};
         for (auto e = from.value(); e != to.value();) {
             double r = u(rng);
@@ -117,14 +118,12 @@ std::vector<ScoredRoute> RouteModel::alternatives(EdgeIndex from, EdgeIndex to, 
             path.push_back(EdgeIndex(e));
             if (path.size() > 20 * m_graph.num_edges()) break;
         }
-        if (path.back() != to || !seen.insert(path).second) {
-            ++misses;
-            continue;
-        }
+        if (path.back() != to || !seen.insert(path).second) continue;
         out.push_back(score(std::move(path)));
     }
     std::stable_sort(out.begin() + 1, out.end(),
                      [](const auto& a, const auto& b) { return a.probability > b.probability; });
+    if (out.size() > static_cast<std::size_t>(k)) out.resize(static_cast<std::size_t>(k));
     return out;
 }
 

@@ -83,3 +83,6 @@ target_link_libraries(trip_file_test PRIVATE routepref_importers)
 
 routepref_test(predict_test predict_test.cpp)
 target_link_libraries(predict_test PRIVATE routepref_predict)
+
+routepref_test(evaluation_test evaluation_test.cpp)
+target_link_libraries(evaluation_test PRIVATE routepref_predict routepref_importers)

@@ -4,4 +4,4 @@ add_executable(routepref
   model_commands.cpp
   net_commands.cpp)
 target_link_libraries(routepref PRIVATE
-  routepref_importers routepref_maxent routepref_store CLI11::CLI11 nlohmann_json::nlohmann_json)
+  routepref_importers routepref_maxent routepref_predict routepref_store CLI11::CLI11 nlohmann_json::nlohmann_json)

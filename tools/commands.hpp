@@ -24,6 +24,7 @@ struct RouteOptions {
     std::string db = "routepref.db";
     std::string from, to;       // EDGE or LON,LAT
     std::string format = "json";  // json | geojson
+    int k = 1;                    // routes to return (with a model)
 };
 int route(const RouteOptions& o);
 

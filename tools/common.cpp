@@ -127,6 +127,12 @@ std::vector<std::uint32_t> edge_indices(const graph::RoadGraph& g, const std::ve
     return out;
 }
 
+std::string model_network_path(const std::string& db, const std::string& name) {
+    const auto m = store::Database(db).model(name);
+    if (!m) throw std::runtime_error("no model '" + name + "' in " + db);
+    return m->network_path;
+}
+
 UsableModel load_model(const std::string& db, const std::string& name, const graph::RoadGraph& g,
                        const std::string& net_path) {
     store::Database database(db);

@@ -45,6 +45,8 @@ struct UsableModel {
     std::vector<std::string> features;
     Eigen::VectorXd theta;
 };
+// The network a stored model was trained on (its path as given at training time).
+std::string model_network_path(const std::string& db, const std::string& name);
 UsableModel load_model(const std::string& db, const std::string& name, const graph::RoadGraph& g,
                        const std::string& net_path);
 

@@ -26,7 +26,8 @@ int main(int argc, char** argv) {
 
     RouteOptions ro;
     auto* rt = app.add_subcommand("route", "Shortest route between two edges or points");
-    rt->add_option("--net", ro.net, "network file")->required()->check(CLI::ExistingFile);
+    rt->add_option("--net", ro.net, "network file (default with --model: the model's own)")
+        ->check(CLI::ExistingFile);
     rt->add_option("--vclass", ro.vclass, "vehicle class")->capture_default_str();
     rt->add_option("--cost", ro.cost, "what to minimise")
         ->check(CLI::IsMember({"time", "length"}))->capture_default_str();
@@ -35,6 +36,8 @@ int main(int argc, char** argv) {
     rt->add_option("--format", ro.format, "json (route with GeoJSON inside) or geojson")
         ->check(CLI::IsMember({"json", "geojson"}))->capture_default_str();
     rt->add_option("--model", ro.model, "route by a trained model's learned costs");
+    rt->add_option("-k", ro.k, "number of distinct routes (with --model)")->check(CLI::PositiveNumber)
+        ->capture_default_str();
     rt->add_option("--db", ro.db, "database")->capture_default_str();
     rt->callback([&] { run = [&] { return route(ro); }; });
 

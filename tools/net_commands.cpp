@@ -8,6 +8,7 @@
 #include "graph/features.hpp"
 #include "graph/shortest_path.hpp"
 #include "importers/network.hpp"
+#include "predict/route_model.hpp"
 #include "tools/commands.hpp"
 #include "tools/common.hpp"
 
@@ -82,38 +83,56 @@ int net_info(const NetInfoOptions& o) {
 }
 
 int route(const RouteOptions& o) {
-    const graph::RoadGraph g = load_graph(o.net, o.vclass);
+    std::string net = o.net;
+    if (net.empty()) {
+        if (o.model.empty()) throw std::runtime_error("route needs --net (or --model)");
+        net = model_network_path(o.db, o.model);
+    }
+    const graph::RoadGraph g = load_graph(net, o.vclass);
     const Endpoint from = resolve_endpoint(g, o.from, "--from");
     const Endpoint to = resolve_endpoint(g, o.to, "--to");
-    Eigen::VectorXd edge_cost(g.num_edges());
-    Eigen::VectorXd transition_cost = Eigen::VectorXd::Zero(g.num_transitions());
+    // One route engine for both: a learned model, or a one-feature model of time or length.
+    std::vector<std::string> features = {o.cost == "time" ? "travel_time" : "length"};
+    Eigen::VectorXd theta = Eigen::VectorXd::Ones(1);
     std::string cost_type = o.cost;
     if (!o.model.empty()) {
-        const UsableModel m = load_model(o.db, o.model, g, o.net);
-        graph::costs(graph::compute_features(g, m.features), m.theta, edge_cost, transition_cost);
+        UsableModel m = load_model(o.db, o.model, g, net);
+        features = m.features;
+        theta = m.theta;
         cost_type = "model:" + o.model;
-    } else {
-        for (std::size_t e = 0; e < g.num_edges(); ++e)
-            edge_cost[e] = o.cost == "time" ? g.travel_time_s(EdgeIndex(e)) : g.length_m(EdgeIndex(e));
+    } else if (o.k != 1) {
+        throw std::runtime_error("-k needs --model: alternatives come from a model's route distribution");
     }
-    // Plain Dijkstra: SUMO lane lengths need not cover the straight line between junctions
-    // (internal lanes are not edges here), so a straight-line A* bound would not be safe.
-    const auto path = graph::shortest_path(g, edge_cost, transition_cost, from.edge, to.edge);
-    if (!path) {
+    const predict::RouteModel model(g, graph::compute_features(g, features), theta);
+    std::vector<predict::ScoredRoute> routes;
+    if (!o.model.empty()) {
+        routes = model.alternatives(from.edge, to.edge, o.k);
+    } else if (auto p = model.most_likely(from.edge, to.edge)) {
+        routes.push_back({p->edges, p->cost, 0});
+    }
+    if (routes.empty()) {
         std::cerr << "routepref route: no route from '" << g.edge_id(from.edge) << "' to '"
                   << g.edge_id(to.edge) << "'\n";
         return 1;
     }
-    const json route = route_json(g, path->edges, {{"cost", path->cost}, {"cost_type", cost_type}});
-    if (o.format == "geojson") {
-        std::cout << geojson_collection({route_feature(g, path->edges, route)}).dump(2) << "\n";
-    } else {
-        json out = route;
-        out["from_snap_m"] = from.snap_m;
-        out["to_snap_m"] = to.snap_m;
-        out["geojson"] = geojson_collection({route_feature(g, path->edges, route)});
-        std::cout << out.dump(2) << "\n";
+    json list = json::array(), features_json = json::array();
+    for (std::size_t i = 0; i < routes.size(); ++i) {
+        json props = {{"rank", i + 1}, {"cost", routes[i].cost}, {"cost_type", cost_type}};
+        if (!o.model.empty()) props["probability"] = routes[i].probability;
+        const json r = route_json(g, routes[i].edges, props);
+        features_json.push_back(route_feature(g, routes[i].edges, r));
+        list.push_back(r);
     }
+    const json collection = geojson_collection(features_json);
+    if (o.format == "geojson") {
+        std::cout << collection.dump(2) << "\n";
+        return 0;
+    }
+    const json out = {{"from", {{"edge", g.edge_id(from.edge)}, {"snap_m", from.snap_m}}},
+                      {"to", {{"edge", g.edge_id(to.edge)}, {"snap_m", to.snap_m}}},
+                      {"routes", list},
+                      {"geojson", collection}};
+    std::cout << out.dump(2) << "\n";
     return 0;
 }
 
