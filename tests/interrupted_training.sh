@@ -9,10 +9,15 @@ db=$dir/t.db
 "$RP" sample --net $NET --profile "$2" --trips 600 --seed 3 --db "$db" >/dev/null 2>&1
 "$RP" train --net $NET --model m --l2 0 --max-iterations 2 --db "$db" >/dev/null 2>&1
 before=$("$RP" model export m --db "$db" 2>/dev/null)
-"$RP" train --net $NET --model m --l2 0 --db "$db" >/dev/null 2>&1 &
+"$RP" train --net $NET --model m --l2 0 --db "$db" >/dev/null 2>"$dir/progress" &
 pid=$!
-sleep 2
-kill -9 $pid
+# kill it once it reports its first iteration: mid-training, whatever the machine's speed
+for _ in $(seq 1 600); do
+  grep -q "^iteration" "$dir/progress" && break
+  sleep 0.05
+done
+grep -q "^iteration" "$dir/progress" || { echo "training never started"; exit 1; }
+kill -9 $pid 2>/dev/null || { echo "training ended before it could be interrupted"; exit 1; }
 wait $pid 2>/dev/null || true
 check=$(sqlite3 "$db" "PRAGMA integrity_check")
 [ "$check" = "ok" ] || { echo "integrity_check: $check"; exit 1; }

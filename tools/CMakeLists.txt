@@ -2,6 +2,7 @@ add_executable(routepref
   common.cpp
   main.cpp
   model_commands.cpp
-  net_commands.cpp)
+  net_commands.cpp
+  predict_commands.cpp)
 target_link_libraries(routepref PRIVATE
   routepref_importers routepref_maxent routepref_predict routepref_store CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -83,3 +83,28 @@ struct DemoOptions {
 int demo(const DemoOptions& o);
 
 }  // namespace routepref::tools
+
+namespace routepref::tools {
+
+struct DestinationOptions {
+    std::string db = "routepref.db";
+    std::string model;
+    std::string net;                 // default: the model's network
+    std::vector<std::string> edges;  // the trip so far, as edge ids
+    std::string trace;               // or a file of LON,LAT lines (first and last are snapped)
+    int k = 5;
+    double cell_m = 250;             // area size for grouping the mass
+    std::string format = "json";     // json | geojson
+};
+int destination(const DestinationOptions& o);
+
+struct EvalOptions {
+    std::string db = "routepref.db";
+    std::string model;
+    std::string net;  // default: the model's network
+    std::string trips = "test";
+    bool json = false;
+};
+int eval(const EvalOptions& o);
+
+}  // namespace routepref::tools

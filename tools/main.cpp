@@ -91,6 +91,30 @@ int main(int argc, char** argv) {
         run = [&] { return model(mo); };
     });
 
+    DestinationOptions dso;
+    auto* dst = app.add_subcommand("destination", "Where is this trip going? Posterior over destinations");
+    dst->add_option("--model", dso.model, "trained model")->required();
+    dst->add_option("--edges", dso.edges, "the trip so far: comma-separated edge ids")->delimiter(',');
+    dst->add_option("--trace", dso.trace, "or a file of LON,LAT lines")->check(CLI::ExistingFile);
+    dst->add_option("-k", dso.k, "destinations and areas to list")->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    dst->add_option("--cell", dso.cell_m, "area size (m)")->check(CLI::PositiveNumber)->capture_default_str();
+    dst->add_option("--format", dso.format, "json or geojson")->check(CLI::IsMember({"json", "geojson"}))
+        ->capture_default_str();
+    dst->add_option("--net", dso.net, "network (default: the model's)")->check(CLI::ExistingFile);
+    dst->add_option("--db", dso.db, "database")->capture_default_str();
+    dst->callback([&] { run = [&] { return destination(dso); }; });
+
+    EvalOptions ev;
+    auto* evc = app.add_subcommand("eval", "Held-out route and destination metrics against baselines");
+    evc->add_option("--model", ev.model, "trained model")->required();
+    evc->add_option("--trips", ev.trips, "split to evaluate on")
+        ->check(CLI::IsMember({"train", "validation", "test"}))->capture_default_str();
+    evc->add_flag("--json", ev.json, "the full result as JSON instead of the table");
+    evc->add_option("--net", ev.net, "network (default: the model's)")->check(CLI::ExistingFile);
+    evc->add_option("--db", ev.db, "database")->capture_default_str();
+    evc->callback([&] { run = [&] { return eval(ev); }; });
+
     DemoOptions de;
     auto* dem = app.add_subcommand("demo", "Sample drivers with a known profile, learn, compare");
     dem->add_option("--profile", de.profile, "the drivers' true weights (profile JSON)")
