@@ -4,3 +4,6 @@ target_link_libraries(import_bench PRIVATE routepref_importers pugixml::pugixml)
 add_executable(gradient_bench gradient_bench.cpp)
 target_link_libraries(gradient_bench PRIVATE routepref_maxent routepref_importers
   nlohmann_json::nlohmann_json ZLIB::ZLIB)
+
+add_executable(query_bench query_bench.cpp)
+target_link_libraries(query_bench PRIVATE routepref_predict routepref_importers nlohmann_json::nlohmann_json)
