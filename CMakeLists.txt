@@ -16,6 +16,9 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Threads REQUIRED)
+find_path(OSMIUM_INCLUDE_DIR osmium/osm.hpp REQUIRED)  # libosmium ships no CMake config
+find_package(EXPAT REQUIRED)
+find_package(BZip2 REQUIRED)
 
 # Shared warning and language settings, attached to each of our targets.
 add_library(routepref_options INTERFACE)

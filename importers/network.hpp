@@ -12,7 +12,8 @@ struct NetworkOptions {
     std::string vclass = "passenger";
 };
 
-// .net.xml / .net.xml.gz -> SUMO reader. Throws ParseError for unknown formats.
+// .net.xml[.gz] -> SUMO reader; .osm, .osm.gz, .osm.bz2, .osm.pbf -> OSM reader.
+// Throws ParseError for unknown formats.
 graph::RoadGraph load_network(const std::string& path, const NetworkOptions& options,
                               Diagnostics& diagnostics);
 

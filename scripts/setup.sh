@@ -10,6 +10,7 @@ packages=(
   libboost-graph-dev libeigen3-dev liblbfgspp-dev libsqlite3-dev sqlite3
   libgtest-dev libgmock-dev
   libpugixml-dev zlib1g-dev libproj-dev
+  libosmium2-dev libprotozero-dev libexpat1-dev libbz2-dev liblz4-dev
   libcli11-dev nlohmann-json3-dev
   python3-numpy python3-scipy   # for the reference in bench/ only
 )

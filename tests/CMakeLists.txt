@@ -90,3 +90,7 @@ add_test(NAME cli.predict_commands COMMAND sh -c
   "D=$<TARGET_FILE_DIR:routepref>/cli_predict.db; rm -f $D*; ${RP} sample --net ${DRT} --profile ${PROFILE} --trips 300 --db $D >/dev/null && ${RP} train --net ${DRT} --model p --l2 0 --db $D >/dev/null && ${RP} route --model p --db $D --from 13.5200,52.4300 --to 13.5400,52.4350 -k 3 --format geojson && ${RP} destination --model p --db $D --trace ${PROJECT_SOURCE_DIR}/tests/fixtures/drt_trace.txt -k 3 && ${RP} eval --model p --db $D --json")
 set_tests_properties(cli.predict_commands PROPERTIES
   PASS_REGULAR_EXPRESSION "\"probability\".*\"LineString\".*\"areas\".*\"top\".*\"destinations\".*\"shortest_time\"")
+
+routepref_test(osm_reader_test osm_reader_test.cpp)
+target_include_directories(osm_reader_test PRIVATE ${OSMIUM_INCLUDE_DIR})
+target_link_libraries(osm_reader_test PRIVATE routepref_importers EXPAT::EXPAT BZip2::BZip2 ZLIB::ZLIB Threads::Threads)
