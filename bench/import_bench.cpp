@@ -1,6 +1,7 @@
 // Import benchmark: time to read a SUMO network into RoadGraph next to pugixml merely parsing
 // the same file (pugixml load_file: read + parse, no walk; plain files only), measured side by side, medians of N runs.
 // Usage: import_bench NET.net.xml [runs]   -> one JSON line on stdout
+//        import_bench MAP.osm.pbf            -> time and peak memory of one OSM import
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -9,6 +10,7 @@
 #include <pugixml.hpp>
 #include <vector>
 
+#include "importers/network.hpp"
 #include "importers/sumo_net.hpp"
 
 int main(int argc, char** argv) {
@@ -19,6 +21,17 @@ int main(int argc, char** argv) {
     const std::string path = argv[1];
     const int runs = argc > 2 ? std::atoi(argv[2]) : 7;
     using clock = std::chrono::steady_clock;
+    if (!path.ends_with(".net.xml")) {  // OSM: import time and peak memory of one fresh run
+        const auto t0 = clock::now();
+        routepref::importers::Diagnostics diag;
+        const auto g = routepref::importers::load_network(path, {}, diag);
+        const double s = std::chrono::duration<double>(clock::now() - t0).count();
+        rusage ru{};
+        getrusage(RUSAGE_SELF, &ru);
+        std::cout << "{\"net\": \"" << path << "\", \"edges\": " << g.num_edges()
+                  << ", \"import_s\": " << s << ", \"peak_rss_mb\": " << ru.ru_maxrss / 1024.0 << "}\n";
+        return 0;
+    }
     std::vector<double> ours, parse_only;
     std::size_t edges = 0;
     for (int r = 0; r < runs; ++r) {

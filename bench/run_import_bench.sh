@@ -9,3 +9,9 @@ out=build/bench-data; mkdir -p "$out"
 for net in /usr/share/sumo/tools/game/DRT/osm.net.xml "$out/grid100.net.xml"; do
   build/release/bench/import_bench "$net" 7
 done
+porto=../shared/data/porto/porto_drive.osm.pbf
+if [ -f "$porto" ]; then
+  for i in 1 2 3; do build/release/bench/import_bench "$porto" 2>/dev/null; done
+else
+  echo "skipping the Porto OSM import: $porto is absent" >&2
+fi
