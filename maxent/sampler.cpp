@@ -10,6 +10,30 @@
 
 namespace routepref::maxent {
 
+std::vector<std::uint32_t> sample_path(const graph::RoadGraph& graph, const DestinationSolver& solver,
+                                       std::uint32_t origin, std::uint32_t destination,
+                                       std::mt19937_64& rng, std::size_t max_edges) {
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const auto first_out = graph.first_out();
+    const auto targets = graph.transition_targets();
+    std::vector<std::uint32_t> path = {origin};
+    for (std::uint32_t e = origin; e != destination;) {
+        // inverse CDF over the outgoing moves; the last move with mass takes the rest
+        double r = u(rng);
+        std::uint32_t next = e;
+        for (auto t = first_out[e]; t < first_out[e + 1]; ++t) {
+            const double p = solver.policy(t);
+            if (p <= 0) continue;
+            next = targets[t];
+            if ((r -= p) < 0) break;
+        }
+        if (next == e || path.size() >= max_edges) return {};
+        e = next;
+        path.push_back(e);
+    }
+    return path;
+}
+
 std::vector<Trip> sample_trips(const graph::RoadGraph& graph,
                                const graph::FeatureMatrices& features,
                                const Eigen::VectorXd& theta, const SampleOptions& options) {
@@ -49,28 +73,8 @@ std::vector<Trip> sample_trips(const graph::RoadGraph& graph,
                 failed[i] = 1;
                 continue;
             }
-            std::uniform_real_distribution<double> u(0.0, 1.0);
-            const auto first_out = graph.first_out();
-            const auto targets = graph.transition_targets();
-            Trip& trip = trips[i];
-            trip.edges.push_back(o);
-            for (std::uint32_t e = o; e != d;) {
-                // inverse CDF over the outgoing moves; the last move with mass takes the rest
-                double r = u(rng);
-                std::uint32_t next = graph::EdgeIndex::kInvalid;
-                for (auto t = first_out[e]; t < first_out[e + 1]; ++t) {
-                    const double p = solver.policy(t);
-                    if (p <= 0) continue;
-                    next = targets[t];
-                    if ((r -= p) < 0) break;
-                }
-                e = next;
-                trip.edges.push_back(e);
-                if (trip.edges.size() > 100 * graph.num_edges()) {
-                    failed[i] = 1;
-                    break;
-                }
-            }
+            trips[i].edges = sample_path(graph, solver, o, d, rng, 100 * graph.num_edges());
+            failed[i] = trips[i].edges.empty();
         }
     }
     for (char f : failed)

@@ -4,6 +4,7 @@
 // a walk that follows it from the origin until it first reaches d draws a path with
 // probability exactly exp(-cost) / Z(o, d).
 #include <cstdint>
+#include <random>
 #include <vector>
 
 #include "maxent/likelihood.hpp"
@@ -18,6 +19,12 @@ struct SampleOptions {
     double min_distance_m = 0;
     int threads = 0;
 };
+
+// One path drawn from the policy of `solver`'s last backward pass, from `origin` until the
+// pass's destination is reached; empty if it has not arrived after `max_edges` edges.
+std::vector<std::uint32_t> sample_path(const graph::RoadGraph& graph, const DestinationSolver& solver,
+                                       std::uint32_t origin, std::uint32_t destination,
+                                       std::mt19937_64& rng, std::size_t max_edges);
 
 // Throws std::runtime_error if theta makes the passes diverge. Trip i depends only on
 // (seed, i), so the result is the same for any thread count.

@@ -1,5 +1,7 @@
 #include "predict/route_model.hpp"
 
+#include "maxent/sampler.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -97,28 +99,16 @@ std::vector<ScoredRoute> RouteModel::alternatives(EdgeIndex from, EdgeIndex to, 
     std::set<std::vector<EdgeIndex>> seen = {best->edges};
     out.push_back(score(best->edges));
     std::mt19937_64 rng(seed);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    const auto first_out = m_graph.first_out();
-    const auto targets = m_graph.transition_targets();
     // A fixed number of draws, then the k most probable distinct routes among them: likely
     // alternatives are drawn early and often, so the ranking is stable.
     const int budget = std::max(200, 50 * k);
     for (int draws = 0; k > 1 && draws < budget; ++draws) {
-        std::vector<EdgeIndex> path = {from};
-        for (auto e = from.value(); e != to.value();) {
-            double r = u(rng);
-            std::uint32_t next = e;
-            for (auto t = first_out[e]; t < first_out[e + 1]; ++t) {
-                const double p = solver.policy(t);
-                if (p <= 0) continue;
-                next = targets[t];
-                if ((r -= p) < 0) break;
-            }
-            e = next;
-            path.push_back(EdgeIndex(e));
-            if (path.size() > 20 * m_graph.num_edges()) break;
-        }
-        if (path.back() != to || !seen.insert(path).second) continue;
+        const auto drawn = maxent::sample_path(m_graph, solver, from.value(), to.value(), rng,
+                                               20 * m_graph.num_edges());
+        if (drawn.empty()) continue;
+        std::vector<EdgeIndex> path;
+        for (auto e : drawn) path.push_back(EdgeIndex(e));
+        if (!seen.insert(path).second) continue;
         out.push_back(score(std::move(path)));
     }
     std::stable_sort(out.begin() + 1, out.end(),
