@@ -366,12 +366,11 @@ graph::RoadGraph read_osm(const std::string& path, const OsmOptions& options, Di
         builder.add_transition(graph::EdgeIndex(s), graph::EdgeIndex(a),
                                reverse ? graph::TurnClass::uturn : graph::turn_class_from_angle(angle), angle);
     }
-    graph::RoadGraph g = std::move(builder).build();
-    std::cerr << path << ": " << collector.ways.size() << " car ways, " << g.num_edges() << " edges, "
-              << g.num_transitions() << " transitions, " << collector.restrictions.size()
-              << " turn restrictions in "
-              << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() << " s\n";
-    return g;
+    if (collector.ways.size() > 100000)  // large files: say what took the time
+        std::cerr << path << ": " << collector.ways.size() << " car ways, "
+                  << collector.restrictions.size() << " turn restrictions, read in "
+                  << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() << " s\n";
+    return std::move(builder).build();
 }
 
 }  // namespace routepref::importers
