@@ -2,7 +2,8 @@
 # One full MaxEnt gradient: 2000 trips on the DRT network and 5000 trips on a netgenerate
 # 100x100 grid, ours (1 thread and all threads, medians) next to the scipy.sparse reference
 # ../shared/bench/ref_maxent.py on the same instance. The reference takes about half an hour
-# on the grid. Results: build/bench-out/gradient_*.json and a summary on stdout.
+# on the 5000-trip grid (GRID_TRIPS=500 gives a 3-minute run). Results: build/bench-out/*.json
+# and one summary line per instance on stdout.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export SUMO_HOME=/usr/share/sumo
@@ -31,4 +32,5 @@ print(json.dumps({"instance": sys.argv[1], "states": ours["states"], "trips": ou
 PY
 }
 run drt2000 /usr/share/sumo/tools/game/DRT/osm.net.xml 2000 5
-run grid5000 "$data/grid100.net.xml" 5000 1
+GRID_TRIPS=${GRID_TRIPS:-5000}
+run grid$GRID_TRIPS "$data/grid100.net.xml" "$GRID_TRIPS" 1
