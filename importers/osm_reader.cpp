@@ -258,12 +258,14 @@ graph::RoadGraph read_osm(const std::string& path, const OsmOptions& options, Di
         throw ParseError(path, 0, std::string("cannot read OSM data: ") + e.what());
     }
 
-    // Junctions: nodes used more than once over all kept ways, and way ends.
+    // Junctions: nodes used more than once over all kept ways, way ends, and traffic signals
+    // (as netconvert does: an edge then ends exactly at its light).
     std::unordered_map<std::int64_t, int> uses;
     for (const auto& w : collector.ways)
         for (auto n : w.nodes) ++uses[n];
     auto junction = [&](const OsmWay& w, std::size_t i) {
-        return i == 0 || i + 1 == w.nodes.size() || uses[w.nodes[i]] > 1;
+        return i == 0 || i + 1 == w.nodes.size() || uses[w.nodes[i]] > 1 ||
+               collector.signals.count(w.nodes[i]) > 0;
     };
     // Local metric projection around the data's centre (equirectangular: fine at city scale).
     double lon0 = 0, lat0 = 0, count = 0;
@@ -311,8 +313,7 @@ graph::RoadGraph read_osm(const std::string& path, const OsmOptions& options, Di
                 e.lanes = forward ? w.lanes_fwd : w.lanes_bwd;
                 e.road_class = cls;
                 e.priority = d.priority;
-                for (std::size_t j = 1; j < s.nodes.size(); ++j)
-                    e.traffic_light = e.traffic_light || collector.signals.count(s.nodes[j]) > 0;
+                e.traffic_light = collector.signals.count(s.to_node) > 0;
                 e.shape_lonlat = s.coords;
                 for (const auto& c : s.coords) e.shape_xy.push_back(xy(c));
                 builder.add_edge(std::move(e));

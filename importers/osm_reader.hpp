@@ -4,7 +4,8 @@
 // Ways: highway = motorway, trunk, primary, secondary, tertiary, unclassified, residential,
 // living_street, service, road and the *_link roads; dropped when access=no|private (unless
 // motor_vehicle/motorcar says yes), motor_vehicle=no, motorcar=no or area=yes. Ways are split
-// at junctions (nodes shared by ways, and way ends); a two-way segment gives two edges
+// at junctions (nodes shared by ways, way ends, and traffic signals, as netconvert does); a
+// two-way segment gives two edges
 // ("WAY#k" along the way, "-WAY#k" against it). oneway=yes|true|1 and -1|reverse are obeyed;
 // oneway=reversible|alternating ways are skipped (their direction changes in time);
 // junction=roundabout|circular, motorway and motorway_link imply oneway=yes.
@@ -14,7 +15,7 @@
 // parse_maxspeed_kmh); lanes (lanes:forward/backward, else lanes split between directions,
 // larger half forward); where tags are missing, the class defaults of SUMO's netconvert
 // typemap (osmNetconvert.typ.xml), so that routes compare with SUMO's. traffic_light: the
-// edge passes or ends at a highway=traffic_signals node (its start node excluded).
+// edge ends at a highway=traffic_signals node.
 //
 // Transitions at every junction from each incoming to each outgoing edge; the turn angle
 // from the geometry, the class by graph::turn_class_from_angle; U-turns onto the reverse of
