@@ -94,3 +94,6 @@ set_tests_properties(cli.predict_commands PROPERTIES
 routepref_test(osm_reader_test osm_reader_test.cpp)
 target_include_directories(osm_reader_test PRIVATE ${OSMIUM_INCLUDE_DIR})
 target_link_libraries(osm_reader_test PRIVATE routepref_importers EXPAT::EXPAT BZip2::BZip2 ZLIB::ZLIB Threads::Threads)
+
+routepref_test(porto_osm_test porto_osm_test.cpp)
+target_link_libraries(porto_osm_test PRIVATE routepref_importers pugixml::pugixml)

@@ -198,6 +198,15 @@ TEST(OsmReader, TrafficSignalsOnNodes) {
     EXPECT_FALSE(g.traffic_light(*g.find_edge("10#1")));   // starts there
 }
 
+TEST(OsmReader, WaysSplitAtTrafficSignals) {
+    // one way 2-1-3 with a signal at its middle node 1: two segments, the light on the first
+    const auto g = read(cross_osm(way(10, {2, 1, 3}, kRes), "", tag("highway", "traffic_signals")));
+    EXPECT_EQ(g.num_edges(), 4u);
+    EXPECT_TRUE(g.traffic_light(*g.find_edge("10#0")));
+    EXPECT_FALSE(g.traffic_light(*g.find_edge("10#1")));
+    EXPECT_TRUE(g.traffic_light(*g.find_edge("-10#1")));  // against the way it ends at node 1
+}
+
 TEST(OsmReader, ReadsPbfLikeXml) {
     const std::string xml = plus();
     const auto dir = std::filesystem::temp_directory_path();
