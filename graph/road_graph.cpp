@@ -162,6 +162,7 @@ double parse_number(std::string_view s, int line) {
 
 RoadGraph parse_tiny_graph(std::string_view text) {
     std::unordered_map<std::string, XY> junctions;
+    std::unordered_map<std::string, std::vector<XY>> shapes;  // for the turn angles
     RoadGraphBuilder builder;
     struct Turn {
         std::string from, to, cls;
@@ -209,6 +210,7 @@ RoadGraph parse_tiny_graph(std::string_view text) {
                     if (!known && value != "other") fail("unknown road class '" + value + "'");
                 } else fail("unknown key '" + key + "'");
             }
+            shapes[e.id] = e.shape_xy;
             try {
                 builder.add_edge(std::move(e));
             } catch (const std::invalid_argument& ex) {
@@ -222,19 +224,17 @@ RoadGraph parse_tiny_graph(std::string_view text) {
         }
     }
     // Transitions are resolved after all edges so that a file may list them in any order.
-    RoadGraph partial = RoadGraphBuilder(builder).build();  // for geometry of turn angles
     for (const auto& t : turns) {
         line = t.line;
         auto from = builder.find_edge(t.from), to = builder.find_edge(t.to);
         if (!from || !to) fail("turn between unknown edges");
-        const double angle = turn_angle_deg(partial.shape_xy(*from), partial.shape_xy(*to));
+        const double angle = turn_angle_deg(shapes[t.from], shapes[t.to]);
         TurnClass cls = turn_class_from_angle(angle);
         if (t.cls == "straight") cls = TurnClass::straight;
         else if (t.cls == "left") cls = TurnClass::left;
         else if (t.cls == "right") cls = TurnClass::right;
         else if (t.cls == "uturn") cls = TurnClass::uturn;
         else if (!t.cls.empty()) fail("unknown turn class '" + t.cls + "'");
-        // A U-turn on a two-point shape has angle 180 exactly; keep the geometric angle.
         builder.add_transition(*from, *to, cls, angle);
     }
     return std::move(builder).build();

@@ -122,7 +122,8 @@ PassStatus DestinationSolver::forward(std::span<const std::pair<std::uint32_t, d
     // x[a] = seed[a] + sum over moves k -> a of x[k] P(k -> a), in reverse settle order.
     // Seeds on edges that cannot reach d would be lost; trips always reach their destination.
     for (const auto& [e, n] : seeds) m_seed[e] += n;
-    std::vector<double> seed_of(m_order.size());
+    std::vector<double>& seed_of = m_seed_in_order;
+    seed_of.resize(m_order.size());
     for (std::size_t i = 0; i < m_order.size(); ++i) seed_of[i] = m_seed[m_order[i]];
     for (const auto& [e, n] : seeds) m_seed[e] = 0;
     m_forward_sweeps = 0;

@@ -89,6 +89,7 @@ private:
     std::uint32_t m_destination = 0;
     std::vector<double> m_pot, m_w, m_x, m_seed, m_policy, m_moves, m_move_cost;
     std::vector<std::uint32_t> m_order;
+    std::vector<double> m_seed_in_order;
     std::vector<std::uint32_t> m_touched_transitions;
     int m_backward_sweeps = 0, m_forward_sweeps = 0;
 };

@@ -31,6 +31,19 @@ public:
         : m_lik(lik), m_scale(scale), m_options(options), m_start(Clock::now()) {}
 
     double operator()(const Eigen::VectorXd& u, Eigen::VectorXd& grad) {
+        // The line search asks again for the point the guard has just probed: answer from
+        // the last evaluation instead of solving twice.
+        if (m_last_u.size() == u.size() && m_last_u == u) {
+            grad = m_last_grad;
+            return m_last_value;
+        }
+        m_last_u = u;
+        m_last_value = evaluate(u, m_last_grad);
+        grad = m_last_grad;
+        return m_last_value;
+    }
+
+    double evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& grad) {
         ++m_evaluations;
         const Eigen::VectorXd theta = u.cwiseQuotient(m_scale);
         const Evaluation ev = m_lik.evaluate(theta, m_options.threads);
@@ -66,6 +79,8 @@ private:
     Clock::time_point m_start;
     int m_evaluations = 0, m_iterations = 0;
     double m_last_nll = 0;
+    Eigen::VectorXd m_last_u, m_last_grad;
+    double m_last_value = 0;
 };
 
 // More-Thuente, restricted to the convergent region: halve the step until the objective is

@@ -95,7 +95,9 @@ TEST(RouteModel, AlternativesAreDistinctAndCarryTheirProbability) {
         EXPECT_EQ(alts[i].edges.front(), EdgeIndex(0));
         EXPECT_EQ(alts[i].edges.back(), EdgeIndex(9));
         for (std::size_t j = 0; j < i; ++j) EXPECT_NE(alts[i].edges, alts[j].edges);
-        if (i > 1) EXPECT_LE(alts[i].probability, alts[i - 1].probability);
+        if (i > 1) {
+            EXPECT_LE(alts[i].probability, alts[i - 1].probability);
+        }
     }
 }
 

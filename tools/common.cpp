@@ -81,11 +81,9 @@ json route_feature(const graph::RoadGraph& g, const std::vector<graph::EdgeIndex
             for (auto p : g.shape_xy(e)) coords.push_back({p.x, p.y});
         }
     }
-    json props = properties;
-    props.erase("geojson");
     return {{"type", "Feature"},
             {"geometry", {{"type", "LineString"}, {"coordinates", coords}}},
-            {"properties", props}};
+            {"properties", properties}};
 }
 
 json geojson_collection(std::vector<json> features) {
