@@ -61,7 +61,7 @@ add_test(NAME cli.trips_import_bad COMMAND ${RP} trips import --net ${CROSS}
 set_tests_properties(cli.trips_import_bad PROPERTIES
   PASS_REGULAR_EXPRESSION "cross_trips_bad.txt:3: no transition from 'CE' to 'CN'")
 add_test(NAME cli.trips_import_bad_exit COMMAND ${RP} trips import --net ${CROSS}
-  --db ${CMAKE_CURRENT_BINARY_DIR}/cli_bad.db ${PROJECT_SOURCE_DIR}/tests/fixtures/cross_trips_bad.txt)
+  --db ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_exit.db ${PROJECT_SOURCE_DIR}/tests/fixtures/cross_trips_bad.txt)
 set_tests_properties(cli.trips_import_bad_exit PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.interrupted_training COMMAND ${PROJECT_SOURCE_DIR}/tests/interrupted_training.sh ${RP} ${PROFILE})
 set_tests_properties(cli.interrupted_training PROPERTIES

@@ -59,9 +59,11 @@ std::string plus(const std::string& extra_ways = "", const std::string& relation
 }
 
 graph::RoadGraph read(const std::string& xml, Diagnostics* diag = nullptr, const std::string& ext = ".osm") {
+    // one file per test and call: ctest runs the tests of this file in parallel processes
     static int counter = 0;
     const auto path = (std::filesystem::temp_directory_path() /
-                       ("routepref_osm_" + std::to_string(++counter) + ext)).string();
+                       ("routepref_osm_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+                        "_" + std::to_string(++counter) + ext)).string();
     std::ofstream(path) << xml;
     Diagnostics local;
     return read_osm(path, {}, diag ? *diag : local);
@@ -210,7 +212,7 @@ TEST(OsmReader, WaysSplitAtTrafficSignals) {
 TEST(OsmReader, ReadsPbfLikeXml) {
     const std::string xml = plus();
     const auto dir = std::filesystem::temp_directory_path();
-    const auto osm = (dir / "routepref_pbf_test.osm").string(), pbf = (dir / "routepref_pbf_test.osm.pbf").string();
+    const auto osm = (dir / "routepref_pbf_test.osm").string(), pbf = (dir / "routepref_pbf_test.osm.pbf").string();  // this test only
     std::ofstream(osm) << xml;
     std::filesystem::remove(pbf);
     {

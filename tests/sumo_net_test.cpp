@@ -26,7 +26,10 @@ graph::RoadGraph read(const std::string& path, Diagnostics* diag = nullptr) {
 }
 
 std::string write_temp(const std::string& name, const std::string& text) {
-    const auto path = std::filesystem::temp_directory_path() / ("routepref_test_" + name);
+    // named after the test: ctest runs the tests of this file in parallel processes
+    const auto path = std::filesystem::temp_directory_path() /
+                      ("routepref_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+                       "_" + name);
     std::ofstream(path) << text;
     return path.string();
 }
