@@ -1,6 +1,8 @@
 // Import benchmark: time to read a SUMO network into RoadGraph next to pugixml merely parsing
 // the same file (pugixml load_file: read + parse, no walk; plain files only), measured side by side, medians of N runs.
-// Usage: import_bench NET.net.xml [runs]   -> one JSON line on stdout
+// Usage: import_bench NET.net.xml [runs]   -> one JSON line on stdout (warm: repeated runs
+//                                            in one process, memory already mapped)
+//        import_bench --once parse|import NET -> seconds, peak MB, edges of one cold run
 //        import_bench MAP.osm.pbf            -> time and peak memory of one OSM import
 #include <sys/resource.h>
 
@@ -14,13 +16,31 @@
 #include "importers/sumo_net.hpp"
 
 int main(int argc, char** argv) {
+    using clock = std::chrono::steady_clock;
+    // --once parse|import NET: one cold run in this fresh process (what a CLI call pays:
+    // file read, page faults and all); the script alternates both kinds and takes medians.
+    if (argc == 4 && std::string(argv[1]) == "--once") {
+        const auto t0 = clock::now();
+        std::size_t edges = 0;
+        if (std::string(argv[2]) == "parse") {
+            pugi::xml_document doc;
+            if (!doc.load_file(argv[3])) return 1;
+        } else {
+            routepref::importers::Diagnostics diag;
+            edges = routepref::importers::load_network(argv[3], {}, diag).num_edges();
+        }
+        rusage ru{};
+        getrusage(RUSAGE_SELF, &ru);
+        std::cout << std::chrono::duration<double>(clock::now() - t0).count() << " "
+                  << ru.ru_maxrss / 1024.0 << " " << edges << "\n";
+        return 0;
+    }
     if (argc < 2) {
         std::cerr << "usage: import_bench NET.net.xml [runs]\n";
         return 2;
     }
     const std::string path = argv[1];
     const int runs = argc > 2 ? std::atoi(argv[2]) : 7;
-    using clock = std::chrono::steady_clock;
     if (!path.ends_with(".net.xml")) {  // OSM: import time and peak memory of one fresh run
         const auto t0 = clock::now();
         routepref::importers::Diagnostics diag;

@@ -1,17 +1,33 @@
 #!/usr/bin/env bash
-# Import benchmark on the DRT network and a netgenerate 100x100 grid (about 40k edges).
+# Import benchmark on the DRT network and a netgenerate 100x100 grid (about 40k edges): our
+# SUMO import next to pugixml merely parsing the same file, side by side in one run.
+#  - cold: a fresh process per run (what one CLI call pays), 7 runs of each alternating, medians
+#  - warm: 7 runs of each in one process (allocations already mapped), medians
+# Then the Porto OSM import (time and peak memory) when ../shared/data is present.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export SUMO_HOME=/usr/share/sumo
+B=build/release/bench/import_bench
 out=build/bench-data; mkdir -p "$out"
 [ -f "$out/grid100.net.xml" ] || netgenerate --grid --grid.number 100 --grid.length 200 \
   --default.lanenumber 1 --no-internal-links -o "$out/grid100.net.xml" >/dev/null
 for net in /usr/share/sumo/tools/game/DRT/osm.net.xml "$out/grid100.net.xml"; do
-  build/release/bench/import_bench "$net" 7
+  for i in 1 2 3 4 5 6 7; do
+    echo "parse $($B --once parse "$net")"
+    echo "import $($B --once import "$net")"
+  done | /usr/bin/python3 -c '
+import sys, statistics, json
+rows = [l.split() for l in sys.stdin]
+med = lambda kind, col: statistics.median(float(r[col]) for r in rows if r[0] == kind)
+print(json.dumps({"net": sys.argv[1], "mode": "cold", "edges": int(rows[1][3]),
+  "import_s": med("import", 1), "pugixml_parse_s": med("parse", 1),
+  "ratio": med("import", 1) / med("parse", 1), "peak_rss_mb": med("import", 2),
+  "pugixml_peak_rss_mb": med("parse", 2)}))' "$net"
+  $B "$net" 7
 done
 porto=../shared/data/porto/porto_drive.osm.pbf
 if [ -f "$porto" ]; then
-  for i in 1 2 3; do build/release/bench/import_bench "$porto" 2>/dev/null; done
+  for i in 1 2 3; do $B "$porto" 2>/dev/null; done
 else
   echo "skipping the Porto OSM import: $porto is absent" >&2
 fi
