@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
     ni->callback([&] { run = [&] { return net_info(info); }; });
 
     RouteOptions ro;
-    auto* rt = app.add_subcommand("route", "Shortest route between two edges or points");
+    auto* rt = app.add_subcommand("route", "Fastest, shortest or most likely route(s) between two edges or points");
     rt->add_option("--net", ro.net, "network file (default with --model: the model's own)")
         ->check(CLI::ExistingFile);
     rt->add_option("--vclass", ro.vclass, "vehicle class")->capture_default_str();
