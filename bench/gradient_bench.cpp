@@ -12,8 +12,8 @@
 #include <sstream>
 
 #include "graph/shortest_path.hpp"
-#include "maxent/likelihood.hpp"
 #include "importers/sumo_net.hpp"
+#include "maxent/likelihood.hpp"
 #include "maxent/sampler.hpp"
 
 using namespace routepref;
@@ -33,9 +33,9 @@ int main(int argc, char** argv) {
     for (std::size_t e = 0; e < keep.size(); ++e) keep[e] = comp.component[e] == 0;
     const auto g = graph::induced_subgraph(full, keep);
 
-    const std::vector<std::string> names = {"travel_time", "length", "lanes", "traffic_light",
-                                            "class_residential", "turn_left", "turn_right",
-                                            "turn_uturn"};
+    const std::vector<std::string> names = {
+        "travel_time",       "length",    "lanes",      "traffic_light",
+        "class_residential", "turn_left", "turn_right", "turn_uturn"};
     const auto f = graph::compute_features(g, names);
     Eigen::VectorXd theta(8);
     theta << 0.1, 0.002, 0.05, 1.0, 0.8, 1.2, 0.4, 3.0;
@@ -47,7 +47,8 @@ int main(int argc, char** argv) {
     const auto trips = maxent::sample_trips(g, f, theta, so);
     const maxent::Likelihood lik(g, f, trips);
     std::size_t total_edges = 0, longest = 0;
-    for (const auto& t : trips) total_edges += t.edges.size(), longest = std::max(longest, t.edges.size());
+    for (const auto& t : trips)
+        total_edges += t.edges.size(), longest = std::max(longest, t.edges.size());
 
     using Clock = std::chrono::steady_clock;
     auto time_it = [&](int threads, maxent::Evaluation& ev) {
@@ -76,7 +77,8 @@ int main(int argc, char** argv) {
     inst["transition_features"] = nlohmann::json::array();
     for (std::size_t t = 0; t < g.num_transitions(); ++t) {
         const graph::TransitionIndex ti(static_cast<std::uint32_t>(t));
-        inst["transitions"].push_back({g.transition_source(ti).value(), g.transition_target(ti).value()});
+        inst["transitions"].push_back(
+            {g.transition_source(ti).value(), g.transition_target(ti).value()});
         std::vector<double> row(f.transition.row(t).data(),
                                 f.transition.row(t).data() + f.transition.cols());
         inst["transition_features"].push_back(row);
@@ -100,23 +102,24 @@ int main(int argc, char** argv) {
     // both factors once (8 B value + 4 B row index per nonzero); vectors are not counted.
     const double streamed =
         12.0 * static_cast<double>(ev1.factor_nonzeros) * static_cast<double>(ev1.solve_blocks);
-    nlohmann::json r = {{"net", argv[1]},
-                        {"states", g.num_edges()},
-                        {"transitions", g.num_transitions()},
-                        {"trips", trips.size()},
-                        {"destinations", lik.num_destinations()},
-                        {"mean_trip_edges", static_cast<double>(total_edges) / trips.size()},
-                        {"longest_trip_edges", longest},
-                        {"nll", ev1.nll},
-                        {"grad_edge", ge},
-                        {"grad_transition", gt},
-                        {"seconds_1_thread", one},
-                        {"seconds_all_threads", all},
-                        {"same_result_any_threads", ev1.nll == ev2.nll && ev1.gradient == ev2.gradient},
-                        {"scaled_destinations", ev1.scaled_destinations},
-                        {"factor_nonzeros", ev1.factor_nonzeros},
-                        {"solve_blocks", ev1.solve_blocks},
-                        {"factor_gb_streamed", streamed / 1e9},
-                        {"effective_gb_per_s_1_thread", streamed / 1e9 / one}};
+    nlohmann::json r = {
+        {"net", argv[1]},
+        {"states", g.num_edges()},
+        {"transitions", g.num_transitions()},
+        {"trips", trips.size()},
+        {"destinations", lik.num_destinations()},
+        {"mean_trip_edges", static_cast<double>(total_edges) / trips.size()},
+        {"longest_trip_edges", longest},
+        {"nll", ev1.nll},
+        {"grad_edge", ge},
+        {"grad_transition", gt},
+        {"seconds_1_thread", one},
+        {"seconds_all_threads", all},
+        {"same_result_any_threads", ev1.nll == ev2.nll && ev1.gradient == ev2.gradient},
+        {"scaled_destinations", ev1.scaled_destinations},
+        {"factor_nonzeros", ev1.factor_nonzeros},
+        {"solve_blocks", ev1.solve_blocks},
+        {"factor_gb_streamed", streamed / 1e9},
+        {"effective_gb_per_s_1_thread", streamed / 1e9 / one}};
     std::cout << r.dump() << "\n";
 }

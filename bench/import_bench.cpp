@@ -1,6 +1,7 @@
 // Import benchmark: time to read a SUMO network into RoadGraph next to pugixml merely parsing
-// the same file (pugixml load_file: read + parse, no walk; plain files only), measured side by side, medians of N runs.
-// Usage: import_bench NET.net.xml [runs]   -> one JSON line on stdout (warm: repeated runs
+// the same file (pugixml load_file: read + parse, no walk; plain files only), measured side by
+// side, medians of N runs. Usage: import_bench NET.net.xml [runs]   -> one JSON line on stdout
+// (warm: repeated runs
 //                                            in one process, memory already mapped)
 //        import_bench --once parse|import NET -> seconds, peak MB, edges of one cold run
 //        import_bench MAP.osm.pbf            -> time and peak memory of one OSM import
@@ -49,7 +50,8 @@ int main(int argc, char** argv) {
         rusage ru{};
         getrusage(RUSAGE_SELF, &ru);
         std::cout << "{\"net\": \"" << path << "\", \"edges\": " << g.num_edges()
-                  << ", \"import_s\": " << s << ", \"peak_rss_mb\": " << ru.ru_maxrss / 1024.0 << "}\n";
+                  << ", \"import_s\": " << s << ", \"peak_rss_mb\": " << ru.ru_maxrss / 1024.0
+                  << "}\n";
         return 0;
     }
     std::vector<double> ours, parse_only;
@@ -74,7 +76,8 @@ int main(int argc, char** argv) {
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
     std::cout << "{\"net\": \"" << path << "\", \"edges\": " << edges
-              << ", \"import_s\": " << median(ours) << ", \"pugixml_parse_s\": "
-              << median(parse_only) << ", \"ratio\": " << median(ours) / median(parse_only)
+              << ", \"import_s\": " << median(ours)
+              << ", \"pugixml_parse_s\": " << median(parse_only)
+              << ", \"ratio\": " << median(ours) / median(parse_only)
               << ", \"peak_rss_mb\": " << ru.ru_maxrss / 1024.0 << "}\n";
 }

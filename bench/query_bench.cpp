@@ -27,11 +27,13 @@ int main(int argc, char** argv) {
     for (std::uint32_t e = 0; e < g.num_edges(); ++e)
         if (comp.component[e] == 0) pool.push_back(e);
     const std::vector<std::string> names = {"travel_time", "traffic_light", "class_residential",
-                                            "turn_left", "turn_right", "turn_uturn"};
+                                            "turn_left",   "turn_right",    "turn_uturn"};
     const auto f = graph::compute_features(g, names);
-    const predict::RouteModel model(g, f, (Eigen::VectorXd(6) << 0.1, 1.0, 0.8, 1.2, 0.4, 3.0).finished());
-    predict::DestinationPredictor dest(g, model.edge_cost(), model.transition_cost(),
-                                       predict::DestinationPrior::from_counts(std::vector<double>(g.num_edges(), 0.0)));
+    const predict::RouteModel model(
+        g, f, (Eigen::VectorXd(6) << 0.1, 1.0, 0.8, 1.2, 0.4, 3.0).finished());
+    predict::DestinationPredictor dest(
+        g, model.edge_cost(), model.transition_cost(),
+        predict::DestinationPrior::from_counts(std::vector<double>(g.num_edges(), 0.0)));
     std::mt19937 rng(1);
     using Clock = std::chrono::steady_clock;
     std::vector<double> route_ms, dest_ms;
@@ -44,8 +46,9 @@ int main(int argc, char** argv) {
         if (!path) continue;
         route_edges += path->edges.size();
         // a partial trip: the first half of that route
-        std::vector<graph::EdgeIndex> partial(path->edges.begin(),
-                                              path->edges.begin() + std::max<std::size_t>(1, path->edges.size() / 2));
+        std::vector<graph::EdgeIndex> partial(
+            path->edges.begin(),
+            path->edges.begin() + std::max<std::size_t>(1, path->edges.size() / 2));
         t0 = Clock::now();
         const auto p = dest.posterior(partial);
         const auto top = predict::DestinationPredictor::top_k(p, 5);

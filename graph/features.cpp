@@ -72,8 +72,9 @@ void costs(const FeatureMatrices& features, const Eigen::VectorXd& theta,
     for (std::size_t c = 0; c < features.transition_columns.size(); ++c)
         tt[c] = theta[features.transition_columns[c]];
     edge_cost = features.edge * te;
-    transition_cost = features.transition.cols() ? Eigen::VectorXd(features.transition * tt)
-                                                 : Eigen::VectorXd::Zero(features.transition.rows());
+    transition_cost = features.transition.cols()
+                          ? Eigen::VectorXd(features.transition * tt)
+                          : Eigen::VectorXd::Zero(features.transition.rows());
 }
 
 }  // namespace routepref::graph

@@ -9,7 +9,7 @@ namespace routepref::graph {
 
 namespace {
 class Fnv1a {
-public:
+  public:
     void add(std::string_view s) {
         for (unsigned char c : s) m_h = (m_h ^ c) * 1099511628211ull;
         add_raw('\0');
@@ -22,7 +22,7 @@ public:
     }
     std::uint64_t value() const { return m_h; }
 
-private:
+  private:
     std::uint64_t m_h = 14695981039346656037ull;
 };
 }  // namespace

@@ -10,7 +10,7 @@ namespace routepref::graph {
 
 template <class Tag>
 class Index {
-public:
+  public:
     using value_type = std::uint32_t;
     static constexpr value_type kInvalid = std::numeric_limits<value_type>::max();
 
@@ -20,7 +20,7 @@ public:
     constexpr bool valid() const { return m_value != kInvalid; }
     constexpr auto operator<=>(const Index&) const = default;
 
-private:
+  private:
     value_type m_value = kInvalid;
 };
 

@@ -6,26 +6,40 @@ namespace routepref::graph {
 
 std::string_view to_string(RoadClass c) {
     switch (c) {
-        case RoadClass::motorway: return "motorway";
-        case RoadClass::trunk: return "trunk";
-        case RoadClass::primary: return "primary";
-        case RoadClass::secondary: return "secondary";
-        case RoadClass::tertiary: return "tertiary";
-        case RoadClass::unclassified: return "unclassified";
-        case RoadClass::residential: return "residential";
-        case RoadClass::living_street: return "living_street";
-        case RoadClass::service: return "service";
-        case RoadClass::other: return "other";
+        case RoadClass::motorway:
+            return "motorway";
+        case RoadClass::trunk:
+            return "trunk";
+        case RoadClass::primary:
+            return "primary";
+        case RoadClass::secondary:
+            return "secondary";
+        case RoadClass::tertiary:
+            return "tertiary";
+        case RoadClass::unclassified:
+            return "unclassified";
+        case RoadClass::residential:
+            return "residential";
+        case RoadClass::living_street:
+            return "living_street";
+        case RoadClass::service:
+            return "service";
+        case RoadClass::other:
+            return "other";
     }
     return "other";
 }
 
 std::string_view to_string(TurnClass t) {
     switch (t) {
-        case TurnClass::straight: return "straight";
-        case TurnClass::left: return "left";
-        case TurnClass::right: return "right";
-        case TurnClass::uturn: return "uturn";
+        case TurnClass::straight:
+            return "straight";
+        case TurnClass::left:
+            return "left";
+        case TurnClass::right:
+            return "right";
+        case TurnClass::uturn:
+            return "uturn";
     }
     return "straight";
 }
@@ -35,11 +49,16 @@ std::string_view to_string(TurnClass t) {
 // footways, rail and everything else is `other`.
 RoadClass road_class_from_type(std::string_view type, bool* known) {
     static constexpr std::pair<std::string_view, RoadClass> kTable[] = {
-        {"motorway", RoadClass::motorway},       {"trunk", RoadClass::trunk},
-        {"primary", RoadClass::primary},         {"secondary", RoadClass::secondary},
-        {"tertiary", RoadClass::tertiary},       {"unclassified", RoadClass::unclassified},
-        {"road", RoadClass::unclassified},       {"residential", RoadClass::residential},
-        {"living_street", RoadClass::living_street}, {"service", RoadClass::service},
+        {"motorway", RoadClass::motorway},
+        {"trunk", RoadClass::trunk},
+        {"primary", RoadClass::primary},
+        {"secondary", RoadClass::secondary},
+        {"tertiary", RoadClass::tertiary},
+        {"unclassified", RoadClass::unclassified},
+        {"road", RoadClass::unclassified},
+        {"residential", RoadClass::residential},
+        {"living_street", RoadClass::living_street},
+        {"service", RoadClass::service},
     };
     // SUMO may join types ("highway.service|railway.tram"): the first names the road.
     type = type.substr(0, type.find('|'));

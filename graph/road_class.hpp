@@ -34,8 +34,8 @@ std::string_view to_string(TurnClass t);
 RoadClass road_class_from_type(std::string_view type, bool* known = nullptr);
 
 constexpr std::array<RoadClass, kRoadClassCount> all_road_classes() {
-    return {RoadClass::motorway,    RoadClass::trunk,       RoadClass::primary,
-            RoadClass::secondary,   RoadClass::tertiary,    RoadClass::unclassified,
+    return {RoadClass::motorway,    RoadClass::trunk,         RoadClass::primary,
+            RoadClass::secondary,   RoadClass::tertiary,      RoadClass::unclassified,
             RoadClass::residential, RoadClass::living_street, RoadClass::service,
             RoadClass::other};
 }

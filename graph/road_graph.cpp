@@ -84,24 +84,22 @@ RoadGraph RoadGraphBuilder::build() && {
     g.m_index_of = std::move(m_index_of);
 
     // Sort transitions by (from, to) and merge duplicates: one transition per edge pair.
-    std::stable_sort(m_transitions.begin(), m_transitions.end(),
-                     [](const auto& a, const auto& b) {
-                         return std::tie(a.from, a.to) < std::tie(b.from, b.to);
-                     });
-    m_transitions.erase(std::unique(m_transitions.begin(), m_transitions.end(),
-                                    [](const auto& a, const auto& b) {
-                                        return a.from == b.from && a.to == b.to;
-                                    }),
-                        m_transitions.end());
+    std::stable_sort(m_transitions.begin(), m_transitions.end(), [](const auto& a, const auto& b) {
+        return std::tie(a.from, a.to) < std::tie(b.from, b.to);
+    });
+    m_transitions.erase(
+        std::unique(m_transitions.begin(), m_transitions.end(),
+                    [](const auto& a, const auto& b) { return a.from == b.from && a.to == b.to; }),
+        m_transitions.end());
     const std::size_t m = m_transitions.size();
     g.m_first_out.assign(n + 1, 0);
     for (const auto& t : m_transitions) {
         g.m_transition_source.push_back(t.from);
         g.m_transition_target.push_back(t.to);
         g.m_turn.push_back(t.turn);
-        g.m_turn_angle.push_back(t.angle ? *t.angle
-                                         : turn_angle_deg(g.shape_xy(EdgeIndex(t.from)),
-                                                          g.shape_xy(EdgeIndex(t.to))));
+        g.m_turn_angle.push_back(
+            t.angle ? *t.angle
+                    : turn_angle_deg(g.shape_xy(EdgeIndex(t.from)), g.shape_xy(EdgeIndex(t.to))));
         ++g.m_first_out[t.from + 1];
     }
     std::partial_sum(g.m_first_out.begin(), g.m_first_out.end(), g.m_first_out.begin());
@@ -199,16 +197,22 @@ RoadGraph parse_tiny_graph(std::string_view text) {
                 const auto eq = w[i].find('=');
                 if (eq == std::string::npos) fail("expected key=value, got '" + w[i] + "'");
                 const std::string key = w[i].substr(0, eq), value = w[i].substr(eq + 1);
-                if (key == "speed") e.speed_mps = parse_number(value, line);
-                else if (key == "lanes") e.lanes = static_cast<int>(parse_number(value, line));
-                else if (key == "priority") e.priority = static_cast<int>(parse_number(value, line));
-                else if (key == "light") e.traffic_light = parse_number(value, line) != 0;
-                else if (key == "length") e.length_m = parse_number(value, line);
+                if (key == "speed")
+                    e.speed_mps = parse_number(value, line);
+                else if (key == "lanes")
+                    e.lanes = static_cast<int>(parse_number(value, line));
+                else if (key == "priority")
+                    e.priority = static_cast<int>(parse_number(value, line));
+                else if (key == "light")
+                    e.traffic_light = parse_number(value, line) != 0;
+                else if (key == "length")
+                    e.length_m = parse_number(value, line);
                 else if (key == "class") {
                     bool known = false;
                     e.road_class = road_class_from_type(value, &known);
                     if (!known && value != "other") fail("unknown road class '" + value + "'");
-                } else fail("unknown key '" + key + "'");
+                } else
+                    fail("unknown key '" + key + "'");
             }
             shapes[e.id] = e.shape_xy;
             try {
@@ -230,11 +234,16 @@ RoadGraph parse_tiny_graph(std::string_view text) {
         if (!from || !to) fail("turn between unknown edges");
         const double angle = turn_angle_deg(shapes[t.from], shapes[t.to]);
         TurnClass cls = turn_class_from_angle(angle);
-        if (t.cls == "straight") cls = TurnClass::straight;
-        else if (t.cls == "left") cls = TurnClass::left;
-        else if (t.cls == "right") cls = TurnClass::right;
-        else if (t.cls == "uturn") cls = TurnClass::uturn;
-        else if (!t.cls.empty()) fail("unknown turn class '" + t.cls + "'");
+        if (t.cls == "straight")
+            cls = TurnClass::straight;
+        else if (t.cls == "left")
+            cls = TurnClass::left;
+        else if (t.cls == "right")
+            cls = TurnClass::right;
+        else if (t.cls == "uturn")
+            cls = TurnClass::uturn;
+        else if (!t.cls.empty())
+            fail("unknown turn class '" + t.cls + "'");
         builder.add_transition(*from, *to, cls, angle);
     }
     return std::move(builder).build();

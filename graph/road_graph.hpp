@@ -25,13 +25,13 @@ struct EdgeSpec {
     int lanes = 1;
     RoadClass road_class = RoadClass::other;
     int priority = 0;
-    bool traffic_light = false;  // a traffic light at the end of the edge
-    std::vector<XY> shape_xy;    // metres
+    bool traffic_light = false;        // a traffic light at the end of the edge
+    std::vector<XY> shape_xy;          // metres
     std::vector<LonLat> shape_lonlat;  // empty when the network is not geo-referenced
 };
 
 class RoadGraph {
-public:
+  public:
     std::size_t num_edges() const { return m_ids.size(); }
     std::size_t num_transitions() const { return m_transition_target.size(); }
     std::size_t num_junctions() const { return m_junction_ids.size(); }
@@ -71,7 +71,7 @@ public:
     double turn_angle_deg(TransitionIndex t) const { return m_turn_angle[t.value()]; }
     std::optional<TransitionIndex> find_transition(EdgeIndex from, EdgeIndex to) const;
 
-private:
+  private:
     friend class RoadGraphBuilder;
 
     std::vector<std::string> m_ids;
@@ -95,7 +95,7 @@ private:
 
 // Collects edges and transitions in any order and freezes them into a RoadGraph.
 class RoadGraphBuilder {
-public:
+  public:
     // Throws std::invalid_argument on a duplicate edge id.
     EdgeIndex add_edge(EdgeSpec spec);
     // A movement from one edge to the next; `turn_angle_deg` defaults to the geometric angle.
@@ -106,7 +106,7 @@ public:
     std::size_t num_edges() const { return m_edges.size(); }
     RoadGraph build() &&;
 
-private:
+  private:
     struct PendingTransition {
         std::uint32_t from, to;
         TurnClass turn;

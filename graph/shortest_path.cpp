@@ -71,8 +71,7 @@ Components strong_components(const RoadGraph& graph) {
     for (int r : raw) ++size[r];
     std::vector<std::uint32_t> order(c.count);
     for (std::uint32_t i = 0; i < c.count; ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(),
-                     [&](auto a, auto b) { return size[a] > size[b]; });
+    std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return size[a] > size[b]; });
     std::vector<std::uint32_t> rank(c.count);
     for (std::uint32_t i = 0; i < c.count; ++i) rank[order[i]] = i;
     c.component.resize(graph.num_edges());

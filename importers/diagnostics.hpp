@@ -10,7 +10,7 @@ namespace routepref::importers {
 
 // "FILE:LINE: what is wrong". line 0 means the problem is not tied to one line.
 class ParseError : public std::runtime_error {
-public:
+  public:
     ParseError(const std::string& file, std::size_t line, const std::string& what)
         : std::runtime_error(file + (line ? ":" + std::to_string(line) : std::string()) + ": " +
                              what),
@@ -19,13 +19,13 @@ public:
     const std::string& file() const { return m_file; }
     std::size_t line() const { return m_line; }
 
-private:
+  private:
     std::string m_file;
     std::size_t m_line;
 };
 
 class Diagnostics {
-public:
+  public:
     void warn(std::string message) {
         ++m_count;
         if (m_messages.size() < kKept) m_messages.push_back(std::move(message));
@@ -36,7 +36,7 @@ public:
 
     static constexpr std::size_t kKept = 50;
 
-private:
+  private:
     std::size_t m_count = 0;
     std::vector<std::string> m_messages;
 };

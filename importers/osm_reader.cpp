@@ -31,22 +31,20 @@ struct ClassDefaults {
 };
 ClassDefaults defaults_for(std::string_view highway) {
     static const std::map<std::string_view, ClassDefaults> kTable = {
-        {"motorway", {39.44, 2, 14}},       {"trunk", {27.78, 2, 13}},
-        {"primary", {27.78, 2, 12}},        {"secondary", {27.78, 1, 11}},
-        {"tertiary", {22.22, 1, 10}},       {"motorway_link", {22.22, 1, 9}},
-        {"trunk_link", {22.22, 1, 8}},      {"primary_link", {22.22, 1, 7}},
-        {"secondary_link", {22.22, 1, 6}},  {"tertiary_link", {22.22, 1, 5}},
-        {"unclassified", {13.89, 1, 4}},    {"residential", {13.89, 1, 3}},
-        {"living_street", {2.78, 1, 2}},    {"service", {5.56, 1, 1}},
+        {"motorway", {39.44, 2, 14}},      {"trunk", {27.78, 2, 13}},
+        {"primary", {27.78, 2, 12}},       {"secondary", {27.78, 1, 11}},
+        {"tertiary", {22.22, 1, 10}},      {"motorway_link", {22.22, 1, 9}},
+        {"trunk_link", {22.22, 1, 8}},     {"primary_link", {22.22, 1, 7}},
+        {"secondary_link", {22.22, 1, 6}}, {"tertiary_link", {22.22, 1, 5}},
+        {"unclassified", {13.89, 1, 4}},   {"residential", {13.89, 1, 3}},
+        {"living_street", {2.78, 1, 2}},   {"service", {5.56, 1, 1}},
         {"road", {13.89, 1, 1}},
     };
     const auto it = kTable.find(highway);
     return it == kTable.end() ? ClassDefaults{13.89, 1, 0} : it->second;
 }
 
-bool is_car_highway(std::string_view h) {
-    return defaults_for(h).priority > 0 || h == "road";
-}
+bool is_car_highway(std::string_view h) { return defaults_for(h).priority > 0 || h == "road"; }
 
 std::optional<double> number_prefix(std::string_view s, std::size_t* used) {
     double v = 0;
@@ -61,7 +59,7 @@ struct OsmWay {
     std::vector<std::int64_t> nodes;
     std::vector<LonLat> coords;
     std::string highway;
-    int oneway = 0;  // 1 along the way only, -1 against it only, 0 both
+    int oneway = 0;                       // 1 along the way only, -1 against it only, 0 both
     double speed_fwd = 0, speed_bwd = 0;  // m/s
     int lanes_fwd = 1, lanes_bwd = 1;
 };
@@ -72,7 +70,7 @@ struct Restriction {
 };
 
 class Collector : public osmium::handler::Handler {
-public:
+  public:
     Collector(const std::string& path, Diagnostics& diag) : m_path(path), m_diag(diag) {}
 
     void node(const osmium::Node& n) {
@@ -88,7 +86,8 @@ public:
         if (!highway || !is_car_highway(highway)) return;
         auto is = [&](const char* key, std::initializer_list<std::string_view> values) {
             const char* v = t[key];
-            return v && std::find(values.begin(), values.end(), std::string_view(v)) != values.end();
+            return v &&
+                   std::find(values.begin(), values.end(), std::string_view(v)) != values.end();
         };
         if (is("area", {"yes"})) return;
         const bool car_yes = is("motor_vehicle", {"yes", "designated", "permissive"}) ||
@@ -112,8 +111,10 @@ public:
         if (way.nodes.size() < 2) return;
 
         const std::string_view h = highway;
-        if (is("oneway", {"yes", "true", "1"})) way.oneway = 1;
-        else if (is("oneway", {"-1", "reverse"})) way.oneway = -1;
+        if (is("oneway", {"yes", "true", "1"}))
+            way.oneway = 1;
+        else if (is("oneway", {"-1", "reverse"}))
+            way.oneway = -1;
         else if (is("oneway", {"reversible", "alternating"})) {
             m_diag.warn("way " + std::to_string(w.id()) + ": oneway=" + t["oneway"] + ", skipped");
             return;
@@ -141,12 +142,14 @@ public:
             std::size_t used = 0;
             const auto n = number_prefix(v, &used);
             if (!n || *n < 1) {
-                m_diag.warn("way " + std::to_string(w.id()) + ": " + key + "=" + v + " not understood");
+                m_diag.warn("way " + std::to_string(w.id()) + ": " + key + "=" + v +
+                            " not understood");
                 return std::nullopt;
             }
             return static_cast<int>(*n);
         };
-        const auto lanes = count("lanes"), fwd = count("lanes:forward"), bwd = count("lanes:backward");
+        const auto lanes = count("lanes"), fwd = count("lanes:forward"),
+                   bwd = count("lanes:backward");
         if (way.oneway != 0) {
             way.lanes_fwd = way.lanes_bwd = lanes.value_or(d.lanes);
         } else {
@@ -170,13 +173,18 @@ public:
         bool via_way = false;
         for (const auto& m : r.members()) {
             const std::string_view role = m.role();
-            if (role == "from" && m.type() == osmium::item_type::way) res.from_way = m.ref();
-            else if (role == "to" && m.type() == osmium::item_type::way) res.to_way = m.ref();
-            else if (role == "via" && m.type() == osmium::item_type::node) res.via_node = m.ref();
-            else if (role == "via" && m.type() == osmium::item_type::way) via_way = true;
+            if (role == "from" && m.type() == osmium::item_type::way)
+                res.from_way = m.ref();
+            else if (role == "to" && m.type() == osmium::item_type::way)
+                res.to_way = m.ref();
+            else if (role == "via" && m.type() == osmium::item_type::node)
+                res.via_node = m.ref();
+            else if (role == "via" && m.type() == osmium::item_type::way)
+                via_way = true;
         }
         if (via_way) {
-            m_diag.warn("restriction " + std::to_string(r.id()) + ": via a way, not supported, skipped");
+            m_diag.warn("restriction " + std::to_string(r.id()) +
+                        ": via a way, not supported, skipped");
             return;
         }
         if (!res.from_way || !res.to_way || !res.via_node) {
@@ -190,7 +198,7 @@ public:
     std::vector<OsmWay> ways;
     std::vector<Restriction> restrictions;
 
-private:
+  private:
     void progress() {
         if (++m_objects % 2000000 == 0)
             std::cerr << m_path << ": " << m_objects / 1000000 << "M objects read\n";
@@ -227,7 +235,8 @@ std::optional<double> parse_maxspeed_kmh(std::string_view v) {
         }
         if (zone == "urban") return 50.0;
         if (zone == "rural") return country == "DE" ? 100.0 : country == "FR" ? 80.0 : 90.0;
-        if (zone == "motorway") return country == "DE" ? std::nullopt : std::optional<double>(120.0);
+        if (zone == "motorway")
+            return country == "DE" ? std::nullopt : std::optional<double>(120.0);
         if (zone == "trunk") return 100.0;
         if (zone == "living_street") return 20.0;
         return std::nullopt;
@@ -247,7 +256,8 @@ graph::RoadGraph read_osm(const std::string& path, const OsmOptions& options, Di
     const auto start = std::chrono::steady_clock::now();
     Collector collector(path, diag);
     try {
-        using Index = osmium::index::map::FlexMem<osmium::unsigned_object_id_type, osmium::Location>;
+        using Index =
+            osmium::index::map::FlexMem<osmium::unsigned_object_id_type, osmium::Location>;
         Index index;  // sparse for small extracts, dense for large ones
         osmium::handler::NodeLocationsForWays<Index> locations(index);
         locations.ignore_errors();  // a way's missing node is reported by the collector
@@ -327,14 +337,16 @@ graph::RoadGraph read_osm(const std::string& path, const OsmOptions& options, Di
 
     // Movements at every junction; then turn restrictions remove some.
     std::unordered_map<std::int64_t, std::vector<std::uint32_t>> starting_at;
-    for (std::uint32_t s = 0; s < segments.size(); ++s) starting_at[segments[s].from_node].push_back(s);
+    for (std::uint32_t s = 0; s < segments.size(); ++s)
+        starting_at[segments[s].from_node].push_back(s);
     std::set<std::pair<std::uint32_t, std::uint32_t>> moves;
     for (std::uint32_t s = 0; s < segments.size(); ++s) {
         const auto& in = segments[s];
         const auto& outs = starting_at[in.to_node];
         for (auto a : outs) {
             const auto& out = segments[a];
-            const bool reverse = out.way == in.way && out.segment == in.segment && out.forward != in.forward;
+            const bool reverse =
+                out.way == in.way && out.segment == in.segment && out.forward != in.forward;
             if (reverse && !options.allow_uturns && outs.size() > 1) continue;  // not a dead end
             moves.emplace(s, a);
         }
@@ -342,7 +354,8 @@ graph::RoadGraph read_osm(const std::string& path, const OsmOptions& options, Di
     for (const auto& r : collector.restrictions) {
         const auto from = edges_of_way.find(r.from_way), to = edges_of_way.find(r.to_way);
         if (from == edges_of_way.end() || to == edges_of_way.end()) {
-            diag.warn("restriction " + std::to_string(r.id) + ": its ways are not car roads here, skipped");
+            diag.warn("restriction " + std::to_string(r.id) +
+                      ": its ways are not car roads here, skipped");
             continue;
         }
         std::size_t applied = 0;
@@ -363,14 +376,17 @@ graph::RoadGraph read_osm(const std::string& path, const OsmOptions& options, Di
         std::vector<graph::XY> p = {xy(in.coords[in.coords.size() - 2]), xy(in.coords.back())};
         std::vector<graph::XY> q = {xy(out.coords[0]), xy(out.coords[1])};
         const double angle = graph::turn_angle_deg(p, q);
-        const bool reverse = out.way == in.way && out.segment == in.segment && out.forward != in.forward;
-        builder.add_transition(graph::EdgeIndex(s), graph::EdgeIndex(a),
-                               reverse ? graph::TurnClass::uturn : graph::turn_class_from_angle(angle), angle);
+        const bool reverse =
+            out.way == in.way && out.segment == in.segment && out.forward != in.forward;
+        builder.add_transition(
+            graph::EdgeIndex(s), graph::EdgeIndex(a),
+            reverse ? graph::TurnClass::uturn : graph::turn_class_from_angle(angle), angle);
     }
     if (collector.ways.size() > 100000)  // large files: say what took the time
         std::cerr << path << ": " << collector.ways.size() << " car ways, "
                   << collector.restrictions.size() << " turn restrictions, read in "
-                  << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() << " s\n";
+                  << std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()
+                  << " s\n";
     return std::move(builder).build();
 }
 

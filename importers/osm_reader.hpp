@@ -36,7 +36,8 @@ struct OsmOptions {
     bool allow_uturns = false;  // also at junctions that are not dead ends
 };
 
-graph::RoadGraph read_osm(const std::string& path, const OsmOptions& options, Diagnostics& diagnostics);
+graph::RoadGraph read_osm(const std::string& path, const OsmOptions& options,
+                          Diagnostics& diagnostics);
 
 // "50", "50 km/h", "30 mph", "10 knots", "walk", "PT:urban", "DE:zone30", "RU:living_street"...
 // nullopt for "none", "signals", "variable" and anything unreadable.

@@ -4,11 +4,11 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <memory>
 #include <pugixml.hpp>
-#include <cctype>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -76,7 +76,7 @@ void for_each_word(std::string_view s, F&& f) {
 
 // Geo-reference of a SUMO network: net = projected + netOffset; projected -> lon/lat by PROJ.
 class NetProjection {
-public:
+  public:
     NetProjection(const std::string& proj_parameter, XY offset) : m_offset(offset) {
         if (proj_parameter.empty() || proj_parameter == "!") return;
         m_ctx = proj_context_create();
@@ -101,14 +101,14 @@ public:
         return {proj_todeg(r.lp.lam), proj_todeg(r.lp.phi)};
     }
 
-private:
+  private:
     XY m_offset;
     PJ_CONTEXT* m_ctx = nullptr;
     PJ* m_pj = nullptr;
 };
 
 class Reader {
-public:
+  public:
     Reader(const std::string& path, const SumoNetOptions& options, Diagnostics& diagnostics)
         : m_path(path), m_options(options), m_diag(diagnostics) {}
 
@@ -132,7 +132,8 @@ public:
         read_location(net);
         for (pugi::xml_node j : net.children("junction")) {
             const std::string type = j.attribute("type").value();
-            if (type.starts_with("traffic_light")) m_traffic_lights.insert(j.attribute("id").value());
+            if (type.starts_with("traffic_light"))
+                m_traffic_lights.insert(j.attribute("id").value());
             m_junction_xy[j.attribute("id").value()] = {number(j, "x", 0.0), number(j, "y", 0.0)};
         }
         m_edges.reserve(static_cast<std::size_t>(
@@ -142,10 +143,10 @@ public:
         return std::move(m_builder).build();
     }
 
-private:
+  private:
     // What the reader knows of each edge of the file (kept in m_edges, keyed by id).
     struct EdgeInfo {
-        bool normal = false;            // not internal, crossing or walking area
+        bool normal = false;             // not internal, crossing or walking area
         std::vector<bool> lane_allowed;  // normal edges: which lanes the class may use
         graph::EdgeIndex index;          // valid when the edge was kept
     };
@@ -166,8 +167,8 @@ private:
         double v = 0;
         auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
         if (ec != std::errc() || p != s.data() + s.size() || !std::isfinite(v))
-            fail(n, std::string("<") + n.name() + "> attribute " + name + "=\"" +
-                        std::string(s) + "\" is not a number");
+            fail(n, std::string("<") + n.name() + "> attribute " + name + "=\"" + std::string(s) +
+                        "\" is not a number");
         return v;
     }
 
@@ -199,7 +200,8 @@ private:
             off = pts[0];
         }
         try {
-            m_projection = std::make_unique<NetProjection>(loc.attribute("projParameter").value(), off);
+            m_projection =
+                std::make_unique<NetProjection>(loc.attribute("projParameter").value(), off);
         } catch (const std::runtime_error& e) {
             fail(loc, e.what());
         }
@@ -231,7 +233,8 @@ private:
         for (pugi::xml_node lane : e.children("lane")) {
             const double index = number(lane, "index", static_cast<double>(lane_ok.size()));
             if (index != static_cast<double>(lane_ok.size()))
-                fail(lane, "lane index " + std::to_string(index) + " out of order in edge '" + id + "'");
+                fail(lane,
+                     "lane index " + std::to_string(index) + " out of order in edge '" + id + "'");
             lane_ok.push_back(allows(lane));
             if (lane_ok.back()) usable.push_back(lane);
         }
@@ -299,31 +302,40 @@ private:
         std::string_view from, to, from_lane_s, to_lane_s, dir;
         for (pugi::xml_attribute a : c.attributes()) {
             const std::string_view name = a.name();
-            if (name == "from") from = a.value();
-            else if (name == "to") to = a.value();
-            else if (name == "fromLane") from_lane_s = a.value();
-            else if (name == "toLane") to_lane_s = a.value();
-            else if (name == "dir") dir = a.value();
+            if (name == "from")
+                from = a.value();
+            else if (name == "to")
+                to = a.value();
+            else if (name == "fromLane")
+                from_lane_s = a.value();
+            else if (name == "toLane")
+                to_lane_s = a.value();
+            else if (name == "dir")
+                dir = a.value();
         }
         const EdgeInfo& a = lookup(c, from, "from", m_last_from);
         const EdgeInfo& b = lookup(c, to, "to", m_last_to);
         if (!a.normal || !b.normal) return;  // internal lanes
-        const double from_lane = from_lane_s.empty() ? -1 : parse_double(c, "fromLane", from_lane_s);
+        const double from_lane =
+            from_lane_s.empty() ? -1 : parse_double(c, "fromLane", from_lane_s);
         const double to_lane = to_lane_s.empty() ? -1 : parse_double(c, "toLane", to_lane_s);
         if (from_lane < 0 || from_lane >= a.lane_allowed.size())
             fail(c, "connection from '" + std::string(from) + "': no lane '" +
                         std::string(from_lane_s) + "'");
         if (to_lane < 0 || to_lane >= b.lane_allowed.size())
-            fail(c, "connection to '" + std::string(to) + "': no lane '" +
-                        std::string(to_lane_s) + "'");
+            fail(c, "connection to '" + std::string(to) + "': no lane '" + std::string(to_lane_s) +
+                        "'");
         if (!a.lane_allowed[static_cast<std::size_t>(from_lane)] ||
             !b.lane_allowed[static_cast<std::size_t>(to_lane)] || !a.index.valid() ||
             !b.index.valid())
             return;
         graph::TurnClass turn = graph::TurnClass::straight;
-        if (dir == "l" || dir == "L") turn = graph::TurnClass::left;
-        else if (dir == "r" || dir == "R") turn = graph::TurnClass::right;
-        else if (dir == "t") turn = graph::TurnClass::uturn;
+        if (dir == "l" || dir == "L")
+            turn = graph::TurnClass::left;
+        else if (dir == "r" || dir == "R")
+            turn = graph::TurnClass::right;
+        else if (dir == "t")
+            turn = graph::TurnClass::uturn;
         else if (dir != "s") {
             m_diag.warn("connection '" + std::string(from) + "' -> '" + std::string(to) +
                         "': dir '" + std::string(dir) + "', read as straight");

@@ -22,12 +22,14 @@ EdgeSequence resolve(const std::vector<std::string>& ids, const graph::RoadGraph
     seq.line = line;
     for (const auto& id : ids) {
         const auto e = g.find_edge(id);
-        if (!e) throw ParseError(path, line, "unknown edge '" + id + "' (not a car edge of the network)");
-        if (!seq.edges.empty() &&
-            !g.find_transition(graph::EdgeIndex(seq.edges.back()), *e))
-            throw ParseError(path, line, "no transition from '" +
-                                             g.edge_id(graph::EdgeIndex(seq.edges.back())) +
-                                             "' to '" + id + "'");
+        if (!e)
+            throw ParseError(path, line,
+                             "unknown edge '" + id + "' (not a car edge of the network)");
+        if (!seq.edges.empty() && !g.find_transition(graph::EdgeIndex(seq.edges.back()), *e))
+            throw ParseError(path, line,
+                             "no transition from '" +
+                                 g.edge_id(graph::EdgeIndex(seq.edges.back())) + "' to '" + id +
+                                 "'");
         seq.edges.push_back(e->value());
     }
     if (seq.edges.empty()) throw ParseError(path, line, "empty trip");
@@ -54,13 +56,16 @@ std::vector<EdgeSequence> read_trip_file(const std::string& path, const graph::R
     if (first != std::string::npos && text[first] == '<') {
         pugi::xml_document doc;
         const auto r = doc.load_buffer(text.data(), text.size());
-        if (!r) throw ParseError(path, line_at(text, r.offset), std::string("malformed XML: ") + r.description());
+        if (!r)
+            throw ParseError(path, line_at(text, r.offset),
+                             std::string("malformed XML: ") + r.description());
         for (pugi::xml_node v : doc.child("routes").children("vehicle")) {
             const pugi::xml_node route = v.child("route");
             if (!route)
-                throw ParseError(path, line_at(text, v.offset_debug()),
-                                 "vehicle '" + std::string(v.attribute("id").value()) +
-                                     "' has no <route> (routes referenced by id are not supported)");
+                throw ParseError(
+                    path, line_at(text, v.offset_debug()),
+                    "vehicle '" + std::string(v.attribute("id").value()) +
+                        "' has no <route> (routes referenced by id are not supported)");
             out.push_back(resolve(split_ids(route.attribute("edges").value()), g, path,
                                   line_at(text, route.offset_debug())));
         }

@@ -4,12 +4,11 @@
 
 #include <Eigen/Sparse>
 #include <Eigen/SparseLU>
-#include <memory>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 #include <queue>
 #include <stdexcept>
 
@@ -93,12 +92,14 @@ PassStatus DestinationSolver::backward(const Eigen::VectorXd& edge_cost,
         for (std::size_t i = 1; i < m_order.size(); ++i) {  // m_order[0] is the destination
             const auto k = m_order[i];
             double s = 0;
-            for (auto t = first_out[k]; t < first_out[k + 1]; ++t) s += m_policy[t] * m_w[targets[t]];
+            for (auto t = first_out[k]; t < first_out[k + 1]; ++t)
+                s += m_policy[t] * m_w[targets[t]];
             change = std::max(change, (s - m_w[k]) / s);
             m_w[k] = s;
         }
         if (!(change <= options.tolerance)) {
-            if (m_backward_sweeps >= options.max_sweeps || !(change < kInf)) return PassStatus::diverged;
+            if (m_backward_sweeps >= options.max_sweeps || !(change < kInf))
+                return PassStatus::diverged;
             for (std::uint32_t k : m_order)
                 if (m_w[k] > kOverflow) return PassStatus::diverged;
             continue;
@@ -155,7 +156,8 @@ Eigen::VectorXd path_features(const graph::RoadGraph& graph, const graph::Featur
                               std::span<const std::uint32_t> edges) {
     Eigen::VectorXd counts = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(f.size()));
     for (std::size_t i = 1; i < edges.size(); ++i) {
-        const auto t = graph.find_transition(graph::EdgeIndex(edges[i - 1]), graph::EdgeIndex(edges[i]));
+        const auto t =
+            graph.find_transition(graph::EdgeIndex(edges[i - 1]), graph::EdgeIndex(edges[i]));
         if (!t)
             throw std::invalid_argument("no transition from edge '" +
                                         graph.edge_id(graph::EdgeIndex(edges[i - 1])) + "' to '" +
@@ -163,7 +165,8 @@ Eigen::VectorXd path_features(const graph::RoadGraph& graph, const graph::Featur
         for (std::size_t c = 0; c < f.edge_columns.size(); ++c)
             counts[f.edge_columns[c]] += f.edge(edges[i], static_cast<Eigen::Index>(c));
         for (std::size_t c = 0; c < f.transition_columns.size(); ++c)
-            counts[f.transition_columns[c]] += f.transition(t->value(), static_cast<Eigen::Index>(c));
+            counts[f.transition_columns[c]] +=
+                f.transition(t->value(), static_cast<Eigen::Index>(c));
     }
     return counts;
 }
@@ -179,7 +182,8 @@ Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatric
         if (edges.empty()) throw std::invalid_argument("trip " + std::to_string(i) + " is empty");
         for (auto e : edges)
             if (e >= graph.num_edges())
-                throw std::invalid_argument("trip " + std::to_string(i) + ": edge index out of range");
+                throw std::invalid_argument("trip " + std::to_string(i) +
+                                            ": edge index out of range");
         if (edges.size() < 2) continue;  // origin == destination: probability 1, no information
         const auto d = edges.back();
         if (std::find(edges.begin(), edges.end() - 1, d) != edges.end() - 1)
@@ -199,8 +203,10 @@ Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatric
         ++m_num_trips;
         auto it = std::find_if(dest.origins.begin(), dest.origins.end(),
                                [&](const auto& o) { return o.first == edges.front(); });
-        if (it == dest.origins.end()) dest.origins.emplace_back(edges.front(), 1.0);
-        else it->second += 1;
+        if (it == dest.origins.end())
+            dest.origins.emplace_back(edges.front(), 1.0);
+        else
+            it->second += 1;
     }
     for (auto& [d, dest] : by_destination) m_destinations.push_back(std::move(dest));
 }
@@ -250,7 +256,9 @@ Evaluation Likelihood::evaluate(const Eigen::VectorXd& theta, int threads,
     entries.reserve(static_cast<std::size_t>(n) + nt);
     for (Eigen::Index e = 0; e < n; ++e) entries.emplace_back(e, e, 1.0);
     for (std::size_t t = 0; t < nt; ++t) {
-        sources[t] = m_graph.transition_source(graph::TransitionIndex(static_cast<std::uint32_t>(t))).value();
+        sources[t] =
+            m_graph.transition_source(graph::TransitionIndex(static_cast<std::uint32_t>(t)))
+                .value();
         m[t] = std::exp(-(transition_cost[t] + edge_cost[targets[t]]));
         entries.emplace_back(sources[t], targets[t], -m[t]);
     }
@@ -281,9 +289,11 @@ Evaluation Likelihood::evaluate(const Eigen::VectorXd& theta, int threads,
             const double c = moves(t);
             if (c == 0) continue;
             for (std::size_t j = 0; j < m_features.edge_columns.size(); ++j)
-                expected[m_features.edge_columns[j]] += c * fe(targets[t], static_cast<Eigen::Index>(j));
+                expected[m_features.edge_columns[j]] +=
+                    c * fe(targets[t], static_cast<Eigen::Index>(j));
             for (std::size_t j = 0; j < m_features.transition_columns.size(); ++j)
-                expected[m_features.transition_columns[j]] += c * ft(t, static_cast<Eigen::Index>(j));
+                expected[m_features.transition_columns[j]] +=
+                    c * ft(t, static_cast<Eigen::Index>(j));
         }
     };
 
@@ -359,7 +369,8 @@ Evaluation Likelihood::evaluate(const Eigen::VectorXd& theta, int threads,
     result.trips = m_num_trips;
     result.gradient = Eigen::VectorXd::Zero(k);
     if (factorised) {
-        result.factor_nonzeros = static_cast<std::size_t>(lu.nnzL() + lu.nnzU() + lu_t.nnzL() + lu_t.nnzU());
+        result.factor_nonzeros =
+            static_cast<std::size_t>(lu.nnzL() + lu.nnzU() + lu_t.nnzL() + lu_t.nnzU());
         result.solve_blocks = n_blocks;
     }
     for (std::size_t i = 0; i < nd; ++i) {  // fixed order: same sums for any thread count

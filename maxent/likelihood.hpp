@@ -61,7 +61,7 @@ enum class PassStatus { converged, diverged };
 
 // Backward and forward passes for one destination. Reusable: buffers are sized once.
 class DestinationSolver {
-public:
+  public:
     explicit DestinationSolver(const graph::RoadGraph& graph);
 
     // Move costs: transition_cost[t] + edge_cost[target(t)]. Must be >= 0.
@@ -84,7 +84,7 @@ public:
     // Edges that can reach the destination, in increasing potential.
     const std::vector<std::uint32_t>& order() const { return m_order; }
 
-private:
+  private:
     const graph::RoadGraph& m_graph;
     std::uint32_t m_destination = 0;
     std::vector<double> m_pot, m_w, m_x, m_seed, m_policy, m_moves, m_move_cost;
@@ -95,20 +95,20 @@ private:
 };
 
 struct Evaluation {
-    double nll = 0;              // sum over trips; +inf when diverged
-    Eigen::VectorXd gradient;    // d nll / d theta
+    double nll = 0;            // sum over trips; +inf when diverged
+    Eigen::VectorXd gradient;  // d nll / d theta
     bool diverged = false;
     std::size_t trips = 0;
     std::size_t scaled_destinations = 0;  // solved by the scaled passes (see evaluate())
-    std::size_t factor_nonzeros = 0;      // nonzeros of the L and U factors of I - M and its transpose
-    std::size_t solve_blocks = 0;         // blocks of right-hand sides solved with them
+    std::size_t factor_nonzeros = 0;  // nonzeros of the L and U factors of I - M and its transpose
+    std::size_t solve_blocks = 0;     // blocks of right-hand sides solved with them
 };
 
 // The likelihood of a fixed set of trips on a fixed graph and feature set. Trips are
 // validated once (consecutive edges must be transitions; the destination must not appear
 // before the end): std::invalid_argument names the bad trip.
 class Likelihood {
-public:
+  public:
     Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
                const std::vector<Trip>& trips);
 
@@ -122,7 +122,7 @@ public:
     // Observed feature counts summed over all trips (ordered as features.names).
     const Eigen::VectorXd& observed_total() const { return m_observed_total; }
 
-private:
+  private:
     struct Destination {
         std::uint32_t edge;
         std::vector<std::pair<std::uint32_t, double>> origins;  // (origin, trips)

@@ -60,7 +60,8 @@ PassStatus OriginSolver::solve(const Eigen::VectorXd& edge_cost,
             double s = a == origin ? 1.0 : 0.0;
             for (auto i = first_in[a]; i < first_in[a + 1]; ++i) {
                 const auto t = in_t[i];
-                s += m_weight[t] * m_x[m_graph.transition_source(graph::TransitionIndex(t)).value()];
+                s +=
+                    m_weight[t] * m_x[m_graph.transition_source(graph::TransitionIndex(t)).value()];
             }
             change = std::max(change, (s - m_x[a]) / s);
             m_x[a] = s;

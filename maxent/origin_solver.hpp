@@ -18,7 +18,7 @@
 namespace routepref::maxent {
 
 class OriginSolver {
-public:
+  public:
     explicit OriginSolver(const graph::RoadGraph& graph);
 
     // Fills log_paths()[a] = log G(origin, a); -inf where a cannot be reached.
@@ -28,7 +28,7 @@ public:
     // Edges reachable from the origin, in settle order.
     const std::vector<std::uint32_t>& order() const { return m_order; }
 
-private:
+  private:
     const graph::RoadGraph& m_graph;
     std::vector<double> m_pot, m_x, m_weight, m_log;
     std::vector<std::uint32_t> m_order;

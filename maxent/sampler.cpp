@@ -10,9 +10,10 @@
 
 namespace routepref::maxent {
 
-std::vector<std::uint32_t> sample_path(const graph::RoadGraph& graph, const DestinationSolver& solver,
-                                       std::uint32_t origin, std::uint32_t destination,
-                                       std::mt19937_64& rng, std::size_t max_edges) {
+std::vector<std::uint32_t> sample_path(const graph::RoadGraph& graph,
+                                       const DestinationSolver& solver, std::uint32_t origin,
+                                       std::uint32_t destination, std::mt19937_64& rng,
+                                       std::size_t max_edges) {
     std::uniform_real_distribution<double> u(0.0, 1.0);
     const auto first_out = graph.first_out();
     const auto targets = graph.transition_targets();
@@ -35,8 +36,8 @@ std::vector<std::uint32_t> sample_path(const graph::RoadGraph& graph, const Dest
 }
 
 std::vector<Trip> sample_trips(const graph::RoadGraph& graph,
-                               const graph::FeatureMatrices& features,
-                               const Eigen::VectorXd& theta, const SampleOptions& options) {
+                               const graph::FeatureMatrices& features, const Eigen::VectorXd& theta,
+                               const SampleOptions& options) {
     Eigen::VectorXd edge_cost, transition_cost;
     graph::costs(features, theta, edge_cost, transition_cost);
     if ((edge_cost.array() < 0).any() || (transition_cost.array() < 0).any())
@@ -65,8 +66,8 @@ std::vector<Trip> sample_trips(const graph::RoadGraph& graph,
                 o = pool[pick(rng)], d = pool[pick(rng)];
                 const auto a = graph.shape_xy(graph::EdgeIndex(o)).front();
                 const auto b = graph.shape_xy(graph::EdgeIndex(d)).back();
-                if (o != d && (std::hypot(a.x - b.x, a.y - b.y) >= options.min_distance_m ||
-                               attempt > 1000))
+                if (o != d &&
+                    (std::hypot(a.x - b.x, a.y - b.y) >= options.min_distance_m || attempt > 1000))
                     break;
             }
             if (solver.backward(edge_cost, transition_cost, d) != PassStatus::converged) {

@@ -22,14 +22,15 @@ struct SampleOptions {
 
 // One path drawn from the policy of `solver`'s last backward pass, from `origin` until the
 // pass's destination is reached; empty if it has not arrived after `max_edges` edges.
-std::vector<std::uint32_t> sample_path(const graph::RoadGraph& graph, const DestinationSolver& solver,
-                                       std::uint32_t origin, std::uint32_t destination,
-                                       std::mt19937_64& rng, std::size_t max_edges);
+std::vector<std::uint32_t> sample_path(const graph::RoadGraph& graph,
+                                       const DestinationSolver& solver, std::uint32_t origin,
+                                       std::uint32_t destination, std::mt19937_64& rng,
+                                       std::size_t max_edges);
 
 // Throws std::runtime_error if theta makes the passes diverge. Trip i depends only on
 // (seed, i), so the result is the same for any thread count.
 std::vector<Trip> sample_trips(const graph::RoadGraph& graph,
-                               const graph::FeatureMatrices& features,
-                               const Eigen::VectorXd& theta, const SampleOptions& options);
+                               const graph::FeatureMatrices& features, const Eigen::VectorXd& theta,
+                               const SampleOptions& options);
 
 }  // namespace routepref::maxent

@@ -12,10 +12,14 @@ namespace routepref::maxent {
 
 std::string to_string(TrainStatus s) {
     switch (s) {
-        case TrainStatus::converged: return "converged";
-        case TrainStatus::iteration_limit: return "iteration_limit";
-        case TrainStatus::line_search_failed: return "line_search_failed";
-        case TrainStatus::numerical_problem: return "numerical_problem";
+        case TrainStatus::converged:
+            return "converged";
+        case TrainStatus::iteration_limit:
+            return "iteration_limit";
+        case TrainStatus::line_search_failed:
+            return "line_search_failed";
+        case TrainStatus::numerical_problem:
+            return "numerical_problem";
     }
     return "numerical_problem";
 }
@@ -26,7 +30,7 @@ using Clock = std::chrono::steady_clock;
 
 // The per-trip loss as a function of u = theta * scale, for LBFGSpp.
 class Objective {
-public:
+  public:
     Objective(const Likelihood& lik, const Eigen::VectorXd& scale, const TrainOptions& options)
         : m_lik(lik), m_scale(scale), m_options(options), m_start(Clock::now()) {}
 
@@ -66,13 +70,11 @@ public:
                                 << std::setprecision(3) << grad.norm() << "  "
                                 << std::setprecision(3) << seconds() << " s\n";
     }
-    double seconds() const {
-        return std::chrono::duration<double>(Clock::now() - m_start).count();
-    }
+    double seconds() const { return std::chrono::duration<double>(Clock::now() - m_start).count(); }
     int evaluations() const { return m_evaluations; }
     double last_nll() const { return m_last_nll; }
 
-private:
+  private:
     const Likelihood& m_lik;
     Eigen::VectorXd m_scale;
     const TrainOptions& m_options;
@@ -87,7 +89,7 @@ private:
 // finite there, then search in [0, that step] only (see trainer.hpp for why that is safe).
 template <typename Scalar>
 class GuardedLineSearch {
-public:
+  public:
     using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
 
     template <typename Foo>
@@ -99,7 +101,8 @@ public:
             Vector trial = xp + step * drt;
             Vector g(grad.size());
             if (std::isfinite(f(trial, g))) break;
-            if (halvings >= 60) throw std::runtime_error("no convergent step along the search direction");
+            if (halvings >= 60)
+                throw std::runtime_error("no convergent step along the search direction");
             step /= 2;
             limit = step;
         }
@@ -147,7 +150,8 @@ TrainResult train(const Likelihood& likelihood, const TrainOptions& options) {
     param.max_linesearch = 40;
     LBFGSpp::LBFGSBSolver<double, GuardedLineSearch> solver(param);
     const Eigen::VectorXd lb = Eigen::VectorXd::Zero(k);
-    const Eigen::VectorXd ub = Eigen::VectorXd::Constant(k, std::numeric_limits<double>::infinity());
+    const Eigen::VectorXd ub =
+        Eigen::VectorXd::Constant(k, std::numeric_limits<double>::infinity());
     try {
         result.iterations = solver.minimize(objective, u, fx, lb, ub);
         Eigen::VectorXd g(k);

@@ -24,9 +24,9 @@ enum class TrainStatus { converged, iteration_limit, line_search_failed, numeric
 std::string to_string(TrainStatus s);
 
 struct TrainOptions {
-    double l2 = 0;            // lambda, in theta units, on the summed NLL
+    double l2 = 0;  // lambda, in theta units, on the summed NLL
     int max_iterations = 200;
-    double epsilon = 1e-6;    // projected gradient norm (of the per-trip loss, in u) at convergence
+    double epsilon = 1e-6;  // projected gradient norm (of the per-trip loss, in u) at convergence
     int threads = 0;
     std::ostream* progress = nullptr;  // iteration, loss, gradient norm, seconds
 };
@@ -37,8 +37,8 @@ struct TrainResult {
     Eigen::VectorXd theta;
     int iterations = 0;
     int evaluations = 0;
-    double loss = 0;             // per trip, with the L2 term
-    double nll_per_trip = 0;     // without it
+    double loss = 0;          // per trip, with the L2 term
+    double nll_per_trip = 0;  // without it
     double projected_gradient_norm = 0;
     double seconds = 0;
 };

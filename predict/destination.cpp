@@ -60,7 +60,8 @@ std::vector<double> DestinationPredictor::posterior(const std::vector<EdgeIndex>
         throw std::runtime_error("the model's partition function diverges");
     const std::vector<double>* log_b = &m_from_a.log_paths();
     if (b != a) {
-        if (m_from_b.solve(m_edge_cost, m_transition_cost, b.value()) != maxent::PassStatus::converged)
+        if (m_from_b.solve(m_edge_cost, m_transition_cost, b.value()) !=
+            maxent::PassStatus::converged)
             throw std::runtime_error("the model's partition function diverges");
         log_b = &m_from_b.log_paths();
     }
@@ -81,7 +82,8 @@ std::vector<double> DestinationPredictor::posterior(const std::vector<EdgeIndex>
     return p;
 }
 
-std::vector<std::pair<EdgeIndex, double>> DestinationPredictor::top_k(const std::vector<double>& p, int k) {
+std::vector<std::pair<EdgeIndex, double>> DestinationPredictor::top_k(const std::vector<double>& p,
+                                                                      int k) {
     std::vector<std::uint32_t> idx(p.size());
     std::iota(idx.begin(), idx.end(), 0u);
     const auto m = std::min<std::size_t>(static_cast<std::size_t>(std::max(k, 0)), idx.size());
@@ -100,7 +102,8 @@ std::vector<Area> DestinationPredictor::areas(const std::vector<double>& p, doub
     for (std::size_t e = 0; e < p.size(); ++e) {
         if (p[e] <= 0) continue;
         const auto xy = m_mid_xy[e];
-        auto& c = cells[{static_cast<int>(std::floor(xy.x / cell_m)), static_cast<int>(std::floor(xy.y / cell_m))}];
+        auto& c = cells[{static_cast<int>(std::floor(xy.x / cell_m)),
+                         static_cast<int>(std::floor(xy.y / cell_m))}];
         const double lon = m_graph.geo_referenced() ? m_mid_lonlat[e].lon : xy.x;
         const double lat = m_graph.geo_referenced() ? m_mid_lonlat[e].lat : xy.y;
         c.mass += p[e], c.x += p[e] * lon, c.y += p[e] * lat;

@@ -26,7 +26,7 @@ struct Area {
 };
 
 class DestinationPredictor {
-public:
+  public:
     DestinationPredictor(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_cost,
                          const Eigen::VectorXd& transition_cost, DestinationPrior prior);
 
@@ -35,14 +35,15 @@ public:
     std::vector<double> posterior(const std::vector<graph::EdgeIndex>& partial);
 
     // The k most probable destination edges of a posterior.
-    static std::vector<std::pair<graph::EdgeIndex, double>> top_k(const std::vector<double>& p, int k);
+    static std::vector<std::pair<graph::EdgeIndex, double>> top_k(const std::vector<double>& p,
+                                                                  int k);
     // The posterior mass grouped into square cells of `cell_m` metres, most probable first.
     std::vector<Area> areas(const std::vector<double>& p, double cell_m) const;
     // Centroid (xy, metres) of the posterior mass over the edges' midpoints.
     graph::XY centroid_xy(const std::vector<double>& p) const;
     graph::XY midpoint_xy(graph::EdgeIndex e) const { return m_mid_xy[e.value()]; }
 
-private:
+  private:
     const graph::RoadGraph& m_graph;
     const Eigen::VectorXd& m_edge_cost;
     const Eigen::VectorXd& m_transition_cost;

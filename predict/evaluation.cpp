@@ -41,7 +41,8 @@ RouteMetrics evaluate_routes(const graph::RoadGraph& g, const std::string& metho
         m.share_90 += match >= 0.9;
         m.exact += p && p->edges == truth;
         if (model_for_nll)
-            nll += model_for_nll->cost(truth) + model_for_nll->log_partition(truth.front(), truth.back());
+            nll += model_for_nll->cost(truth) +
+                   model_for_nll->log_partition(truth.front(), truth.back());
         ++m.trips;
     }
     if (m.trips) {

@@ -38,7 +38,8 @@ struct DestinationMetrics {
     std::size_t trips = 0;
 };
 
-using RoutePredictor = std::function<std::optional<graph::Path>(graph::EdgeIndex, graph::EdgeIndex)>;
+using RoutePredictor =
+    std::function<std::optional<graph::Path>(graph::EdgeIndex, graph::EdgeIndex)>;
 
 // Distance match of one predicted route against the true one.
 double distance_match(const graph::RoadGraph& g, const std::vector<graph::EdgeIndex>& truth,

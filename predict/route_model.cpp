@@ -1,13 +1,13 @@
 #include "predict/route_model.hpp"
 
-#include "maxent/sampler.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
 #include <set>
 #include <stdexcept>
+
+#include "maxent/sampler.hpp"
 
 namespace routepref::predict {
 
@@ -56,7 +56,8 @@ std::optional<graph::Path> RouteModel::most_likely(EdgeIndex from, EdgeIndex to)
 
 double RouteModel::log_partition(EdgeIndex from, EdgeIndex to) const {
     maxent::DestinationSolver solver(m_graph);
-    if (solver.backward(m_edge_cost, m_transition_cost, to.value()) != maxent::PassStatus::converged)
+    if (solver.backward(m_edge_cost, m_transition_cost, to.value()) !=
+        maxent::PassStatus::converged)
         throw std::runtime_error("the model's partition function diverges");
     return solver.log_z(from.value());
 }
@@ -86,7 +87,8 @@ std::vector<ScoredRoute> RouteModel::alternatives(EdgeIndex from, EdgeIndex to, 
     const auto best = most_likely(from, to);
     if (!best || k <= 0) return out;
     maxent::DestinationSolver solver(m_graph);
-    if (solver.backward(m_edge_cost, m_transition_cost, to.value()) != maxent::PassStatus::converged)
+    if (solver.backward(m_edge_cost, m_transition_cost, to.value()) !=
+        maxent::PassStatus::converged)
         throw std::runtime_error("the model's partition function diverges");
     const double log_z = solver.log_z(from.value());
     auto score = [&](std::vector<EdgeIndex> edges) {
@@ -118,9 +120,10 @@ std::vector<ScoredRoute> RouteModel::alternatives(EdgeIndex from, EdgeIndex to, 
 }
 
 std::vector<std::pair<EdgeIndex, double>> RouteModel::next_edge_probabilities(EdgeIndex at,
-                                                                             EdgeIndex to) const {
+                                                                              EdgeIndex to) const {
     maxent::DestinationSolver solver(m_graph);
-    if (solver.backward(m_edge_cost, m_transition_cost, to.value()) != maxent::PassStatus::converged)
+    if (solver.backward(m_edge_cost, m_transition_cost, to.value()) !=
+        maxent::PassStatus::converged)
         throw std::runtime_error("the model's partition function diverges");
     std::vector<std::pair<EdgeIndex, double>> out;
     const auto first_out = m_graph.first_out();

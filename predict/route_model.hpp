@@ -27,7 +27,7 @@ struct ScoredRoute {
 };
 
 class RouteModel {
-public:
+  public:
     // theta is ordered as features.names. Throws std::invalid_argument on negative costs.
     RouteModel(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
                const Eigen::VectorXd& theta);
@@ -48,12 +48,12 @@ public:
     std::vector<ScoredRoute> alternatives(graph::EdgeIndex from, graph::EdgeIndex to, int k,
                                           std::uint64_t seed = 1) const;
     // P(next edge | at edge `at`, heading for `to`), over the transitions out of `at`.
-    std::vector<std::pair<graph::EdgeIndex, double>> next_edge_probabilities(graph::EdgeIndex at,
-                                                                             graph::EdgeIndex to) const;
+    std::vector<std::pair<graph::EdgeIndex, double>> next_edge_probabilities(
+        graph::EdgeIndex at, graph::EdgeIndex to) const;
     // Lower bound on the cost per metre of straight-line distance (for A*).
     double cost_per_metre_bound() const { return m_cost_per_metre; }
 
-private:
+  private:
     graph::Heuristic heuristic(graph::EdgeIndex to) const;
 
     const graph::RoadGraph& m_graph;

@@ -11,7 +11,7 @@ namespace {
 
 // RAII prepared statement with typed binds.
 class Statement {
-public:
+  public:
     Statement(sqlite3* db, const char* sql) : m_db(db) {
         if (sqlite3_prepare_v2(db, sql, -1, &m_stmt, nullptr) != SQLITE_OK)
             throw StoreError(std::string("SQL error: ") + sqlite3_errmsg(db) + " in: " + sql);
@@ -66,9 +66,10 @@ public:
         return v;
     }
 
-private:
+  private:
     void check(int rc) {
-        if (rc != SQLITE_OK) throw StoreError(std::string("SQL bind error: ") + sqlite3_errmsg(m_db));
+        if (rc != SQLITE_OK)
+            throw StoreError(std::string("SQL bind error: ") + sqlite3_errmsg(m_db));
     }
     sqlite3* m_db;
     sqlite3_stmt* m_stmt = nullptr;
@@ -112,7 +113,8 @@ std::string split_for(const std::string& key) {
     std::uint64_t h = 14695981039346656037ull;
     for (unsigned char c : key) h = (h ^ c) * 1099511628211ull;
     // splitmix64 finaliser: the low digit of FNV alone is poorly mixed
-    h ^= h >> 30, h *= 0xbf58476d1ce4e5b9ull, h ^= h >> 27, h *= 0x94d049bb133111ebull, h ^= h >> 31;
+    h ^= h >> 30, h *= 0xbf58476d1ce4e5b9ull, h ^= h >> 27, h *= 0x94d049bb133111ebull,
+        h ^= h >> 31;
     const auto bucket = h % 10;
     return bucket < 8 ? "train" : bucket == 8 ? "validation" : "test";
 }
@@ -185,8 +187,9 @@ std::int64_t Database::network(const std::string& path, const std::string& finge
             id = find.integer(0);
             return;
         }
-        Statement add(m_db,
-                      "INSERT INTO networks (path, fingerprint, edges, transitions) VALUES (?, ?, ?, ?)");
+        Statement add(
+            m_db,
+            "INSERT INTO networks (path, fingerprint, edges, transitions) VALUES (?, ?, ?, ?)");
         add.bind(1, path).bind(2, fingerprint).bind(3, static_cast<std::int64_t>(edges));
         add.bind(4, static_cast<std::int64_t>(transitions));
         add.step();
@@ -197,12 +200,15 @@ std::int64_t Database::network(const std::string& path, const std::string& finge
 
 std::size_t Database::add_trips(std::int64_t network_id, const std::vector<TripRow>& trips) {
     transaction([&] {
-        Statement add(m_db,
-                      "INSERT INTO trips (network_id, edges, times, source, split) VALUES (?, ?, ?, ?, ?)");
+        Statement add(
+            m_db,
+            "INSERT INTO trips (network_id, edges, times, source, split) VALUES (?, ?, ?, ?, ?)");
         for (const auto& t : trips) {
             add.bind(1, network_id).bind(2, nlohmann::json(t.edges).dump());
-            if (t.times.empty()) add.bind_null(3);
-            else add.bind(3, nlohmann::json(t.times).dump());
+            if (t.times.empty())
+                add.bind_null(3);
+            else
+                add.bind(3, nlohmann::json(t.times).dump());
             add.bind(4, t.source).bind(5, t.split);
             add.step();
             add.reset();
@@ -211,7 +217,8 @@ std::size_t Database::add_trips(std::int64_t network_id, const std::vector<TripR
     return trips.size();
 }
 
-std::vector<TripRow> Database::trips(const std::string& fingerprint, const std::string& split) const {
+std::vector<TripRow> Database::trips(const std::string& fingerprint,
+                                     const std::string& split) const {
     Statement q(m_db,
                 "SELECT t.id, t.edges, t.times, t.source, t.split FROM trips t JOIN networks n "
                 "ON n.id = t.network_id WHERE n.fingerprint = ? AND (? = '' OR t.split = ?) "

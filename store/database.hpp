@@ -16,7 +16,7 @@ struct sqlite3;
 namespace routepref::store {
 
 class StoreError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
@@ -43,7 +43,7 @@ struct ModelRow {
 std::string split_for(const std::string& key);
 
 class Database {
-public:
+  public:
     static constexpr int kSchemaVersion = 1;
 
     // Opens (creating if needed) and migrates to kSchemaVersion. Refuses a newer schema.
@@ -56,8 +56,8 @@ public:
     void transaction(const std::function<void()>& f);
 
     // The id of the network with this fingerprint, inserting it if new.
-    std::int64_t network(const std::string& path, const std::string& fingerprint,
-                         std::size_t edges, std::size_t transitions);
+    std::int64_t network(const std::string& path, const std::string& fingerprint, std::size_t edges,
+                         std::size_t transitions);
     // Adds trips of a network in one transaction; returns how many were added.
     std::size_t add_trips(std::int64_t network_id, const std::vector<TripRow>& trips);
     // Trips of the network with this fingerprint, in insertion order; split "" means all.
@@ -73,7 +73,7 @@ public:
     int schema_version() const;
     sqlite3* handle() const { return m_db; }
 
-private:
+  private:
     void exec(const std::string& sql) const;
     void migrate();
     sqlite3* m_db = nullptr;

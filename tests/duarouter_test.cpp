@@ -56,8 +56,8 @@ TEST(Duarouter, ShortestTimeRoutesEqualDuarouter) {
               << g.edge_id(EdgeIndex(pairs[i].second)) << "\"/>\n";
         t << "</routes>\n";
     }
-    const std::string cmd = "cd " + dir.string() +
-                            " && SUMO_HOME=/usr/share/sumo duarouter -n " + net +
+    const std::string cmd = "cd " + dir.string() + " && SUMO_HOME=/usr/share/sumo duarouter -n " +
+                            net +
                             " --route-files trips.xml -w weights.xml -x rpcost"
                             " --weights.minor-penalty 0 -o routes.rou.xml --no-step-log"
                             " --no-warnings > duarouter.log 2>&1";

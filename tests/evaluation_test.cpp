@@ -1,6 +1,8 @@
 // Held-out evaluation on trips sampled from a known profile on the DRT network: the learned
 // model must recommend routes like the drivers' own profile does, clearly better than
 // shortest time, and predict destinations better than the prior alone.
+#include "predict/evaluation.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -9,7 +11,6 @@
 #include "importers/sumo_net.hpp"
 #include "maxent/sampler.hpp"
 #include "maxent/trainer.hpp"
-#include "predict/evaluation.hpp"
 
 namespace routepref::predict {
 namespace {
@@ -20,7 +21,7 @@ TEST(Evaluation, DrtLearnedRoutesAndDestinations) {
     importers::Diagnostics diag;
     const auto g = importers::read_sumo_net(net, {}, diag);
     const std::vector<std::string> names = {"travel_time", "traffic_light", "class_residential",
-                                            "turn_left", "turn_right", "turn_uturn"};
+                                            "turn_left",   "turn_right",    "turn_uturn"};
     const auto f = graph::compute_features(g, names);
     const Eigen::VectorXd truth = (Eigen::VectorXd(6) << 0.1, 1.0, 0.8, 1.2, 0.4, 3.0).finished();
     maxent::SampleOptions so;

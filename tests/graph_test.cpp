@@ -65,9 +65,9 @@ TEST(TinyGraph, ErrorsNameTheLine) {
 
 TEST(Features, ValuesFollowTheirDefinitions) {
     const RoadGraph g = parse_tiny_graph(kTee);
-    const FeatureMatrices f = compute_features(
-        g, {"travel_time", "turn_left", "length", "class_primary", "time_residential",
-            "traffic_light", "lanes", "turn_uturn"});
+    const FeatureMatrices f =
+        compute_features(g, {"travel_time", "turn_left", "length", "class_primary",
+                             "time_residential", "traffic_light", "lanes", "turn_uturn"});
     ASSERT_EQ(f.edge_columns, (std::vector<int>{0, 2, 3, 4, 5, 6}));
     ASSERT_EQ(f.transition_columns, (std::vector<int>{1, 7}));
     const auto wc = g.find_edge("wc")->value(), ce = g.find_edge("ce")->value();

@@ -47,9 +47,10 @@ TEST(LongTrips, GridTripsOfThreeHundredEdgesGiveFiniteLossAndGradient) {
     std::filesystem::create_directories(dir);
     const auto net = (dir / "grid100.net.xml").string();
     if (!std::filesystem::exists(net)) {
-        const std::string cmd = "SUMO_HOME=/usr/share/sumo netgenerate --grid --grid.number 100 "
-                                "--grid.length 200 --default.lanenumber 1 --no-internal-links -o " +
-                                net + " > /dev/null 2>&1";
+        const std::string cmd =
+            "SUMO_HOME=/usr/share/sumo netgenerate --grid --grid.number 100 "
+            "--grid.length 200 --default.lanenumber 1 --no-internal-links -o " +
+            net + " > /dev/null 2>&1";
         ASSERT_EQ(std::system(cmd.c_str()), 0) << "netgenerate failed (run scripts/setup.sh)";
     }
     importers::Diagnostics diag;

@@ -10,9 +10,9 @@
 namespace routepref::maxent {
 namespace {
 
-const std::vector<std::string> kFeatures = {"travel_time", "length", "traffic_light",
-                                            "class_residential", "turn_left", "turn_right",
-                                            "turn_uturn", "turn_straight"};
+const std::vector<std::string> kFeatures = {"travel_time",       "length",       "traffic_light",
+                                            "class_residential", "turn_left",    "turn_right",
+                                            "turn_uturn",        "turn_straight"};
 
 // Brute force: enumerate every path from o that ends at the first visit of d, pruning a
 // branch once its weight drops below 1e-22 of the cheapest path's (the pruned tail is then
@@ -46,7 +46,8 @@ Enumerated enumerate(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
         for (auto t = g.first_out()[e]; t < g.first_out()[e + 1]; ++t) {
             const auto a = g.transition_targets()[t];
             Eigen::VectorXd add = Eigen::VectorXd::Zero(counts.size());
-            for (std::size_t c = 0; c < f.edge_columns.size(); ++c) add[f.edge_columns[c]] = f.edge(a, c);
+            for (std::size_t c = 0; c < f.edge_columns.size(); ++c)
+                add[f.edge_columns[c]] = f.edge(a, c);
             for (std::size_t c = 0; c < f.transition_columns.size(); ++c)
                 add[f.transition_columns[c]] = f.transition(t, c);
             counts += add;
@@ -92,7 +93,7 @@ Case make_case(unsigned seed) {
 }
 
 class BothAlgorithms : public ::testing::TestWithParam<bool> {
-protected:
+  protected:
     SolverOptions options() const {
         SolverOptions o;
         o.shared_factorisation = GetParam();

@@ -1,4 +1,6 @@
 // The OSM reader, one rule per test, on small hand-written .osm files.
+#include "importers/osm_reader.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,8 +9,6 @@
 #include <osmium/io/any_input.hpp>
 #include <osmium/io/any_output.hpp>
 #include <sstream>
-
-#include "importers/osm_reader.hpp"
 
 namespace routepref::importers {
 namespace {
@@ -28,10 +28,14 @@ std::string cross_osm(const std::string& ways, const std::string& relations = ""
         double dx, dy;
     };
     s << "<?xml version='1.0' encoding='UTF-8'?>\n<osm version=\"0.6\">\n";
-    for (const N& n : {N{1, 0, 0}, N{2, -1.2, 0}, N{3, 1.2, 0}, N{4, 0, 1}, N{5, 0, -1}, N{6, 2.4, 0}}) {
-        s << "  <node id=\"" << n.id << "\" lat=\"" << lat0 + n.dy * d << "\" lon=\"" << lon0 + n.dx * d << "\"";
-        if (n.id == 1 && !node1_tags.empty()) s << ">" << node1_tags << "</node>\n";
-        else s << "/>\n";
+    for (const N& n :
+         {N{1, 0, 0}, N{2, -1.2, 0}, N{3, 1.2, 0}, N{4, 0, 1}, N{5, 0, -1}, N{6, 2.4, 0}}) {
+        s << "  <node id=\"" << n.id << "\" lat=\"" << lat0 + n.dy * d << "\" lon=\""
+          << lon0 + n.dx * d << "\"";
+        if (n.id == 1 && !node1_tags.empty())
+            s << ">" << node1_tags << "</node>\n";
+        else
+            s << "/>\n";
     }
     s << ways << relations << "</osm>\n";
     return s.str();
@@ -55,15 +59,20 @@ const std::string kRes = tag("highway", "residential");
 std::string plus(const std::string& extra_ways = "", const std::string& relations = "",
                  const std::string& we_tags = kRes, const std::string& ns_tags = kRes,
                  const std::string& node1 = "") {
-    return cross_osm(way(10, {2, 1, 3}, we_tags) + way(20, {4, 1, 5}, ns_tags) + extra_ways, relations, node1);
+    return cross_osm(way(10, {2, 1, 3}, we_tags) + way(20, {4, 1, 5}, ns_tags) + extra_ways,
+                     relations, node1);
 }
 
-graph::RoadGraph read(const std::string& xml, Diagnostics* diag = nullptr, const std::string& ext = ".osm") {
+graph::RoadGraph read(const std::string& xml, Diagnostics* diag = nullptr,
+                      const std::string& ext = ".osm") {
     // one file per test and call: ctest runs the tests of this file in parallel processes
     static int counter = 0;
-    const auto path = (std::filesystem::temp_directory_path() /
-                       ("routepref_osm_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-                        "_" + std::to_string(++counter) + ext)).string();
+    const auto path =
+        (std::filesystem::temp_directory_path() /
+         ("routepref_osm_" +
+          std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+          std::to_string(++counter) + ext))
+            .string();
     std::ofstream(path) << xml;
     Diagnostics local;
     return read_osm(path, {}, diag ? *diag : local);
@@ -96,7 +105,7 @@ TEST(OsmReader, TurnClassesAndUturnsOnlyAtDeadEnds) {
     EXPECT_FALSE(has_move(g, "10#0", "-10#0"));         // no U-turn at the crossing
     EXPECT_TRUE(has_move(g, "10#1", "-10#1"));          // U-turn at the dead end east
     EXPECT_EQ(t("10#1", "-10#1"), TurnClass::uturn);
-    EXPECT_EQ(g.num_transitions(), 4u * 3u + 4u);       // 3 moves per arm in, 4 dead ends
+    EXPECT_EQ(g.num_transitions(), 4u * 3u + 4u);  // 3 moves per arm in, 4 dead ends
 }
 
 TEST(OsmReader, OnewayForwardAndReverse) {
@@ -115,7 +124,8 @@ TEST(OsmReader, OnewayForwardAndReverse) {
 
 TEST(OsmReader, RoundaboutImpliesOneway) {
     // a closed roundabout way 30 through nodes 1-3-6-... back to 1 (a triangle with node 4)
-    const auto g = read(cross_osm(way(30, {1, 3, 4, 1}, tag("highway", "primary") + tag("junction", "roundabout"))));
+    const auto g = read(cross_osm(
+        way(30, {1, 3, 4, 1}, tag("highway", "primary") + tag("junction", "roundabout"))));
     EXPECT_EQ(g.num_edges(), 1u);  // one closed way, split only at its own ends
     EXPECT_TRUE(g.find_edge("30#0"));
     EXPECT_FALSE(g.find_edge("-30#0"));
@@ -123,12 +133,14 @@ TEST(OsmReader, RoundaboutImpliesOneway) {
 
 // The four arms as separate ways that end at the crossing, as restrictions expect.
 std::string split_plus() {
-    return way(11, {2, 1}, kRes) + way(12, {1, 3}, kRes) + way(21, {4, 1}, kRes) + way(22, {1, 5}, kRes);
+    return way(11, {2, 1}, kRes) + way(12, {1, 3}, kRes) + way(21, {4, 1}, kRes) +
+           way(22, {1, 5}, kRes);
 }
 
 std::string restriction(int id, int from, int to, const std::string& kind) {
     return "  <relation id=\"" + std::to_string(id) + "\"><member type=\"way\" ref=\"" +
-           std::to_string(from) + "\" role=\"from\"/><member type=\"node\" ref=\"1\" role=\"via\"/>" +
+           std::to_string(from) +
+           "\" role=\"from\"/><member type=\"node\" ref=\"1\" role=\"via\"/>" +
            "<member type=\"way\" ref=\"" + std::to_string(to) + "\" role=\"to\"/>" +
            tag("type", "restriction") + tag("restriction", kind) + "</relation>\n";
 }
@@ -152,7 +164,7 @@ TEST(OsmReader, OnlyStraightOnRestriction) {
     EXPECT_FALSE(has_move(g, "11#0", "-21#0"));
     EXPECT_FALSE(has_move(g, "11#0", "22#0"));
     EXPECT_TRUE(has_move(g, "-12#0", "-21#0"));  // other approaches keep their turns
-    EXPECT_TRUE(has_move(g, "21#0", "22#0"));     // north -> south
+    EXPECT_TRUE(has_move(g, "21#0", "22#0"));    // north -> south
 }
 
 TEST(OsmReader, MaxspeedForms) {
@@ -174,30 +186,34 @@ TEST(OsmReader, MaxspeedForms) {
 }
 
 TEST(OsmReader, MissingTagsFallBackToClassDefaults) {
-    const auto g = read(plus("", "", tag("highway", "primary") + tag("lanes", "3"), tag("highway", "living_street")));
+    const auto g = read(plus("", "", tag("highway", "primary") + tag("lanes", "3"),
+                             tag("highway", "living_street")));
     EXPECT_EQ(g.lanes(*g.find_edge("10#0")), 2);   // 3 lanes two-way: 2 forward
     EXPECT_EQ(g.lanes(*g.find_edge("-10#0")), 1);  // and 1 backward
     EXPECT_EQ(g.lanes(*g.find_edge("20#0")), 1);   // living_street default
     EXPECT_NEAR(g.speed_mps(*g.find_edge("20#0")), 2.78, 1e-12);
     EXPECT_NEAR(g.speed_mps(*g.find_edge("10#0")), 27.78, 1e-12);
-    const auto lf = read(plus("", "", tag("highway", "secondary") + tag("lanes:forward", "3") + tag("lanes:backward", "2")));
+    const auto lf = read(
+        plus("", "",
+             tag("highway", "secondary") + tag("lanes:forward", "3") + tag("lanes:backward", "2")));
     EXPECT_EQ(lf.lanes(*lf.find_edge("10#1")), 3);
     EXPECT_EQ(lf.lanes(*lf.find_edge("-10#1")), 2);
 }
 
 TEST(OsmReader, AccessAndNonCarWaysAreDropped) {
-    const auto g = read(cross_osm(way(10, {2, 1, 3}, kRes + tag("access", "private")) +
-                                  way(20, {4, 1, 5}, tag("highway", "footway")) +
-                                  way(30, {1, 6}, kRes + tag("motor_vehicle", "no")) +
-                                  way(40, {3, 6}, kRes + tag("access", "no") + tag("motorcar", "yes"))));
+    const auto g =
+        read(cross_osm(way(10, {2, 1, 3}, kRes + tag("access", "private")) +
+                       way(20, {4, 1, 5}, tag("highway", "footway")) +
+                       way(30, {1, 6}, kRes + tag("motor_vehicle", "no")) +
+                       way(40, {3, 6}, kRes + tag("access", "no") + tag("motorcar", "yes"))));
     EXPECT_EQ(g.num_edges(), 2u);  // only way 40, both directions
     EXPECT_TRUE(g.find_edge("40#0"));
 }
 
 TEST(OsmReader, TrafficSignalsOnNodes) {
     const auto g = read(plus("", "", kRes, kRes, tag("highway", "traffic_signals")));
-    EXPECT_TRUE(g.traffic_light(*g.find_edge("10#0")));    // ends at the signal
-    EXPECT_FALSE(g.traffic_light(*g.find_edge("10#1")));   // starts there
+    EXPECT_TRUE(g.traffic_light(*g.find_edge("10#0")));   // ends at the signal
+    EXPECT_FALSE(g.traffic_light(*g.find_edge("10#1")));  // starts there
 }
 
 TEST(OsmReader, WaysSplitAtTrafficSignals) {
@@ -212,7 +228,8 @@ TEST(OsmReader, WaysSplitAtTrafficSignals) {
 TEST(OsmReader, ReadsPbfLikeXml) {
     const std::string xml = plus();
     const auto dir = std::filesystem::temp_directory_path();
-    const auto osm = (dir / "routepref_pbf_test.osm").string(), pbf = (dir / "routepref_pbf_test.osm.pbf").string();  // this test only
+    const auto osm = (dir / "routepref_pbf_test.osm").string(),
+               pbf = (dir / "routepref_pbf_test.osm.pbf").string();  // this test only
     std::ofstream(osm) << xml;
     std::filesystem::remove(pbf);
     {

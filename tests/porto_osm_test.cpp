@@ -22,7 +22,8 @@ const std::string kPorto = std::string(ROUTEPREF_SHARED_DIR) + "/data/porto";
 
 // The edge of g nearest to the middle of edge e of h among those heading the same way (within
 // 45 degrees): both directions of a two-way street lie on the same line.
-std::optional<EdgeIndex> same_way(const graph::RoadGraph& g, const graph::RoadGraph& h, EdgeIndex e) {
+std::optional<EdgeIndex> same_way(const graph::RoadGraph& g, const graph::RoadGraph& h,
+                                  EdgeIndex e) {
     const auto s = h.shape_lonlat(e);
     const auto p0 = s[(s.size() - 1) / 2], p1 = s[(s.size() - 1) / 2 + 1];
     const double kx = 111320 * std::cos(p0.lat * std::numbers::pi / 180), ky = 110540;
@@ -36,7 +37,9 @@ std::optional<EdgeIndex> same_way(const graph::RoadGraph& g, const graph::RoadGr
             const double ax = (t[i].lon - p.lon) * kx, ay = (t[i].lat - p.lat) * ky;
             const double dx = (t[i + 1].lon - t[i].lon) * kx, dy = (t[i + 1].lat - t[i].lat) * ky;
             const double l2 = dx * dx + dy * dy;
-            if (l2 <= 0 || (dx * hx + dy * hy) / (std::sqrt(l2) * hn) < std::cos(std::numbers::pi / 4)) continue;
+            if (l2 <= 0 ||
+                (dx * hx + dy * hy) / (std::sqrt(l2) * hn) < std::cos(std::numbers::pi / 4))
+                continue;
             const double u = std::clamp(-(ax * dx + ay * dy) / l2, 0.0, 1.0);
             const double d = std::hypot(ax + u * dx, ay + u * dy);
             if (d < best_d) best_d = d, best = EdgeIndex(f);
@@ -46,13 +49,15 @@ std::optional<EdgeIndex> same_way(const graph::RoadGraph& g, const graph::RoadGr
 }
 
 TEST(PortoOsm, ShortestTimesMatchDuarouterOnNetconvertsNetwork) {
-    if (!std::filesystem::exists(kPorto + "/porto_drive.osm.pbf")) GTEST_SKIP() << kPorto << " is absent";
+    if (!std::filesystem::exists(kPorto + "/porto_drive.osm.pbf"))
+        GTEST_SKIP() << kPorto << " is absent";
     const auto dir = std::filesystem::temp_directory_path() / "routepref_porto";
     std::filesystem::create_directories(dir);
     const auto net = (dir / "porto.net.xml").string();
     if (!std::filesystem::exists(net)) {
         const std::string cmd = "SUMO_HOME=/usr/share/sumo netconvert --osm-files " + kPorto +
-                                "/porto_drive.osm.gz -o " + net + " > " + (dir / "netconvert.log").string() + " 2>&1";
+                                "/porto_drive.osm.gz -o " + net + " > " +
+                                (dir / "netconvert.log").string() + " 2>&1";
         ASSERT_EQ(std::system(cmd.c_str()), 0) << "netconvert failed";
     }
     Diagnostics d1, d2;
@@ -66,7 +71,8 @@ TEST(PortoOsm, ShortestTimesMatchDuarouterOnNetconvertsNetwork) {
     // 100 random pairs of non-service edges (netconvert keeps no service roads for cars)
     std::vector<std::uint32_t> pool;
     for (std::uint32_t e = 0; e < osm.num_edges(); ++e)
-        if (c1.component[e] == 0 && osm.road_class(EdgeIndex(e)) != graph::RoadClass::service) pool.push_back(e);
+        if (c1.component[e] == 0 && osm.road_class(EdgeIndex(e)) != graph::RoadClass::service)
+            pool.push_back(e);
     std::mt19937 rng(5);
     std::vector<double> ours;
     std::ofstream trips(dir / "trips.xml");
@@ -74,16 +80,19 @@ TEST(PortoOsm, ShortestTimesMatchDuarouterOnNetconvertsNetwork) {
     while (ours.size() < 100) {
         const EdgeIndex a(pool[rng() % pool.size()]), b(pool[rng() % pool.size()]);
         const auto sa = same_way(sumo, osm, a), sb = same_way(sumo, osm, b);
-        if (!sa || !sb || *sa == *sb || c2.component[sa->value()] != 0 || c2.component[sb->value()] != 0) continue;
+        if (!sa || !sb || *sa == *sb || c2.component[sa->value()] != 0 ||
+            c2.component[sb->value()] != 0)
+            continue;
         const auto p = graph::shortest_path(osm, time, no_turns, a, b);
         ASSERT_TRUE(p);
-        trips << "<trip id=\"" << ours.size() << "\" depart=\"0\" from=\"" << sumo.edge_id(*sa) << "\" to=\""
-              << sumo.edge_id(*sb) << "\"/>\n";
+        trips << "<trip id=\"" << ours.size() << "\" depart=\"0\" from=\"" << sumo.edge_id(*sa)
+              << "\" to=\"" << sumo.edge_id(*sb) << "\"/>\n";
         ours.push_back(p->cost + time[a.value()]);  // duarouter counts the first edge too
     }
     trips << "</routes>\n";
     trips.close();
-    const std::string cmd = "cd " + dir.string() + " && SUMO_HOME=/usr/share/sumo duarouter -n " + net +
+    const std::string cmd = "cd " + dir.string() + " && SUMO_HOME=/usr/share/sumo duarouter -n " +
+                            net +
                             " --route-files trips.xml --weights.minor-penalty 0 -o routes.rou.xml"
                             " --no-step-log --no-warnings > duarouter.log 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << "duarouter failed";
@@ -91,7 +100,8 @@ TEST(PortoOsm, ShortestTimesMatchDuarouterOnNetconvertsNetwork) {
     ASSERT_TRUE(doc.load_file((dir / "routes.rou.alt.xml").c_str()));
     int compared = 0, within = 0;
     for (pugi::xml_node v : doc.child("routes").children("vehicle")) {
-        const double theirs = v.child("routeDistribution").child("route").attribute("cost").as_double();
+        const double theirs =
+            v.child("routeDistribution").child("route").attribute("cost").as_double();
         const double mine = ours[std::stoul(v.attribute("id").value())];
         ++compared;
         within += std::abs(mine / theirs - 1) <= 0.10;

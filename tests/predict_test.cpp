@@ -1,8 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
-#include <algorithm>
 #include <map>
 
 #include "maxent/likelihood.hpp"
@@ -15,8 +15,8 @@ namespace {
 
 using graph::EdgeIndex;
 
-const std::vector<std::string> kFeatures = {"travel_time", "length", "traffic_light",
-                                            "turn_left", "turn_right", "turn_uturn"};
+const std::vector<std::string> kFeatures = {"travel_time", "length",     "traffic_light",
+                                            "turn_left",   "turn_right", "turn_uturn"};
 
 struct Fixture {
     graph::RoadGraph g = testing::grid_graph(2, 3, 21);
@@ -87,7 +87,8 @@ TEST(RouteModel, AlternativesAreDistinctAndCarryTheirProbability) {
     ASSERT_LE(alts.size(), 5u);
     // the leading alternatives are the most probable routes of the enumeration, in order
     auto paths = enumerate(fx.model, EdgeIndex(0), EdgeIndex(9));
-    std::sort(paths.begin(), paths.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+    std::sort(paths.begin(), paths.end(),
+              [](const auto& a, const auto& b) { return a.second < b.second; });
     for (std::size_t i = 0; i < 2; ++i) EXPECT_EQ(alts[i].edges, paths[i].first) << i;
     EXPECT_EQ(alts[0].edges, fx.model.most_likely(EdgeIndex(0), EdgeIndex(9))->edges);
     for (std::size_t i = 0; i < alts.size(); ++i) {
@@ -123,7 +124,8 @@ TEST(Destinations, PosteriorEqualsPriorTimesPartitionRatio) {
     const auto prior = DestinationPrior::from_counts(counts, 0.5);
     DestinationPredictor pred(fx.g, fx.model.edge_cost(), fx.model.transition_cost(), prior);
     // a partial trip A -> ... -> B
-    const std::vector<EdgeIndex> partial = {EdgeIndex(0), EdgeIndex(fx.g.transition_targets()[fx.g.first_out()[0]])};
+    const std::vector<EdgeIndex> partial = {
+        EdgeIndex(0), EdgeIndex(fx.g.transition_targets()[fx.g.first_out()[0]])};
     const auto p = pred.posterior(partial);
     // oracle: the absorbing partition functions Z(B, d) / Z(A, d) from the backward pass
     std::vector<double> expected(n, 0.0);

@@ -19,7 +19,7 @@ TEST(Recovery, DrtNetworkTwoThousandTrips) {
     importers::Diagnostics diag;
     const auto g = importers::read_sumo_net(net, {}, diag);
     const std::vector<std::string> names = {"travel_time", "traffic_light", "class_residential",
-                                            "turn_left", "turn_right", "turn_uturn"};
+                                            "turn_left",   "turn_right",    "turn_uturn"};
     const auto f = graph::compute_features(g, names);
     Eigen::VectorXd truth(6);
     truth << 0.1, 1.0, 0.8, 1.2, 0.4, 3.0;
@@ -38,13 +38,14 @@ TEST(Recovery, DrtNetworkTwoThousandTrips) {
     const TrainResult r = train(train_lik, to);
     EXPECT_EQ(r.status, TrainStatus::converged) << r.message;
     const double cosine = r.theta.dot(truth) / (r.theta.norm() * truth.norm());
-    std::cerr << std::setprecision(6) << "learned " << r.theta.transpose() << "\ntruth   " << truth.transpose()
-              << "\ncosine " << cosine << "\n";
+    std::cerr << std::setprecision(6) << "learned " << r.theta.transpose() << "\ntruth   "
+              << truth.transpose() << "\ncosine " << cosine << "\n";
     EXPECT_GE(cosine, 0.98);
 
     const double learned_nll = test_lik.evaluate(r.theta).nll / 400;
     const double truth_nll = test_lik.evaluate(truth).nll / 400;
-    std::cerr << "held-out NLL per trip: learned " << learned_nll << ", truth " << truth_nll << "\n";
+    std::cerr << "held-out NLL per trip: learned " << learned_nll << ", truth " << truth_nll
+              << "\n";
     EXPECT_LE(learned_nll, truth_nll * 1.01);
 }
 

@@ -34,7 +34,8 @@ TEST(Store, RefusesANewerSchema) {
         Database db(path);
         FAIL() << "a newer schema must be refused";
     } catch (const StoreError& e) {
-        EXPECT_NE(std::string(e.what()).find("schema version 99 is newer"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("schema version 99 is newer"), std::string::npos)
+            << e.what();
     }
 }
 
@@ -54,7 +55,8 @@ TEST(Store, ModelRoundTripIsBitForBit) {
     ASSERT_TRUE(back);
     EXPECT_EQ(back->features, m.features);
     ASSERT_EQ(back->weights.size(), m.weights.size());
-    EXPECT_EQ(std::memcmp(back->weights.data(), m.weights.data(), m.weights.size() * sizeof(double)), 0);
+    EXPECT_EQ(
+        std::memcmp(back->weights.data(), m.weights.data(), m.weights.size() * sizeof(double)), 0);
     EXPECT_EQ(back->l2, m.l2);
     EXPECT_EQ(back->metrics_json, m.metrics_json);
     EXPECT_EQ(back->network_fingerprint, "abc");

@@ -1,3 +1,5 @@
+#include "importers/sumo_net.hpp"
+
 #include <gtest/gtest.h>
 #include <zlib.h>
 
@@ -9,7 +11,6 @@
 #include <nlohmann/json.hpp>
 
 #include "graph/features.hpp"
-#include "importers/sumo_net.hpp"
 
 namespace routepref::importers {
 namespace {
@@ -27,9 +28,10 @@ graph::RoadGraph read(const std::string& path, Diagnostics* diag = nullptr) {
 
 std::string write_temp(const std::string& name, const std::string& text) {
     // named after the test: ctest runs the tests of this file in parallel processes
-    const auto path = std::filesystem::temp_directory_path() /
-                      ("routepref_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-                       "_" + name);
+    const auto path =
+        std::filesystem::temp_directory_path() /
+        ("routepref_" +
+         std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" + name);
     std::ofstream(path) << text;
     return path.string();
 }
@@ -95,7 +97,7 @@ TEST(SumoNet, HandWrittenCrossEveryTransition) {
     const std::tuple<const char*, const char*, TurnClass> expected[] = {
         {"WC", "CE", TurnClass::straight}, {"WC", "CN", TurnClass::left},
         {"WC", "CS", TurnClass::right},    {"WC", "CW", TurnClass::uturn},
-        {"WC", "CNE", TurnClass::left},  // dir L: partially left
+        {"WC", "CNE", TurnClass::left},   // dir L: partially left
         {"SC", "CNE", TurnClass::right},  // dir R: partially right
         {"SC", "CN", TurnClass::straight}, {"EC", "CW", TurnClass::straight},
         {"NC", "CS", TurnClass::straight}, {"NC", "CE", TurnClass::left},
@@ -188,9 +190,7 @@ TEST(SumoNet, MalformedTruncatedXml) {
     expect_error_at(bad, last_line, "malformed XML");
 }
 
-TEST(SumoNet, MissingFileIsAnError) {
-    EXPECT_THROW(read("/nonexistent/net.net.xml"), ParseError);
-}
+TEST(SumoNet, MissingFileIsAnError) { EXPECT_THROW(read("/nonexistent/net.net.xml"), ParseError); }
 
 // The oracle: SUMO's own sumolib, run by Debian's python3.
 nlohmann::json sumolib_counts(const std::string& net) {

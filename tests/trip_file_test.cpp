@@ -1,10 +1,11 @@
+#include "importers/trip_file.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "importers/sumo_net.hpp"
-#include "importers/trip_file.hpp"
 
 namespace routepref::importers {
 namespace {
@@ -29,7 +30,7 @@ TEST(TripFile, ReadsEdgeLines) {
     ASSERT_EQ(trips.size(), 3u);
     EXPECT_EQ(ids(g, trips[0]), (std::vector<std::string>{"WC", "CN"}));
     EXPECT_EQ(ids(g, trips[1]), (std::vector<std::string>{"WC", "CS"}));  // comma separated
-    EXPECT_EQ(trips[0].line, 2u);  // after the comment line
+    EXPECT_EQ(trips[0].line, 2u);                                         // after the comment line
 }
 
 TEST(TripFile, ReadsSumoRouteFiles) {
@@ -56,7 +57,8 @@ TEST(TripFile, BadTripsNameFileAndLine) {
     expect_error("WC CN\n\nCE CN\n", ":3: no transition from 'CE' to 'CN'");
     expect_error("<routes>\n<vehicle id=\"a\">\n<route edges=\"WC CB\"/>\n</vehicle>\n</routes>\n",
                  ":3: unknown edge 'CB'");
-    expect_error("<routes>\n<vehicle id=\"a\">\n<route edges=\"WC CN\"/>\n</vehicle>\n", ":4: malformed XML");
+    expect_error("<routes>\n<vehicle id=\"a\">\n<route edges=\"WC CN\"/>\n</vehicle>\n",
+                 ":4: malformed XML");
 }
 
 }  // namespace

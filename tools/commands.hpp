@@ -22,7 +22,7 @@ struct RouteOptions {
     std::string cost = "time";  // time | length (ignored with a model)
     std::string model;          // a trained model: route by its learned costs
     std::string db = "routepref.db";
-    std::string from, to;       // EDGE or LON,LAT
+    std::string from, to;         // EDGE or LON,LAT
     std::string format = "json";  // json | geojson
     int k = 1;                    // routes to return (with a model)
 };
@@ -93,8 +93,8 @@ struct DestinationOptions {
     std::vector<std::string> edges;  // the trip so far, as edge ids
     std::string trace;               // or a file of LON,LAT lines (first and last are snapped)
     int k = 5;
-    double cell_m = 250;             // area size for grouping the mass
-    std::string format = "json";     // json | geojson
+    double cell_m = 250;          // area size for grouping the mass
+    std::string format = "json";  // json | geojson
 };
 int destination(const DestinationOptions& o);
 

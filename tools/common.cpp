@@ -2,10 +2,9 @@
 
 #include <charconv>
 #include <chrono>
+#include <fstream>
 #include <iostream>
 #include <stdexcept>
-
-#include <fstream>
 
 #include "graph/features.hpp"
 #include "graph/fingerprint.hpp"
@@ -27,7 +26,8 @@ graph::RoadGraph load_graph(const std::string& path, const std::string& vclass) 
     std::cerr << "loaded " << g.num_edges() << " edges, " << g.num_transitions()
               << " transitions in " << s << " s";
     if (diag.warning_count()) {
-        std::cerr << "; " << diag.warning_count() << " warnings, first: " << diag.messages().front();
+        std::cerr << "; " << diag.warning_count()
+                  << " warnings, first: " << diag.messages().front();
     }
     std::cerr << "\n";
     return g;
@@ -55,8 +55,7 @@ Endpoint resolve_endpoint(const graph::RoadGraph& g, const std::string& text,
     throw std::runtime_error(option + " '" + text + "' is neither an edge id nor LON,LAT");
 }
 
-json route_json(const graph::RoadGraph& g, const std::vector<graph::EdgeIndex>& edges,
-                json extra) {
+json route_json(const graph::RoadGraph& g, const std::vector<graph::EdgeIndex>& edges, json extra) {
     json ids = json::array();
     double length = 0, time = 0;
     for (auto e : edges) {
@@ -100,7 +99,8 @@ Profile read_profile(const std::string& path) {
         throw std::runtime_error(path + ": not valid JSON: " + e.what());
     }
     if (!j.is_object() || !j.contains("weights") || !j["weights"].is_object())
-        throw std::runtime_error(path + ": a profile needs {\"name\": ..., \"weights\": {feature: weight}}");
+        throw std::runtime_error(
+            path + ": a profile needs {\"name\": ..., \"weights\": {feature: weight}}");
     Profile p;
     p.name = j.value("name", std::string("profile"));
     for (const auto& [feature, w] : j["weights"].items()) {
@@ -114,12 +114,14 @@ Profile read_profile(const std::string& path) {
     return p;
 }
 
-std::vector<std::uint32_t> edge_indices(const graph::RoadGraph& g, const std::vector<std::string>& ids) {
+std::vector<std::uint32_t> edge_indices(const graph::RoadGraph& g,
+                                        const std::vector<std::string>& ids) {
     std::vector<std::uint32_t> out;
     out.reserve(ids.size());
     for (const auto& id : ids) {
         const auto e = g.find_edge(id);
-        if (!e) throw std::runtime_error("stored trip uses edge '" + id + "', which the network lacks");
+        if (!e)
+            throw std::runtime_error("stored trip uses edge '" + id + "', which the network lacks");
         out.push_back(e->value());
     }
     return out;
@@ -141,8 +143,8 @@ UsableModel load_model(const std::string& db, const std::string& name, const gra
         throw std::runtime_error("model '" + name + "' was trained on network " +
                                  m->network_fingerprint + " (" + m->network_path + "), not on " +
                                  net_path + " (" + fp + "); train it on this network first");
-    return {m->features, Eigen::Map<const Eigen::VectorXd>(m->weights.data(),
-                                                           static_cast<Eigen::Index>(m->weights.size()))};
+    return {m->features, Eigen::Map<const Eigen::VectorXd>(
+                             m->weights.data(), static_cast<Eigen::Index>(m->weights.size()))};
 }
 
 }  // namespace routepref::tools

@@ -38,7 +38,8 @@ struct Profile {
 Profile read_profile(const std::string& path);
 
 // Edge ids of stored trips -> edge indices of `g`. Throws if an id is missing.
-std::vector<std::uint32_t> edge_indices(const graph::RoadGraph& g, const std::vector<std::string>& ids);
+std::vector<std::uint32_t> edge_indices(const graph::RoadGraph& g,
+                                        const std::vector<std::string>& ids);
 
 // A stored model's weights for use on `g`; refuses a model trained on another network.
 struct UsableModel {

@@ -18,25 +18,30 @@ int main(int argc, char** argv) {
     NetInfoOptions info;
     auto* ni = app.add_subcommand("net-info", "Counts, length, bounding box, components, features");
     ni->add_option("--net", info.net, "network file (.net.xml, .net.xml.gz)")
-        ->required()->check(CLI::ExistingFile);
+        ->required()
+        ->check(CLI::ExistingFile);
     ni->add_option("--vclass", info.vclass, "vehicle class whose edges are kept")
         ->capture_default_str();
     ni->add_flag("--json", info.json, "machine-readable output");
     ni->callback([&] { run = [&] { return net_info(info); }; });
 
     RouteOptions ro;
-    auto* rt = app.add_subcommand("route", "Fastest, shortest or most likely route(s) between two edges or points");
+    auto* rt = app.add_subcommand(
+        "route", "Fastest, shortest or most likely route(s) between two edges or points");
     rt->add_option("--net", ro.net, "network file (default with --model: the model's own)")
         ->check(CLI::ExistingFile);
     rt->add_option("--vclass", ro.vclass, "vehicle class")->capture_default_str();
     rt->add_option("--cost", ro.cost, "what to minimise")
-        ->check(CLI::IsMember({"time", "length"}))->capture_default_str();
+        ->check(CLI::IsMember({"time", "length"}))
+        ->capture_default_str();
     rt->add_option("--from", ro.from, "origin: EDGE or LON,LAT")->required();
     rt->add_option("--to", ro.to, "destination: EDGE or LON,LAT")->required();
     rt->add_option("--format", ro.format, "json (route with GeoJSON inside) or geojson")
-        ->check(CLI::IsMember({"json", "geojson"}))->capture_default_str();
+        ->check(CLI::IsMember({"json", "geojson"}))
+        ->capture_default_str();
     rt->add_option("--model", ro.model, "route by a trained model's learned costs");
-    rt->add_option("-k", ro.k, "number of distinct routes (with --model)")->check(CLI::PositiveNumber)
+    rt->add_option("-k", ro.k, "number of distinct routes (with --model)")
+        ->check(CLI::PositiveNumber)
         ->capture_default_str();
     rt->add_option("--db", ro.db, "database")->capture_default_str();
     rt->callback([&] { run = [&] { return route(ro); }; });
@@ -46,17 +51,22 @@ int main(int argc, char** argv) {
     TripsImportOptions ti;
     auto* tim = trips->add_subcommand("import", "Import trips: edge-id lines or SUMO route files");
     tim->add_option("files", ti.files, "trip files (one trip per line, or .rou.xml)")
-        ->required()->check(CLI::ExistingFile);
-    tim->add_option("--net", ti.net, "network the trips run on")->required()->check(CLI::ExistingFile);
+        ->required()
+        ->check(CLI::ExistingFile);
+    tim->add_option("--net", ti.net, "network the trips run on")
+        ->required()
+        ->check(CLI::ExistingFile);
     tim->add_option("--vclass", ti.vclass, "vehicle class")->capture_default_str();
     tim->add_option("--db", ti.db, "database")->capture_default_str();
     tim->callback([&] { run = [&] { return trips_import(ti); }; });
 
     SampleOptions so;
-    auto* sa = app.add_subcommand("sample", "Sample trips from a profile's MaxEnt route distribution");
+    auto* sa =
+        app.add_subcommand("sample", "Sample trips from a profile's MaxEnt route distribution");
     sa->add_option("--net", so.net, "network file")->required()->check(CLI::ExistingFile);
     sa->add_option("--profile", so.profile, "profile JSON: {\"name\", \"weights\": {feature: w}}")
-        ->required()->check(CLI::ExistingFile);
+        ->required()
+        ->check(CLI::ExistingFile);
     sa->add_option("--trips", so.trips, "number of trips")->capture_default_str();
     sa->add_option("--seed", so.seed, "random seed")->capture_default_str();
     sa->add_option("--min-distance", so.min_distance_m, "least origin-destination distance (m)")
@@ -66,12 +76,14 @@ int main(int argc, char** argv) {
     sa->callback([&] { run = [&] { return sample(so); }; });
 
     TrainOptions tr;
-    auto* tra = app.add_subcommand("train", "Learn feature weights from the stored trips (MaxEnt IRL)");
+    auto* tra =
+        app.add_subcommand("train", "Learn feature weights from the stored trips (MaxEnt IRL)");
     tra->add_option("--net", tr.net, "network file")->required()->check(CLI::ExistingFile);
     tra->add_option("--model", tr.model, "name to store the model under")->required();
     tra->add_option("--features", tr.features, "comma-separated feature names")->delimiter(',');
     tra->add_option("--l2", tr.l2, "L2 weight (default: chosen on the validation split)");
-    tra->add_option("--max-iterations", tr.max_iterations, "L-BFGS-B iterations")->capture_default_str();
+    tra->add_option("--max-iterations", tr.max_iterations, "L-BFGS-B iterations")
+        ->capture_default_str();
     tra->add_option("--threads", tr.threads, "threads (0: all cores)")->capture_default_str();
     tra->add_option("--vclass", tr.vclass, "vehicle class")->capture_default_str();
     tra->add_option("--db", tr.db, "database")->capture_default_str();
@@ -80,36 +92,47 @@ int main(int argc, char** argv) {
     ModelOptions mo;
     auto* mod = app.add_subcommand("model", "List, show or export trained models");
     mod->add_option("action", mo.action, "list | show | export")
-        ->required()->check(CLI::IsMember({"list", "show", "export"}));
+        ->required()
+        ->check(CLI::IsMember({"list", "show", "export"}));
     mod->add_option("name", mo.name, "model name (show, export)");
     mod->add_flag("--json", mo.json, "machine-readable output");
-    mod->add_option("--format", mo.format, "export format")->check(CLI::IsMember({"json"}))
+    mod->add_option("--format", mo.format, "export format")
+        ->check(CLI::IsMember({"json"}))
         ->capture_default_str();
     mod->add_option("--db", mo.db, "database")->capture_default_str();
     mod->callback([&] {
-        if (mo.action != "list" && mo.name.empty()) throw CLI::ValidationError("model " + mo.action + " needs NAME");
+        if (mo.action != "list" && mo.name.empty())
+            throw CLI::ValidationError("model " + mo.action + " needs NAME");
         run = [&] { return model(mo); };
     });
 
     DestinationOptions dso;
-    auto* dst = app.add_subcommand("destination", "Where is this trip going? Posterior over destinations");
+    auto* dst =
+        app.add_subcommand("destination", "Where is this trip going? Posterior over destinations");
     dst->add_option("--model", dso.model, "trained model")->required();
-    dst->add_option("--edges", dso.edges, "the trip so far: comma-separated edge ids")->delimiter(',');
+    dst->add_option("--edges", dso.edges, "the trip so far: comma-separated edge ids")
+        ->delimiter(',');
     dst->add_option("--trace", dso.trace, "or a file of LON,LAT lines")->check(CLI::ExistingFile);
-    dst->add_option("-k", dso.k, "destinations and areas to list")->check(CLI::PositiveNumber)
+    dst->add_option("-k", dso.k, "destinations and areas to list")
+        ->check(CLI::PositiveNumber)
         ->capture_default_str();
-    dst->add_option("--cell", dso.cell_m, "area size (m)")->check(CLI::PositiveNumber)->capture_default_str();
-    dst->add_option("--format", dso.format, "json or geojson")->check(CLI::IsMember({"json", "geojson"}))
+    dst->add_option("--cell", dso.cell_m, "area size (m)")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    dst->add_option("--format", dso.format, "json or geojson")
+        ->check(CLI::IsMember({"json", "geojson"}))
         ->capture_default_str();
     dst->add_option("--net", dso.net, "network (default: the model's)")->check(CLI::ExistingFile);
     dst->add_option("--db", dso.db, "database")->capture_default_str();
     dst->callback([&] { run = [&] { return destination(dso); }; });
 
     EvalOptions ev;
-    auto* evc = app.add_subcommand("eval", "Held-out route and destination metrics against baselines");
+    auto* evc =
+        app.add_subcommand("eval", "Held-out route and destination metrics against baselines");
     evc->add_option("--model", ev.model, "trained model")->required();
     evc->add_option("--trips", ev.trips, "split to evaluate on")
-        ->check(CLI::IsMember({"train", "validation", "test"}))->capture_default_str();
+        ->check(CLI::IsMember({"train", "validation", "test"}))
+        ->capture_default_str();
     evc->add_flag("--json", ev.json, "the full result as JSON instead of the table");
     evc->add_option("--net", ev.net, "network (default: the model's)")->check(CLI::ExistingFile);
     evc->add_option("--db", ev.db, "database")->capture_default_str();
@@ -118,8 +141,11 @@ int main(int argc, char** argv) {
     DemoOptions de;
     auto* dem = app.add_subcommand("demo", "Sample drivers with a known profile, learn, compare");
     dem->add_option("--profile", de.profile, "the drivers' true weights (profile JSON)")
-        ->required()->check(CLI::ExistingFile);
-    dem->add_option("--net", de.net, "network file")->check(CLI::ExistingFile)->capture_default_str();
+        ->required()
+        ->check(CLI::ExistingFile);
+    dem->add_option("--net", de.net, "network file")
+        ->check(CLI::ExistingFile)
+        ->capture_default_str();
     dem->add_option("--trips", de.trips, "trips to sample")->capture_default_str();
     dem->add_option("--seed", de.seed, "random seed")->capture_default_str();
     dem->add_option("--db", de.db, "database (recreated)")->capture_default_str();

@@ -22,8 +22,8 @@ namespace {
 
 // Default model features: time, road classes drivers are known to avoid, lights and turns.
 const std::vector<std::string> kDefaultFeatures = {
-    "travel_time", "traffic_light", "class_residential", "class_living_street",
-    "class_service", "turn_left", "turn_right", "turn_uturn"};
+    "travel_time",   "traffic_light", "class_residential", "class_living_street",
+    "class_service", "turn_left",     "turn_right",        "turn_uturn"};
 
 std::uint64_t content_hash(const std::string& s) {
     std::uint64_t h = 14695981039346656037ull;
@@ -31,14 +31,16 @@ std::uint64_t content_hash(const std::string& s) {
     return h;
 }
 
-std::vector<std::string> edge_ids(const graph::RoadGraph& g, const std::vector<std::uint32_t>& edges) {
+std::vector<std::string> edge_ids(const graph::RoadGraph& g,
+                                  const std::vector<std::uint32_t>& edges) {
     std::vector<std::string> ids;
     ids.reserve(edges.size());
     for (auto e : edges) ids.push_back(g.edge_id(EdgeIndex(e)));
     return ids;
 }
 
-std::vector<maxent::Trip> to_trips(const graph::RoadGraph& g, const std::vector<store::TripRow>& rows) {
+std::vector<maxent::Trip> to_trips(const graph::RoadGraph& g,
+                                   const std::vector<store::TripRow>& rows) {
     std::vector<maxent::Trip> trips;
     trips.reserve(rows.size());
     for (const auto& r : rows) trips.push_back({edge_indices(g, r.edges)});
@@ -85,10 +87,12 @@ int trips_import(const TripsImportOptions& o) {
         }
         std::cerr << file << ": " << trips.size() << " trips\n";
     }
-    const auto net_id = db.network(o.net, graph::fingerprint(g), g.num_edges(), g.num_transitions());
+    const auto net_id =
+        db.network(o.net, graph::fingerprint(g), g.num_edges(), g.num_transitions());
     db.add_trips(net_id, rows);
-    std::cout << json{{"imported", rows.size()}, {"skipped_files", skipped_files}, {"db", o.db}}.dump()
-              << "\n";
+    std::cout
+        << json{{"imported", rows.size()}, {"skipped_files", skipped_files}, {"db", o.db}}.dump()
+        << "\n";
     return 0;
 }
 
@@ -102,22 +106,26 @@ struct SampleSummary {
 
 // Samples trips from a profile and stores them (nothing if this sample is stored already).
 SampleSummary sample_into(store::Database& db, const graph::RoadGraph& g, const std::string& net,
-                          const Profile& p, std::size_t n, std::uint64_t seed, double min_distance) {
+                          const Profile& p, std::size_t n, std::uint64_t seed,
+                          double min_distance) {
     const auto f = graph::compute_features(g, p.features);
     maxent::SampleOptions so;
     so.trips = n;
     so.seed = seed;
     so.min_distance_m = min_distance;
     SampleSummary summary;
-    summary.source = "sample:" + p.name + ":seed=" + std::to_string(seed) + ":n=" + std::to_string(n);
+    summary.source =
+        "sample:" + p.name + ":seed=" + std::to_string(seed) + ":n=" + std::to_string(n);
     if (db.has_source(summary.source)) {
         std::cerr << "these trips (" << summary.source << ") are already stored, nothing added\n";
         return summary;
     }
     std::cerr << "sampling " << n << " trips from profile '" << p.name << "' ...\n";
-    const auto trips = maxent::sample_trips(
-        g, f, Eigen::Map<const Eigen::VectorXd>(p.weights.data(), static_cast<Eigen::Index>(p.weights.size())),
-        so);
+    const auto trips =
+        maxent::sample_trips(g, f,
+                             Eigen::Map<const Eigen::VectorXd>(
+                                 p.weights.data(), static_cast<Eigen::Index>(p.weights.size())),
+                             so);
     std::vector<store::TripRow> rows;
     double edges = 0;
     for (std::size_t i = 0; i < trips.size(); ++i) {
@@ -144,8 +152,9 @@ store::ModelRow train_into(store::Database& db, const graph::RoadGraph& g, const
     const auto train_trips = to_trips(g, db.trips(fp, "train"));
     const auto validation_trips = to_trips(g, db.trips(fp, "validation"));
     if (train_trips.empty())
-        throw std::runtime_error("no training trips for this network in the database (run "
-                                 "`routepref trips import` or `routepref sample` first)");
+        throw std::runtime_error(
+            "no training trips for this network in the database (run "
+            "`routepref trips import` or `routepref sample` first)");
     std::cerr << "training '" << name << "' on " << train_trips.size() << " trips ("
               << validation_trips.size() << " for validation), features: ";
     for (const auto& n : names) std::cerr << n << " ";
@@ -167,7 +176,8 @@ store::ModelRow train_into(store::Database& db, const graph::RoadGraph& g, const
         const auto sel = maxent::select_l2(train_lik, validation_lik, {0.0, 0.1, 1.0, 10.0}, to);
         l2 = sel.l2;
         result = sel.result;
-        for (const auto& [l, nll] : sel.grid) grid.push_back({{"l2", l}, {"validation_nll_per_trip", nll}});
+        for (const auto& [l, nll] : sel.grid)
+            grid.push_back({{"l2", l}, {"validation_nll_per_trip", nll}});
     }
     if (result.status == maxent::TrainStatus::numerical_problem)
         throw std::runtime_error("training failed: " + result.message);
@@ -204,8 +214,12 @@ store::ModelRow train_into(store::Database& db, const graph::RoadGraph& g, const
 int sample(const SampleOptions& o) {
     const graph::RoadGraph g = load_graph(o.net, o.vclass);
     store::Database db(o.db);
-    const auto s = sample_into(db, g, o.net, read_profile(o.profile), o.trips, o.seed, o.min_distance_m);
-    std::cout << json{{"added", s.added}, {"source", s.source}, {"mean_edges_per_trip", s.mean_edges}}.dump()
+    const auto s =
+        sample_into(db, g, o.net, read_profile(o.profile), o.trips, o.seed, o.min_distance_m);
+    std::cout << json{{"added", s.added},
+                      {"source", s.source},
+                      {"mean_edges_per_trip", s.mean_edges}}
+                     .dump()
               << "\n";
     return 0;
 }
@@ -213,8 +227,9 @@ int sample(const SampleOptions& o) {
 int train(const TrainOptions& o) {
     const graph::RoadGraph g = load_graph(o.net, o.vclass);
     store::Database db(o.db);
-    const auto m = train_into(db, g, o.net, o.model, o.features.empty() ? kDefaultFeatures : o.features,
-                              o.l2, o.max_iterations, o.threads);
+    const auto m =
+        train_into(db, g, o.net, o.model, o.features.empty() ? kDefaultFeatures : o.features, o.l2,
+                   o.max_iterations, o.threads);
     std::cout << model_json(m).dump(2) << "\n";
     return 0;
 }
@@ -231,8 +246,10 @@ int demo(const DemoOptions& o) {
     const auto f = graph::compute_features(g, p.features);
     const auto test = to_trips(g, db.trips(graph::fingerprint(g), "test"));
     const maxent::Likelihood test_lik(g, f, test);
-    const Eigen::Map<const Eigen::VectorXd> truth(p.weights.data(), static_cast<Eigen::Index>(p.weights.size()));
-    const Eigen::Map<const Eigen::VectorXd> learned(m.weights.data(), static_cast<Eigen::Index>(m.weights.size()));
+    const Eigen::Map<const Eigen::VectorXd> truth(p.weights.data(),
+                                                  static_cast<Eigen::Index>(p.weights.size()));
+    const Eigen::Map<const Eigen::VectorXd> learned(m.weights.data(),
+                                                    static_cast<Eigen::Index>(m.weights.size()));
     const double n = std::max<double>(1, static_cast<double>(test.size()));
     const double nll_learned = test_lik.evaluate(learned).nll / n;
     const double nll_truth = test_lik.evaluate(truth).nll / n;
@@ -240,15 +257,17 @@ int demo(const DemoOptions& o) {
     const auto metrics = json::parse(m.metrics_json);
 
     std::cout << "routepref demo: " << s.added << " trips sampled from profile '" << p.name
-              << "' on " << o.net << " (" << g.num_edges() << " car edges), mean "
-              << std::fixed << std::setprecision(1) << s.mean_edges << " edges per trip\n"
+              << "' on " << o.net << " (" << g.num_edges() << " car edges), mean " << std::fixed
+              << std::setprecision(1) << s.mean_edges << " edges per trip\n"
               << "training: " << metrics["status"].get<std::string>() << " after "
               << metrics["iterations"].get<int>() << " iterations, l2 " << m.l2 << "\n\n"
               << std::left << std::setw(20) << "feature" << std::right << std::setw(10) << "true"
-              << std::setw(10) << "learned" << "\n";
+              << std::setw(10) << "learned"
+              << "\n";
     for (std::size_t i = 0; i < p.features.size(); ++i)
-        std::cout << std::left << std::setw(20) << p.features[i] << std::right << std::setprecision(3)
-                  << std::setw(10) << p.weights[i] << std::setw(10) << m.weights[i] << "\n";
+        std::cout << std::left << std::setw(20) << p.features[i] << std::right
+                  << std::setprecision(3) << std::setw(10) << p.weights[i] << std::setw(10)
+                  << m.weights[i] << "\n";
     std::cout << "\ncosine(learned, true)          " << std::setprecision(4) << cosine << "\n"
               << "held-out NLL per trip, learned " << std::setprecision(4) << nll_learned << "\n"
               << "held-out NLL per trip, true    " << nll_truth << "  (" << test.size()
@@ -268,7 +287,8 @@ int model(const ModelOptions& o) {
             return 0;
         }
         std::cout << std::left << std::setw(20) << "name" << std::setw(22) << "created"
-                  << std::setw(18) << "status" << "features\n";
+                  << std::setw(18) << "status"
+                  << "features\n";
         for (const auto& m : models) {
             const auto metrics = json::parse(m.metrics_json);
             std::cout << std::setw(20) << m.name << std::setw(22) << m.created << std::setw(18)

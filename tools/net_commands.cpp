@@ -42,8 +42,8 @@ int net_info(const NetInfoOptions& o) {
     out["total_length_m"] = total;
     out["geo_referenced"] = g.geo_referenced();
     if (g.geo_referenced())
-        out["bbox"] = {{"min_lon", min_lon}, {"min_lat", min_lat}, {"max_lon", max_lon},
-                       {"max_lat", max_lat}};
+        out["bbox"] = {
+            {"min_lon", min_lon}, {"min_lat", min_lat}, {"max_lon", max_lon}, {"max_lat", max_lat}};
     out["strongly_connected_components"] = {{"count", components.count},
                                             {"largest_edges", components.largest_size}};
     json features = json::object();
@@ -101,7 +101,8 @@ int route(const RouteOptions& o) {
         theta = m.theta;
         cost_type = "model:" + o.model;
     } else if (o.k != 1) {
-        throw std::runtime_error("-k needs --model: alternatives come from a model's route distribution");
+        throw std::runtime_error(
+            "-k needs --model: alternatives come from a model's route distribution");
     }
     const predict::RouteModel model(g, graph::compute_features(g, features), theta);
     std::vector<predict::ScoredRoute> routes;

@@ -52,7 +52,8 @@ std::vector<EdgeIndex> observed_edges(const graph::RoadGraph& g, const Destinati
     if (points.empty()) throw std::runtime_error(o.trace + ": no points");
     // Only the first and the last position enter the posterior (A and B of the formula).
     edges.push_back(resolve_endpoint(g, points.front(), o.trace + " first point").edge);
-    if (points.size() > 1) edges.push_back(resolve_endpoint(g, points.back(), o.trace + " last point").edge);
+    if (points.size() > 1)
+        edges.push_back(resolve_endpoint(g, points.back(), o.trace + " last point").edge);
     return edges;
 }
 
@@ -85,7 +86,8 @@ int destination(const DestinationOptions& o) {
             lon = ll[ll.size() / 2].lon, lat = ll[ll.size() / 2].lat;
         }
         item["lon"] = lon, item["lat"] = lat;
-        features.push_back(point_feature(lon, lat, {{"kind", "edge"}, {"edge", g.edge_id(e)}, {"probability", prob}}));
+        features.push_back(point_feature(
+            lon, lat, {{"kind", "edge"}, {"edge", g.edge_id(e)}, {"probability", prob}}));
         top.push_back(item);
     }
     json areas = json::array();
@@ -93,8 +95,9 @@ int destination(const DestinationOptions& o) {
     for (std::size_t i = 0; i < all_areas.size() && i < static_cast<std::size_t>(o.k); ++i) {
         const auto& a = all_areas[i];
         areas.push_back({{"lon", a.lon}, {"lat", a.lat}, {"probability", a.probability}});
-        features.push_back(point_feature(a.lon, a.lat, {{"kind", "area"}, {"probability", a.probability},
-                                                        {"cell_m", o.cell_m}}));
+        features.push_back(point_feature(
+            a.lon, a.lat,
+            {{"kind", "area"}, {"probability", a.probability}, {"cell_m", o.cell_m}}));
     }
     const json collection = geojson_collection(features);
     if (o.format == "geojson") {
@@ -103,8 +106,9 @@ int destination(const DestinationOptions& o) {
     }
     json seen = json::array();
     for (auto e : observed) seen.push_back(g.edge_id(e));
-    std::cout << json{{"observed", seen}, {"top", top}, {"areas", areas}, {"geojson", collection}}.dump(2)
-              << "\n";
+    std::cout
+        << json{{"observed", seen}, {"top", top}, {"areas", areas}, {"geojson", collection}}.dump(2)
+        << "\n";
     return 0;
 }
 
@@ -115,12 +119,16 @@ int eval(const EvalOptions& o) {
     std::vector<maxent::Trip> test;
     for (const auto& row : store::Database(o.db).trips(graph::fingerprint(g), o.trips))
         test.push_back({edge_indices(g, row.edges)});
-    if (test.empty()) throw std::runtime_error("no '" + o.trips + "' trips for this network in " + o.db);
-    std::cerr << "evaluating '" << o.model << "' on " << test.size() << " " << o.trips << " trips ...\n";
+    if (test.empty())
+        throw std::runtime_error("no '" + o.trips + "' trips for this network in " + o.db);
+    std::cerr << "evaluating '" << o.model << "' on " << test.size() << " " << o.trips
+              << " trips ...\n";
 
     const predict::RouteModel model(g, graph::compute_features(g, m.features), m.theta);
-    const predict::RouteModel fastest(g, graph::compute_features(g, {"travel_time"}), Eigen::VectorXd::Ones(1));
-    const predict::RouteModel shortest(g, graph::compute_features(g, {"length"}), Eigen::VectorXd::Ones(1));
+    const predict::RouteModel fastest(g, graph::compute_features(g, {"travel_time"}),
+                                      Eigen::VectorXd::Ones(1));
+    const predict::RouteModel shortest(g, graph::compute_features(g, {"length"}),
+                                       Eigen::VectorXd::Ones(1));
     auto by = [](const predict::RouteModel& r) {
         return [&r](EdgeIndex a, EdgeIndex b) { return r.most_likely(a, b); };
     };
@@ -130,42 +138,56 @@ int eval(const EvalOptions& o) {
         predict::evaluate_routes(g, "shortest_distance", by(shortest), test)};
     const auto prior = prior_from_log(o.db, g);
     predict::DestinationPredictor predictor(g, model.edge_cost(), model.transition_cost(), prior);
-    const auto dests = predict::evaluate_destinations(g, predictor, prior, test, {0.2, 0.4, 0.6, 0.8});
+    const auto dests =
+        predict::evaluate_destinations(g, predictor, prior, test, {0.2, 0.4, 0.6, 0.8});
 
-    json out = {{"model", o.model}, {"trips", o.trips}, {"n", test.size()}, {"routes", json::array()},
+    json out = {{"model", o.model},
+                {"trips", o.trips},
+                {"n", test.size()},
+                {"routes", json::array()},
                 {"destinations", json::array()}};
     for (const auto& r : routes)
-        out["routes"].push_back({{"method", r.method},
-                                 {"distance_match", r.distance_match},
-                                 {"share_90", r.share_90},
-                                 {"exact", r.exact},
-                                 {"nll_per_trip", r.nll_per_trip ? json(*r.nll_per_trip) : json(nullptr)}});
+        out["routes"].push_back(
+            {{"method", r.method},
+             {"distance_match", r.distance_match},
+             {"share_90", r.share_90},
+             {"exact", r.exact},
+             {"nll_per_trip", r.nll_per_trip ? json(*r.nll_per_trip) : json(nullptr)}});
     for (const auto& d : dests)
-        out["destinations"].push_back({{"method", d.method}, {"fraction", d.fraction}, {"top1", d.top1},
-                                       {"top5", d.top5}, {"mean_error_m", d.mean_error_m}});
+        out["destinations"].push_back({{"method", d.method},
+                                       {"fraction", d.fraction},
+                                       {"top1", d.top1},
+                                       {"top5", d.top5},
+                                       {"mean_error_m", d.mean_error_m}});
     if (o.json) {
         std::cout << out.dump(2) << "\n";
         return 0;
     }
     std::cout << "routes (" << test.size() << " " << o.trips << " trips)\n"
-              << std::left << std::setw(20) << "method" << std::right << std::setw(10) << "dist.match"
-              << std::setw(10) << ">=90%" << std::setw(10) << "exact" << std::setw(12) << "NLL/trip\n";
+              << std::left << std::setw(20) << "method" << std::right << std::setw(10)
+              << "dist.match" << std::setw(10) << ">=90%" << std::setw(10) << "exact"
+              << std::setw(12) << "NLL/trip\n";
     std::cout << std::fixed;
     for (const auto& r : routes) {
         std::cout << std::left << std::setw(20) << r.method << std::right << std::setprecision(3)
-                  << std::setw(10) << r.distance_match << std::setw(10) << r.share_90 << std::setw(10)
-                  << r.exact << std::setw(11);
-        if (r.nll_per_trip) std::cout << *r.nll_per_trip;
-        else std::cout << "-";
+                  << std::setw(10) << r.distance_match << std::setw(10) << r.share_90
+                  << std::setw(10) << r.exact << std::setw(11);
+        if (r.nll_per_trip)
+            std::cout << *r.nll_per_trip;
+        else
+            std::cout << "-";
         std::cout << "\n";
     }
-    std::cout << "\ndestinations\n" << std::left << std::setw(10) << "observed" << std::setw(10) << "method"
-              << std::right << std::setw(8) << "top-1" << std::setw(8) << "top-5" << std::setw(14)
-              << "error (m)" << "\n";
+    std::cout << "\ndestinations\n"
+              << std::left << std::setw(10) << "observed" << std::setw(10) << "method" << std::right
+              << std::setw(8) << "top-1" << std::setw(8) << "top-5" << std::setw(14) << "error (m)"
+              << "\n";
     for (const auto& d : dests)
-        std::cout << std::left << std::setw(10) << (std::to_string(static_cast<int>(d.fraction * 100)) + " %")
-                  << std::setw(10) << d.method << std::right << std::setprecision(3) << std::setw(8) << d.top1
-                  << std::setw(8) << d.top5 << std::setprecision(0) << std::setw(14) << d.mean_error_m << "\n";
+        std::cout << std::left << std::setw(10)
+                  << (std::to_string(static_cast<int>(d.fraction * 100)) + " %") << std::setw(10)
+                  << d.method << std::right << std::setprecision(3) << std::setw(8) << d.top1
+                  << std::setw(8) << d.top5 << std::setprecision(0) << std::setw(14)
+                  << d.mean_error_m << "\n";
     return 0;
 }
 
