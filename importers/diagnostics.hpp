@@ -12,14 +12,16 @@ namespace routepref::importers {
 class ParseError : public std::runtime_error {
   public:
     ParseError(const std::string& file, std::size_t line, const std::string& what)
-        : std::runtime_error(file + (line ? ":" + std::to_string(line) : std::string()) + ": " +
-                             what),
-          m_file(file),
-          m_line(line) {}
+        : std::runtime_error(message(file, line, what)), m_file(file), m_line(line) {}
     const std::string& file() const { return m_file; }
     std::size_t line() const { return m_line; }
 
   private:
+    static std::string message(const std::string& file, std::size_t line, const std::string& what) {
+        std::string m = file;
+        if (line) m.append(":").append(std::to_string(line));
+        return m.append(": ").append(what);
+    }
     std::string m_file;
     std::size_t m_line;
 };
