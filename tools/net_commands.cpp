@@ -44,6 +44,14 @@ int net_info(const NetInfoOptions& o) {
     if (g.geo_referenced())
         out["bbox"] = {
             {"min_lon", min_lon}, {"min_lat", min_lat}, {"max_lon", max_lon}, {"max_lat", max_lat}};
+    json classes = json::object();
+    for (std::size_t e = 0; e < g.num_edges(); ++e) {
+        auto& c = classes[std::string(graph::to_string(g.road_class(EdgeIndex(e))))];
+        if (c.is_null()) c = {{"edges", 0}, {"length_m", 0.0}};
+        c["edges"] = c["edges"].get<std::size_t>() + 1;
+        c["length_m"] = c["length_m"].get<double>() + g.length_m(EdgeIndex(e));
+    }
+    out["road_classes"] = classes;
     out["strongly_connected_components"] = {{"count", components.count},
                                             {"largest_edges", components.largest_size}};
     json features = json::object();
