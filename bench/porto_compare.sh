@@ -12,6 +12,7 @@ out=build/bench-data; mkdir -p "$out"
 [ -f "$out/porto.net.xml" ] || netconvert --osm-files "$porto/porto_drive.osm.gz" -o "$out/porto.net.xml" >/dev/null 2>&1
 R=build/release/tools/routepref
 $R net-info --net "$porto/porto_drive.osm.pbf" --json 2>/dev/null > "$out/porto_osm_info.json"
+$R net-info --net "$porto/porto_drive.osm.pbf" --exclude-class service --json 2>/dev/null > "$out/porto_osm_noservice_info.json"
 $R net-info --net "$out/porto.net.xml" --json 2>/dev/null > "$out/porto_sumo_info.json"
 /usr/bin/python3 - "$out" <<'PY'
 import json, math, os, sys
@@ -19,7 +20,7 @@ sys.path.append(os.path.join(os.environ["SUMO_HOME"], "tools"))
 import sumolib
 out = sys.argv[1]
 osm = json.load(open(f"{out}/porto_osm_info.json")); sumo = json.load(open(f"{out}/porto_sumo_info.json"))
-svc = osm["road_classes"].get("service", {"edges": 0, "length_m": 0})
+nosvc = json.load(open(f"{out}/porto_osm_noservice_info.json"))
 net = sumolib.net.readNet(f"{out}/porto.net.xml")
 c2c = stubs = 0
 for e in net.getEdges(withInternal=False):
@@ -30,8 +31,8 @@ for e in net.getEdges(withInternal=False):
 print(json.dumps({
   "routepref_osm": {"edges": osm["edges"], "km": osm["total_length_m"] / 1e3,
                     "largest_scc": osm["strongly_connected_components"]["largest_edges"]},
-  "routepref_osm_without_service": {"edges": osm["edges"] - svc["edges"],
-                                    "km": (osm["total_length_m"] - svc["length_m"]) / 1e3},
+  "routepref_osm_without_service": {"edges": nosvc["edges"], "km": nosvc["total_length_m"] / 1e3,
+                                    "largest_scc": nosvc["strongly_connected_components"]["largest_edges"]},
   "netconvert": {"edges": sumo["edges"], "km": sumo["total_length_m"] / 1e3,
                  "km_junction_centre_to_centre": c2c / 1e3, "edges_of_at_most_0.5_m": stubs,
                  "largest_scc": sumo["strongly_connected_components"]["largest_edges"]},

@@ -83,7 +83,11 @@ class Collector : public osmium::handler::Handler {
         progress();
         const osmium::TagList& t = w.tags();
         const char* highway = t["highway"];
-        if (!highway || !is_car_highway(highway)) return;
+        if (!highway) return;
+        // Junctions count every highway way, car or not (as netconvert does): a node where a
+        // private driveway or a footway joins ends the edge there too.
+        for (const auto& nr : w.nodes()) ++node_uses[nr.ref()];
+        if (!is_car_highway(highway)) return;
         auto is = [&](const char* key, std::initializer_list<std::string_view> values) {
             const char* v = t[key];
             return v &&
@@ -195,6 +199,7 @@ class Collector : public osmium::handler::Handler {
     }
 
     std::unordered_set<std::int64_t> signals;
+    std::unordered_map<std::int64_t, int> node_uses;  // by highway ways of any kind
     std::vector<OsmWay> ways;
     std::vector<Restriction> restrictions;
 
@@ -268,13 +273,10 @@ graph::RoadGraph read_osm(const std::string& path, const OsmOptions& options, Di
         throw ParseError(path, 0, std::string("cannot read OSM data: ") + e.what());
     }
 
-    // Junctions: nodes used more than once over all kept ways, way ends, and traffic signals
-    // (as netconvert does: an edge then ends exactly at its light).
-    std::unordered_map<std::int64_t, int> uses;
-    for (const auto& w : collector.ways)
-        for (auto n : w.nodes) ++uses[n];
+    // Junctions: nodes used more than once by highway ways (car or not), way ends, and
+    // traffic signals (as netconvert does: an edge then ends exactly at its light).
     auto junction = [&](const OsmWay& w, std::size_t i) {
-        return i == 0 || i + 1 == w.nodes.size() || uses[w.nodes[i]] > 1 ||
+        return i == 0 || i + 1 == w.nodes.size() || collector.node_uses[w.nodes[i]] > 1 ||
                collector.signals.count(w.nodes[i]) > 0;
     };
     // Local metric projection around the data's centre (equirectangular: fine at city scale).

@@ -4,8 +4,9 @@
 // Ways: highway = motorway, trunk, primary, secondary, tertiary, unclassified, residential,
 // living_street, service, road and the *_link roads; dropped when access=no|private (unless
 // motor_vehicle/motorcar says yes), motor_vehicle=no, motorcar=no or area=yes. Ways are split
-// at junctions (nodes shared by ways, way ends, and traffic signals, as netconvert does); a
-// two-way segment gives two edges
+// at junctions: nodes shared with any other highway way (a car road, a private driveway or a
+// footway alike), way ends, and traffic signals, as netconvert does; a two-way segment gives
+// two edges
 // ("WAY#k" along the way, "-WAY#k" against it). oneway=yes|true|1 and -1|reverse are obeyed;
 // oneway=reversible|alternating ways are skipped (their direction changes in time);
 // junction=roundabout|circular, motorway and motorway_link imply oneway=yes.

@@ -210,6 +210,15 @@ TEST(OsmReader, AccessAndNonCarWaysAreDropped) {
     EXPECT_TRUE(g.find_edge("40#0"));
 }
 
+TEST(OsmReader, NonCarWaysStillEndEdgesWhereTheyJoin) {
+    // a footway and a private driveway join the residential way at node 1 and node 3
+    const auto g = read(cross_osm(way(10, {2, 1, 3, 6}, kRes) + way(20, {4, 1}, tag("highway", "footway")) +
+                                  way(30, {3, 5}, tag("highway", "service") + tag("access", "private"))));
+    EXPECT_EQ(g.num_edges(), 6u);  // way 10 in three segments, both directions
+    EXPECT_TRUE(g.find_edge("10#2"));
+    EXPECT_TRUE(has_move(g, "10#0", "10#1"));  // straight through the footway junction
+}
+
 TEST(OsmReader, TrafficSignalsOnNodes) {
     const auto g = read(plus("", "", kRes, kRes, tag("highway", "traffic_signals")));
     EXPECT_TRUE(g.traffic_light(*g.find_edge("10#0")));   // ends at the signal

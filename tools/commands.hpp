@@ -12,6 +12,7 @@ namespace routepref::tools {
 struct NetInfoOptions {
     std::string net;
     std::string vclass = "passenger";
+    std::vector<std::string> exclude_classes;  // road classes left out (e.g. service)
     bool json = false;
 };
 int net_info(const NetInfoOptions& o);

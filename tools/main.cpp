@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
         ->check(CLI::ExistingFile);
     ni->add_option("--vclass", info.vclass, "vehicle class whose edges are kept")
         ->capture_default_str();
+    ni->add_option("--exclude-class", info.exclude_classes, "leave out a road class (repeatable)");
     ni->add_flag("--json", info.json, "machine-readable output");
     ni->callback([&] { run = [&] { return net_info(info); }; });
 

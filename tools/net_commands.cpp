@@ -18,7 +18,18 @@ using graph::EdgeIndex;
 using nlohmann::json;
 
 int net_info(const NetInfoOptions& o) {
-    const graph::RoadGraph g = load_graph(o.net, o.vclass);
+    graph::RoadGraph g = load_graph(o.net, o.vclass);
+    if (!o.exclude_classes.empty()) {
+        std::vector<bool> keep(g.num_edges(), true);
+        for (const auto& name : o.exclude_classes) {
+            bool known = false;
+            const auto cls = graph::road_class_from_type(name, &known);
+            if (!known && name != "other") throw std::runtime_error("--exclude-class: unknown road class '" + name + "'");
+            for (std::size_t e = 0; e < g.num_edges(); ++e)
+                if (g.road_class(EdgeIndex(e)) == cls) keep[e] = false;
+        }
+        g = graph::induced_subgraph(g, keep);
+    }
     double total = 0;
     double min_lon = std::numeric_limits<double>::infinity(), max_lon = -min_lon;
     double min_lat = min_lon, max_lat = -min_lon;
@@ -36,6 +47,7 @@ int net_info(const NetInfoOptions& o) {
     json out;
     out["net"] = o.net;
     out["vclass"] = o.vclass;
+    out["excluded_classes"] = o.exclude_classes;
     out["edges"] = g.num_edges();
     out["transitions"] = g.num_transitions();
     out["junctions"] = g.num_junctions();
