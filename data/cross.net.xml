@@ -12,7 +12,7 @@
     <edge id=":C_0" function="internal">
         <lane id=":C_0_0" index="0" speed="13.89" length="10.00" shape="-5.00,-1.60 5.00,-1.60"/>
     </edge>
-    <edge id="WC" from="W" to="C" priority="12" type="highway.primary">
+    <edge id="WC" from="W" to="C" priority="12" type="highway.primary" name="Westweg">
         <lane id="WC_0" index="0" allow="bus" speed="13.89" length="95.00" shape="-100.00,-4.80 -5.00,-4.80"/>
         <lane id="WC_1" index="1" speed="13.89" length="95.00" shape="-100.00,-1.60 -5.00,-1.60"/>
     </edge>

@@ -80,6 +80,7 @@ RoadGraph RoadGraphBuilder::build() && {
                                     e.shape_lonlat.end());
         g.m_first_shape.push_back(static_cast<std::uint32_t>(g.m_shape_xy.size()));
         g.m_ids.push_back(std::move(e.id));
+        g.m_names.push_back(std::move(e.name));
     }
     g.m_index_of = std::move(m_index_of);
 
@@ -121,6 +122,7 @@ RoadGraph induced_subgraph(const RoadGraph& g, const std::vector<bool>& keep) {
         const EdgeIndex e(static_cast<std::uint32_t>(i));
         EdgeSpec spec;
         spec.id = g.edge_id(e);
+        spec.name = g.name(e);
         spec.from_junction = g.junction_id(g.from_junction(e));
         spec.to_junction = g.junction_id(g.to_junction(e));
         spec.length_m = g.length_m(e);

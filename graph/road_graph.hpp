@@ -18,6 +18,7 @@ namespace routepref::graph {
 // What a builder needs to know of one edge. Units: metres, metres per second.
 struct EdgeSpec {
     std::string id;
+    std::string name;  // street name, may be empty
     std::string from_junction;
     std::string to_junction;
     double length_m = 0;
@@ -39,6 +40,7 @@ class RoadGraph {
 
     // Edge attributes.
     const std::string& edge_id(EdgeIndex e) const { return m_ids[e.value()]; }
+    const std::string& name(EdgeIndex e) const { return m_names[e.value()]; }
     std::optional<EdgeIndex> find_edge(std::string_view id) const;
     JunctionIndex from_junction(EdgeIndex e) const { return m_from[e.value()]; }
     JunctionIndex to_junction(EdgeIndex e) const { return m_to[e.value()]; }
@@ -74,7 +76,7 @@ class RoadGraph {
   private:
     friend class RoadGraphBuilder;
 
-    std::vector<std::string> m_ids;
+    std::vector<std::string> m_ids, m_names;
     std::unordered_map<std::string, std::uint32_t> m_index_of;
     std::vector<std::string> m_junction_ids;
     std::vector<JunctionIndex> m_from, m_to;

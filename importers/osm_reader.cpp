@@ -59,6 +59,7 @@ struct OsmWay {
     std::vector<std::int64_t> nodes;
     std::vector<LonLat> coords;
     std::string highway;
+    std::string name;
     int oneway = 0;                       // 1 along the way only, -1 against it only, 0 both
     double speed_fwd = 0, speed_bwd = 0;  // m/s
     int lanes_fwd = 1, lanes_bwd = 1;
@@ -102,6 +103,7 @@ class Collector : public osmium::handler::Handler {
         OsmWay way;
         way.id = w.id();
         way.highway = highway;
+        if (const char* name = t["name"]) way.name = name;
         for (const auto& nr : w.nodes()) {
             if (!nr.location().valid()) {
                 m_diag.warn("way " + std::to_string(w.id()) + ": node " + std::to_string(nr.ref()) +
@@ -316,6 +318,7 @@ graph::RoadGraph read_osm(const std::string& path, const OsmOptions& options, Di
                 s.to_node = s.nodes.back();
                 graph::EdgeSpec e;
                 e.id = (forward ? "" : "-") + std::to_string(w.id) + "#" + std::to_string(k);
+                e.name = w.name;
                 e.from_junction = std::to_string(s.from_node);
                 e.to_junction = std::to_string(s.to_node);
                 for (std::size_t j = 1; j < s.coords.size(); ++j)

@@ -245,6 +245,7 @@ class Reader {
 
         graph::EdgeSpec spec;
         spec.id = id;
+        spec.name = e.attribute("name").value();
         spec.from_junction = e.attribute("from").value();
         spec.to_junction = e.attribute("to").value();
         if (spec.from_junction.empty() || spec.to_junction.empty())

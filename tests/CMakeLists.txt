@@ -87,9 +87,9 @@ target_link_libraries(predict_test PRIVATE routepref_predict)
 routepref_test(evaluation_test evaluation_test.cpp)
 target_link_libraries(evaluation_test PRIVATE routepref_predict routepref_importers)
 add_test(NAME cli.predict_commands COMMAND sh -c
-  "D=$<TARGET_FILE_DIR:routepref>/cli_predict.db; rm -f $D*; ${RP} sample --net ${DRT} --profile ${PROFILE} --trips 300 --db $D >/dev/null && ${RP} train --net ${DRT} --model p --l2 0 --db $D >/dev/null && ${RP} route --model p --db $D --from 13.5200,52.4300 --to 13.5400,52.4350 -k 3 --format geojson && ${RP} destination --model p --db $D --trace ${PROJECT_SOURCE_DIR}/tests/fixtures/drt_trace.txt -k 3 && ${RP} eval --model p --db $D --json")
+  "D=$<TARGET_FILE_DIR:routepref>/cli_predict.db; rm -f $D*; ${RP} sample --net ${DRT} --profile ${PROFILE} --trips 300 --db $D >/dev/null && ${RP} train --net ${DRT} --model p --l2 0 --db $D >/dev/null && ${RP} route --model p --db $D --from 13.5200,52.4300 --to 13.5400,52.4350 -k 3 --format geojson && ${RP} destination --model p --db $D --trace ${PROJECT_SOURCE_DIR}/tests/fixtures/drt_trace.txt -k 3 && ${RP} eval --model p --db $D --out $D.eval.json && cat $D.eval.json")
 set_tests_properties(cli.predict_commands PROPERTIES
-  PASS_REGULAR_EXPRESSION "\"probability\".*\"LineString\".*\"areas\".*\"top\".*\"destinations\".*\"shortest_time\"")
+  PASS_REGULAR_EXPRESSION "\"probability\".*\"LineString\".*\"areas\".*\"top\".*dist.match.*\"destinations\".*\"shortest_time\"")
 
 routepref_test(osm_reader_test osm_reader_test.cpp)
 target_include_directories(osm_reader_test PRIVATE ${OSMIUM_INCLUDE_DIR})

@@ -92,6 +92,9 @@ TEST(OsmReader, SplitsAtJunctionsAndMakesBothDirections) {
     const double expected = 0.0012 * M_PI / 180 * 6371008.8 * std::cos(41.15 * M_PI / 180);
     EXPECT_NEAR(g.length_m(*g.find_edge("10#0")), expected, 0.01);
     EXPECT_EQ(g.road_class(*g.find_edge("10#0")), graph::RoadClass::residential);
+    const auto named = read(plus("", "", kRes + tag("name", "Rua de Santa Catarina")));
+    EXPECT_EQ(named.name(*named.find_edge("-10#1")), "Rua de Santa Catarina");
+    EXPECT_EQ(named.name(*named.find_edge("20#0")), "");
 }
 
 TEST(OsmReader, TurnClassesAndUturnsOnlyAtDeadEnds) {
@@ -212,8 +215,9 @@ TEST(OsmReader, AccessAndNonCarWaysAreDropped) {
 
 TEST(OsmReader, NonCarWaysStillEndEdgesWhereTheyJoin) {
     // a footway and a private driveway join the residential way at node 1 and node 3
-    const auto g = read(cross_osm(way(10, {2, 1, 3, 6}, kRes) + way(20, {4, 1}, tag("highway", "footway")) +
-                                  way(30, {3, 5}, tag("highway", "service") + tag("access", "private"))));
+    const auto g =
+        read(cross_osm(way(10, {2, 1, 3, 6}, kRes) + way(20, {4, 1}, tag("highway", "footway")) +
+                       way(30, {3, 5}, tag("highway", "service") + tag("access", "private"))));
     EXPECT_EQ(g.num_edges(), 6u);  // way 10 in three segments, both directions
     EXPECT_TRUE(g.find_edge("10#2"));
     EXPECT_TRUE(has_move(g, "10#0", "10#1"));  // straight through the footway junction

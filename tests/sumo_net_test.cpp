@@ -83,6 +83,8 @@ TEST(SumoNet, HandWrittenCrossEveryEdge) {
         EXPECT_EQ(g.priority(*e), x.priority);
         EXPECT_EQ(g.traffic_light(*e), x.light);
     }
+    EXPECT_EQ(g.name(*g.find_edge("WC")), "Westweg");
+    EXPECT_EQ(g.name(*g.find_edge("CW")), "");
     // CE has an edge shape, which wins over the lane shape
     const auto ce = g.shape_xy(*g.find_edge("CE"));
     ASSERT_EQ(ce.size(), 2u);

@@ -104,7 +104,8 @@ struct EvalOptions {
     std::string model;
     std::string net;  // default: the model's network
     std::string trips = "test";
-    bool json = false;
+    bool json = false;  // the JSON on stdout instead of the table
+    std::string out;    // also write the full JSON result to this file
 };
 int eval(const EvalOptions& o);
 

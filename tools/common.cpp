@@ -56,15 +56,18 @@ Endpoint resolve_endpoint(const graph::RoadGraph& g, const std::string& text,
 }
 
 json route_json(const graph::RoadGraph& g, const std::vector<graph::EdgeIndex>& edges, json extra) {
-    json ids = json::array();
+    json ids = json::array(), names = json::array();
     double length = 0, time = 0;
     for (auto e : edges) {
         ids.push_back(g.edge_id(e));
+        if (!g.name(e).empty() && (names.empty() || names.back() != g.name(e)))
+            names.push_back(g.name(e));
         length += g.length_m(e);
         time += g.travel_time_s(e);
     }
     json out = std::move(extra);
     out["edges"] = ids;
+    out["street_names"] = names;
     out["length_m"] = length;
     out["travel_time_s"] = time;
     return out;

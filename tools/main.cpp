@@ -135,6 +135,7 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"train", "validation", "test"}))
         ->capture_default_str();
     evc->add_flag("--json", ev.json, "the full result as JSON instead of the table");
+    evc->add_option("--out", ev.out, "also write the full result as JSON to this file");
     evc->add_option("--net", ev.net, "network (default: the model's)")->check(CLI::ExistingFile);
     evc->add_option("--db", ev.db, "database")->capture_default_str();
     evc->callback([&] { run = [&] { return eval(ev); }; });

@@ -24,7 +24,8 @@ int net_info(const NetInfoOptions& o) {
         for (const auto& name : o.exclude_classes) {
             bool known = false;
             const auto cls = graph::road_class_from_type(name, &known);
-            if (!known && name != "other") throw std::runtime_error("--exclude-class: unknown road class '" + name + "'");
+            if (!known && name != "other")
+                throw std::runtime_error("--exclude-class: unknown road class '" + name + "'");
             for (std::size_t e = 0; e < g.num_edges(); ++e)
                 if (g.road_class(EdgeIndex(e)) == cls) keep[e] = false;
         }

@@ -159,6 +159,11 @@ int eval(const EvalOptions& o) {
                                        {"top1", d.top1},
                                        {"top5", d.top5},
                                        {"mean_error_m", d.mean_error_m}});
+    if (!o.out.empty()) {
+        std::ofstream file(o.out);
+        file << out.dump(2) << "\n";
+        if (!file) throw std::runtime_error(o.out + ": cannot write the result");
+    }
     if (o.json) {
         std::cout << out.dump(2) << "\n";
         return 0;
