@@ -1,9 +1,11 @@
 add_library(routepref_importers
+  kubicka.cpp
+  map_matcher.cpp
   network.cpp
   osm_reader.cpp
   sumo_net.cpp
   trip_file.cpp)
 target_include_directories(routepref_importers PRIVATE ${OSMIUM_INCLUDE_DIR})
 target_link_libraries(routepref_importers
-  PUBLIC routepref_graph
+  PUBLIC routepref_graph Boost::headers
   PRIVATE pugixml::pugixml ZLIB::ZLIB PROJ::proj EXPAT::EXPAT BZip2::BZip2 Threads::Threads)

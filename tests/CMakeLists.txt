@@ -99,3 +99,6 @@ routepref_test(porto_osm_test porto_osm_test.cpp)
 target_link_libraries(porto_osm_test PRIVATE routepref_importers pugixml::pugixml)
 add_test(NAME cli.net_info_exclude_class COMMAND ${RP} net-info --net ${CROSS} --exclude-class service --json)
 set_tests_properties(cli.net_info_exclude_class PROPERTIES PASS_REGULAR_EXPRESSION "\"edges\": 8,")
+
+routepref_test(map_matcher_test map_matcher_test.cpp)
+target_link_libraries(map_matcher_test PRIVATE routepref_importers)

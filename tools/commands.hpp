@@ -110,3 +110,14 @@ struct EvalOptions {
 int eval(const EvalOptions& o);
 
 }  // namespace routepref::tools
+
+namespace routepref::tools {
+
+struct MatchOptionsCmd {
+    std::vector<std::string> kubicka;  // benchmark track folders
+    bool json = false;
+};
+// Map-matches benchmark tracks against their own maps; per-track and overall accuracy.
+int match(const MatchOptionsCmd& o);
+
+}  // namespace routepref::tools

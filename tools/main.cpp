@@ -140,6 +140,14 @@ int main(int argc, char** argv) {
     evc->add_option("--db", ev.db, "database")->capture_default_str();
     evc->callback([&] { run = [&] { return eval(ev); }; });
 
+    MatchOptionsCmd mt;
+    auto* mat = app.add_subcommand("match", "Map-match GPS tracks onto the road graph (HMM)");
+    mat->add_option("--kubicka", mt.kubicka,
+                    "Kubicka benchmark track folders (NNN/NNN.nodes, .arcs, .track, .route)")
+        ->check(CLI::ExistingDirectory);
+    mat->add_flag("--json", mt.json, "machine-readable output");
+    mat->callback([&] { run = [&] { return match(mt); }; });
+
     DemoOptions de;
     auto* dem = app.add_subcommand("demo", "Sample drivers with a known profile, learn, compare");
     dem->add_option("--profile", de.profile, "the drivers' true weights (profile JSON)")

@@ -1,0 +1,221 @@
+#include "importers/map_matcher.hpp"
+
+#include <algorithm>
+#include <boost/geometry.hpp>
+#include <boost/geometry/index/rtree.hpp>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <queue>
+#include <stdexcept>
+#include <unordered_map>
+
+namespace routepref::importers {
+
+namespace bg = boost::geometry;
+namespace bgi = boost::geometry::index;
+using graph::EdgeIndex;
+using Point = bg::model::point<double, 2, bg::cs::cartesian>;
+using Segment = bg::model::segment<Point>;
+using Value = std::pair<Segment, std::uint32_t>;  // segment and its edge
+
+struct MapMatcher::Index {
+    bgi::rtree<Value, bgi::quadratic<16>> tree;
+    std::vector<std::vector<graph::XY>> shapes;  // per edge, local metres
+    std::vector<double> scale;                   // edge length / shape length
+};
+
+namespace {
+constexpr double kNegInf = -std::numeric_limits<double>::infinity();
+
+struct Candidate {
+    std::uint32_t edge;
+    double offset;  // metres from the edge's start (in edge length units)
+    double distance;
+};
+}  // namespace
+
+MapMatcher::MapMatcher(const graph::RoadGraph& graph, MatchOptions options)
+    : m_graph(graph), m_options(options), m_index(std::make_unique<Index>()) {
+    if (!graph.geo_referenced())
+        throw std::invalid_argument("map matching needs a geo-referenced network");
+    double n = 0;
+    for (std::uint32_t e = 0; e < graph.num_edges(); ++e)
+        for (auto p : graph.shape_lonlat(EdgeIndex(e))) m_lon0 += p.lon, m_lat0 += p.lat, ++n;
+    m_lon0 /= std::max(n, 1.0), m_lat0 /= std::max(n, 1.0);
+    m_kx = 6371008.8 * std::numbers::pi / 180 * std::cos(m_lat0 * std::numbers::pi / 180);
+    m_ky = 6371008.8 * std::numbers::pi / 180;
+    std::vector<Value> values;
+    for (std::uint32_t e = 0; e < graph.num_edges(); ++e) {
+        std::vector<graph::XY> xy;
+        for (auto p : graph.shape_lonlat(EdgeIndex(e)))
+            xy.push_back({(p.lon - m_lon0) * m_kx, (p.lat - m_lat0) * m_ky});
+        const double len = graph::polyline_length_m(xy);
+        m_index->scale.push_back(len > 0 ? graph.length_m(EdgeIndex(e)) / len : 1.0);
+        for (std::size_t i = 0; i + 1 < xy.size(); ++i)
+            values.emplace_back(Segment(Point(xy[i].x, xy[i].y), Point(xy[i + 1].x, xy[i + 1].y)),
+                                e);
+        m_index->shapes.push_back(std::move(xy));
+    }
+    m_index->tree = bgi::rtree<Value, bgi::quadratic<16>>(values.begin(), values.end());
+}
+
+MapMatcher::~MapMatcher() = default;
+
+MatchResult MapMatcher::match(const std::vector<graph::LonLat>& points) const {
+    const auto& o = m_options;
+    const std::size_t n = points.size();
+    std::vector<graph::XY> xy(n);
+    for (std::size_t i = 0; i < n; ++i)
+        xy[i] = {(points[i].lon - m_lon0) * m_kx, (points[i].lat - m_lat0) * m_ky};
+
+    // candidates per point
+    std::vector<std::vector<Candidate>> cands(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const Point p(xy[i].x, xy[i].y);
+        std::unordered_map<std::uint32_t, Candidate> best;
+        for (auto it =
+                 m_index->tree.qbegin(bgi::nearest(p, static_cast<unsigned>(4 * o.max_candidates)));
+             it != m_index->tree.qend(); ++it) {
+            const auto& shape = m_index->shapes[it->second];
+            // offset of the projection along the edge
+            double along = 0, dist = std::numeric_limits<double>::infinity(), off = 0;
+            for (std::size_t s = 0; s + 1 < shape.size(); ++s) {
+                const double dx = shape[s + 1].x - shape[s].x, dy = shape[s + 1].y - shape[s].y;
+                const double l2 = dx * dx + dy * dy, l = std::sqrt(l2);
+                const double u =
+                    l2 > 0 ? std::clamp(
+                                 ((xy[i].x - shape[s].x) * dx + (xy[i].y - shape[s].y) * dy) / l2,
+                                 0.0, 1.0)
+                           : 0.0;
+                const double d =
+                    std::hypot(shape[s].x + u * dx - xy[i].x, shape[s].y + u * dy - xy[i].y);
+                if (d < dist) dist = d, off = along + u * l;
+                along += l;
+            }
+            if (dist > o.radius_m) continue;
+            auto [pos, inserted] = best.emplace(
+                it->second, Candidate{it->second, off * m_index->scale[it->second], dist});
+            if (!inserted && dist < pos->second.distance)
+                pos->second = {it->second, off * m_index->scale[it->second], dist};
+        }
+        for (const auto& [e, c] : best) cands[i].push_back(c);
+        std::sort(cands[i].begin(), cands[i].end(), [](const Candidate& a, const Candidate& b) {
+            return a.distance < b.distance || (a.distance == b.distance && a.edge < b.edge);
+        });
+        if (cands[i].size() > static_cast<std::size_t>(o.max_candidates))
+            cands[i].resize(static_cast<std::size_t>(o.max_candidates));
+    }
+
+    // Bounded Dijkstra over edges from a candidate's edge: dist[a] = metres from the end of
+    // `from` to the end of a. Returns the reached edges' distances and parents.
+    const auto first_out = m_graph.first_out();
+    const auto targets = m_graph.transition_targets();
+    std::unordered_map<std::uint32_t, std::pair<double, std::uint32_t>>
+        reach;  // edge -> (dist, parent)
+    auto search = [&](std::uint32_t from, double bound) {
+        reach.clear();
+        using Item = std::pair<double, std::uint32_t>;
+        std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
+        for (auto t = first_out[from]; t < first_out[from + 1]; ++t) {
+            const auto a = targets[t];
+            const double d = m_graph.length_m(EdgeIndex(a));
+            auto it = reach.find(a);
+            if (it == reach.end() || d < it->second.first) reach[a] = {d, from}, q.emplace(d, a);
+        }
+        while (!q.empty()) {
+            const auto [d, e] = q.top();
+            q.pop();
+            if (d > reach[e].first || d > bound) continue;
+            for (auto t = first_out[e]; t < first_out[e + 1]; ++t) {
+                const auto a = targets[t];
+                const double nd = d + m_graph.length_m(EdgeIndex(a));
+                auto it = reach.find(a);
+                if (it == reach.end() || nd < it->second.first)
+                    reach[a] = {nd, e}, q.emplace(nd, a);
+            }
+        }
+    };
+    // route distance from candidate a to candidate b (infinity when unreachable)
+    auto route_distance = [&](const Candidate& a, const Candidate& b) {
+        if (a.edge == b.edge && b.offset >= a.offset - 1e-9) return b.offset - a.offset;
+        const auto it = reach.find(b.edge);
+        if (it == reach.end()) return std::numeric_limits<double>::infinity();
+        return (m_graph.length_m(EdgeIndex(a.edge)) - a.offset) + it->second.first -
+               m_graph.length_m(EdgeIndex(b.edge)) + b.offset;
+    };
+    auto emission = [&](const Candidate& c) {
+        return -0.5 * (c.distance / o.sigma_m) * (c.distance / o.sigma_m);
+    };
+
+    MatchResult result;
+    std::vector<std::vector<double>> score(n);
+    std::vector<std::vector<int>> back(n);
+    std::size_t span_start = n;  // first point of the open span
+    auto close_span = [&](std::size_t last) {
+        if (span_start >= n || last < span_start) return;
+        // backtrack the best candidate chain
+        std::vector<int> chosen(last - span_start + 1);
+        chosen.back() = static_cast<int>(std::max_element(score[last].begin(), score[last].end()) -
+                                         score[last].begin());
+        for (std::size_t t = last; t > span_start; --t)
+            chosen[t - 1 - span_start] = back[t][chosen[t - span_start]];
+        MatchedSpan span;
+        span.first_point = span_start;
+        span.last_point = last;
+        span.edges.push_back(EdgeIndex(cands[span_start][chosen[0]].edge));
+        for (std::size_t t = span_start + 1; t <= last; ++t) {
+            const auto& a = cands[t - 1][chosen[t - 1 - span_start]];
+            const auto& b = cands[t][chosen[t - span_start]];
+            if (a.edge == b.edge && b.offset >= a.offset - 1e-9) continue;
+            const double gc = std::hypot(xy[t].x - xy[t - 1].x, xy[t].y - xy[t - 1].y);
+            search(a.edge, o.route_factor * gc + o.route_slack_m);  // the bound Viterbi used
+            std::vector<EdgeIndex> path;
+            for (std::uint32_t e = b.edge; e != a.edge || path.empty();) {
+                path.push_back(EdgeIndex(e));
+                e = reach.at(e).second;
+                if (e == a.edge) break;
+            }
+            span.edges.insert(span.edges.end(), path.rbegin(), path.rend());
+        }
+        result.spans.push_back(std::move(span));
+        span_start = n;
+    };
+
+    for (std::size_t t = 0; t < n; ++t) {
+        if (cands[t].empty()) {
+            close_span(t == 0 ? 0 : t - 1);
+            result.unmatched.push_back(t);
+            continue;
+        }
+        score[t].assign(cands[t].size(), kNegInf);
+        back[t].assign(cands[t].size(), -1);
+        if (span_start < n) {
+            const double gc = std::hypot(xy[t].x - xy[t - 1].x, xy[t].y - xy[t - 1].y);
+            const double bound = o.route_factor * gc + o.route_slack_m;
+            for (std::size_t i = 0; i < cands[t - 1].size(); ++i) {
+                if (score[t - 1][i] == kNegInf) continue;
+                search(cands[t - 1][i].edge, bound);
+                for (std::size_t j = 0; j < cands[t].size(); ++j) {
+                    const double rd = route_distance(cands[t - 1][i], cands[t][j]);
+                    if (!(rd <= bound)) continue;
+                    const double s = score[t - 1][i] - std::abs(rd - gc) / o.beta_m;
+                    if (s > score[t][j]) score[t][j] = s, back[t][j] = static_cast<int>(i);
+                }
+            }
+            bool any = false;
+            for (std::size_t j = 0; j < cands[t].size(); ++j)
+                if (score[t][j] > kNegInf) score[t][j] += emission(cands[t][j]), any = true;
+            if (any) continue;
+            close_span(t - 1);  // no route from the previous point: split here
+            ++result.breaks;
+            score[t].assign(cands[t].size(), kNegInf);
+        }
+        span_start = t;
+        for (std::size_t j = 0; j < cands[t].size(); ++j) score[t][j] = emission(cands[t][j]);
+    }
+    close_span(n - 1);
+    return result;
+}
+
+}  // namespace routepref::importers

@@ -1,0 +1,57 @@
+#pragma once
+// HMM map matching (Newson & Krumm 2009) of GPS points onto the edge-based road graph.
+//
+// Candidates: the edges within `radius_m` of a point (Boost.Geometry R-tree over the edges'
+// segments, metric xy), at most `max_candidates` nearest, each with its offset along the edge.
+// Emission: Gaussian in the point-to-edge distance (sigma_m). Transition: exponential in
+// |great-circle distance - route distance| (beta_m), where the route distance comes from a
+// bounded edge-based Dijkstra that only follows allowed transitions (bound: `route_factor`
+// times the great-circle distance plus `route_slack_m`). Viterbi in log space. Where a
+// point has no candidate, or no candidate can be reached from the previous point's, the
+// trace is split there and the break is reported; nothing is bridged silently.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "graph/road_graph.hpp"
+
+namespace routepref::importers {
+
+struct MatchOptions {
+    double sigma_m = 10;   // GPS noise (Newson & Krumm use 4.07 m)
+    double beta_m = 5;     // tolerance for route vs straight-line distance
+    double radius_m = 50;  // candidate search radius
+    int max_candidates = 8;
+    double route_factor = 2.0;  // search bound: factor * great-circle + slack
+    double route_slack_m = 200;
+};
+
+struct MatchedSpan {
+    std::vector<graph::EdgeIndex> edges;  // the matched path, consecutive edges connected
+    std::size_t first_point = 0, last_point = 0;
+};
+
+struct MatchResult {
+    std::vector<MatchedSpan> spans;      // split where the trace breaks
+    std::vector<std::size_t> unmatched;  // points with no candidate
+    std::size_t breaks = 0;              // splits for lack of a route between points
+};
+
+class MapMatcher {
+  public:
+    MapMatcher(const graph::RoadGraph& graph, MatchOptions options = {});
+    ~MapMatcher();
+    MapMatcher(const MapMatcher&) = delete;
+    MapMatcher& operator=(const MapMatcher&) = delete;
+
+    MatchResult match(const std::vector<graph::LonLat>& points) const;
+
+  private:
+    struct Index;
+    const graph::RoadGraph& m_graph;
+    MatchOptions m_options;
+    std::unique_ptr<Index> m_index;
+    double m_lon0 = 0, m_lat0 = 0, m_kx = 1, m_ky = 1;  // lon/lat -> local metres
+};
+
+}  // namespace routepref::importers

@@ -1,0 +1,124 @@
+#include "importers/map_matcher.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <random>
+#include <unordered_set>
+
+#include "graph/shortest_path.hpp"
+#include "importers/kubicka.hpp"
+#include "importers/sumo_net.hpp"
+
+namespace routepref::importers {
+namespace {
+
+using graph::EdgeIndex;
+
+const std::string kDrt = "/usr/share/sumo/tools/game/DRT/osm.net.xml";
+
+// Points every `step` metres along a route's lon/lat shape, with Gaussian noise of sigma metres.
+std::vector<graph::LonLat> trace_along(const graph::RoadGraph& g,
+                                       const std::vector<EdgeIndex>& route, double step,
+                                       double sigma, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> noise(0, sigma);
+    std::vector<graph::LonLat> out;
+    double carry = 0;
+    for (auto e : route) {
+        const auto s = g.shape_lonlat(e);
+        for (std::size_t i = 0; i + 1 < s.size(); ++i) {
+            const double len = graph::haversine_m(s[i], s[i + 1]);
+            for (double d = carry; d < len; d += step) {
+                const double u = d / len;
+                const double kx = 111319.49 * std::cos(s[i].lat * M_PI / 180), ky = 110574.27;
+                out.push_back({s[i].lon + u * (s[i + 1].lon - s[i].lon) + noise(rng) / kx,
+                               s[i].lat + u * (s[i + 1].lat - s[i].lat) + noise(rng) / ky});
+                carry = d + step - len;
+            }
+            if (len <= carry) carry -= len;
+        }
+    }
+    return out;
+}
+
+TEST(MapMatcher, RecoversASimulatedRouteOnDrt) {
+    ASSERT_TRUE(std::filesystem::exists(kDrt)) << "run scripts/setup.sh";
+    Diagnostics diag;
+    const auto g = read_sumo_net(kDrt, {}, diag);
+    const MapMatcher matcher(g);
+    const auto comp = graph::strong_components(g);
+    Eigen::VectorXd time(g.num_edges());
+    for (std::uint32_t e = 0; e < g.num_edges(); ++e) time[e] = g.travel_time_s(EdgeIndex(e));
+    const Eigen::VectorXd no_turns = Eigen::VectorXd::Zero(g.num_transitions());
+    std::mt19937 rng(3);
+    double total = 0, matched = 0;
+    for (int trip = 0; trip < 20; ++trip) {
+        EdgeIndex a(0), b(0);
+        do {
+            a = EdgeIndex(rng() % g.num_edges()), b = EdgeIndex(rng() % g.num_edges());
+        } while (comp.component[a.value()] != 0 || comp.component[b.value()] != 0 || a == b);
+        const auto route = graph::shortest_path(g, time, no_turns, a, b)->edges;
+        const auto result = matcher.match(trace_along(g, route, 10, 5, trip));
+        ASSERT_FALSE(result.spans.empty());
+        std::unordered_set<std::uint32_t> got;
+        for (const auto& span : result.spans) {
+            for (std::size_t i = 1; i < span.edges.size(); ++i)  // the matched path is connected
+                EXPECT_TRUE(g.find_transition(span.edges[i - 1], span.edges[i])) << trip;
+            for (auto e : span.edges) got.insert(e.value());
+        }
+        // the first and last edges may be cut short by the sampling; score the inner ones
+        for (std::size_t i = 1; i + 1 < route.size(); ++i) {
+            total += g.length_m(route[i]);
+            if (got.count(route[i].value())) matched += g.length_m(route[i]);
+        }
+    }
+    EXPECT_GE(matched / total, 0.98);
+}
+
+TEST(MapMatcher, SplitsWhereNoRouteExistsInsteadOfBridging) {
+    Diagnostics diag;
+    const auto g = read_sumo_net(std::string(ROUTEPREF_DATA_DIR) + "/cross.net.xml", {}, diag);
+    const MapMatcher matcher(g);
+    // along WC towards the centre, then far east on CE: reachable; then a point 5 km away
+    const auto wc = g.shape_lonlat(*g.find_edge("WC"));
+    const auto ce = g.shape_lonlat(*g.find_edge("CE"));
+    std::vector<graph::LonLat> pts = {
+        wc[0], {(wc[0].lon + wc[1].lon) / 2, wc[0].lat}, ce[1], {ce[1].lon + 0.05, ce[1].lat}};
+    const auto r = matcher.match(pts);
+    ASSERT_EQ(r.spans.size(), 1u);
+    EXPECT_EQ(r.unmatched, std::vector<std::size_t>{3});  // no candidate within the radius
+    EXPECT_EQ(r.spans[0].edges, (std::vector<EdgeIndex>{*g.find_edge("WC"), *g.find_edge("CE")}));
+    // EC -> ... -> CN: no movement from EC leads to CN (only to CW), so the trace splits
+    const auto ec = g.shape_lonlat(*g.find_edge("EC"));
+    const auto cn = g.shape_lonlat(*g.find_edge("CN"));
+    const auto r2 = matcher.match({ec[0], cn[1]});
+    EXPECT_EQ(r2.breaks, 1u);
+    EXPECT_EQ(r2.spans.size(), 2u);
+}
+
+TEST(MapMatcher, KubickaBenchmarkTracks) {
+    const std::string root = std::string(ROUTEPREF_SHARED_DIR) + "/data/kubicka-mm";
+    if (!std::filesystem::exists(root)) GTEST_SKIP() << root << " is absent";
+    double total = 0, matched = 0;
+    for (const auto& dir : std::filesystem::directory_iterator(root)) {
+        if (!dir.is_directory()) continue;
+        const auto track = read_kubicka(dir.path().string());
+        const MapMatcher matcher(track.graph);
+        std::vector<graph::LonLat> pts;
+        for (const auto& p : track.points) pts.push_back({p.lon, p.lat});
+        std::unordered_set<std::uint32_t> got;
+        for (const auto& span : matcher.match(pts).spans)
+            for (auto e : span.edges) got.insert(e.value());
+        for (auto e : track.route) {
+            total += track.graph.length_m(e);
+            if (got.count(e.value())) matched += track.graph.length_m(e);
+        }
+    }
+    ASSERT_GT(total, 0);
+    std::cerr << "Kubicka: " << matched / total << " of the ground-truth length matched\n";
+    EXPECT_GE(matched / total, 0.97);
+}
+
+}  // namespace
+}  // namespace routepref::importers
