@@ -1,4 +1,5 @@
 add_library(routepref_importers
+  fcd_reader.cpp
   kubicka.cpp
   map_matcher.cpp
   network.cpp

@@ -102,3 +102,6 @@ set_tests_properties(cli.net_info_exclude_class PROPERTIES PASS_REGULAR_EXPRESSI
 
 routepref_test(map_matcher_test map_matcher_test.cpp)
 target_link_libraries(map_matcher_test PRIVATE routepref_importers)
+
+routepref_test(sumo_traces_test sumo_traces_test.cpp)
+target_link_libraries(sumo_traces_test PRIVATE routepref_importers pugixml::pugixml)
