@@ -1,0 +1,70 @@
+// Map matching of the real Porto taxi trips (../shared/data/porto) on the OSM graph of Porto:
+// share of trips matched end to end (one span, every point matched), points per second, peak
+// memory, and a GeoJSON of a few trips (matched route and raw points side by side).
+// Usage: porto_match OSM.pbf TRIPS.csv OUT.geojson -> JSON on stdout
+#include <sys/resource.h>
+
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "importers/map_matcher.hpp"
+#include "importers/network.hpp"
+#include "importers/porto_reader.hpp"
+
+using namespace routepref;
+
+int main(int argc, char** argv) {
+    if (argc < 4) {
+        std::cerr << "usage: porto_match OSM.pbf TRIPS.csv OUT.geojson\n";
+        return 2;
+    }
+    importers::Diagnostics diag;
+    const auto g = importers::load_network(argv[1], {}, diag);
+    const importers::MapMatcher matcher(g);
+    const auto trips = importers::read_porto_csv(argv[2]);
+    std::size_t points = 0, whole = 0, with_points = 0, breaks = 0, unmatched = 0;
+    double seconds = 0;
+    nlohmann::json features = nlohmann::json::array();
+    for (const auto& trip : trips) {
+        if (trip.points.size() < 2) continue;
+        ++with_points;
+        std::vector<graph::LonLat> pts;
+        for (const auto& p : trip.points) pts.push_back({p.lon, p.lat});
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto r = matcher.match(pts);
+        seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        points += pts.size();
+        breaks += r.breaks, unmatched += r.unmatched.size();
+        whole += r.spans.size() == 1 && r.unmatched.empty();
+        if (features.size() < 20 && with_points % 50 == 1) {
+            nlohmann::json raw = nlohmann::json::array(), route = nlohmann::json::array();
+            for (const auto& p : pts) raw.push_back({p.lon, p.lat});
+            for (const auto& span : r.spans)
+                for (auto e : span.edges)
+                    for (auto p : g.shape_lonlat(e)) route.push_back({p.lon, p.lat});
+            const nlohmann::json props = {
+                {"trip", trip.id}, {"spans", r.spans.size()}, {"unmatched", r.unmatched.size()}};
+            features.push_back({{"type", "Feature"},
+                                {"properties", props},
+                                {"geometry", {{"type", "MultiPoint"}, {"coordinates", raw}}}});
+            features.push_back({{"type", "Feature"},
+                                {"properties", props},
+                                {"geometry", {{"type", "LineString"}, {"coordinates", route}}}});
+        }
+    }
+    std::ofstream(argv[3])
+        << nlohmann::json{{"type", "FeatureCollection"}, {"features", features}}.dump() << "\n";
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    std::cout << nlohmann::json{{"trips", with_points},
+                                {"matched_end_to_end", static_cast<double>(whole) / with_points},
+                                {"breaks", breaks},
+                                {"unmatched_points", unmatched},
+                                {"points", points},
+                                {"points_per_second", points / seconds},
+                                {"peak_rss_mb", ru.ru_maxrss / 1024.0}}
+                     .dump()
+              << "\n";
+}
