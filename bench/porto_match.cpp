@@ -1,7 +1,7 @@
 // Map matching of the real Porto taxi trips (../shared/data/porto) on the OSM graph of Porto:
 // share of trips matched end to end (one span, every point matched), points per second, peak
 // memory, and a GeoJSON of a few trips (matched route and raw points side by side).
-// Usage: porto_match OSM.pbf TRIPS.csv OUT.geojson -> JSON on stdout
+// Usage: porto_match OSM.pbf TRIPS.csv OUT.geojson [sigma beta radius candidates] -> JSON
 #include <sys/resource.h>
 
 #include <chrono>
@@ -22,7 +22,12 @@ int main(int argc, char** argv) {
     }
     importers::Diagnostics diag;
     const auto g = importers::load_network(argv[1], {}, diag);
-    const importers::MapMatcher matcher(g);
+    importers::MatchOptions mo;  // optional: sigma beta radius candidates
+    if (argc > 4) mo.sigma_m = std::atof(argv[4]);
+    if (argc > 5) mo.beta_m = std::atof(argv[5]);
+    if (argc > 6) mo.radius_m = std::atof(argv[6]);
+    if (argc > 7) mo.max_candidates = std::atoi(argv[7]);
+    const importers::MapMatcher matcher(g, mo);
     const auto trips = importers::read_porto_csv(argv[2]);
     std::size_t points = 0, whole = 0, with_points = 0, breaks = 0, unmatched = 0;
     double seconds = 0;
