@@ -6,23 +6,18 @@
 #include <iomanip>
 #include <iostream>
 
-#include "importers/sumo_net.hpp"
 #include "maxent/sampler.hpp"
 #include "maxent/trainer.hpp"
+#include "tests/drt_profile.hpp"
 
 namespace routepref::maxent {
 namespace {
 
 TEST(Recovery, DrtNetworkTwoThousandTrips) {
-    const std::string net = "/usr/share/sumo/tools/game/DRT/osm.net.xml";
-    ASSERT_TRUE(std::filesystem::exists(net)) << "run scripts/setup.sh";
-    importers::Diagnostics diag;
-    const auto g = importers::read_sumo_net(net, {}, diag);
-    const std::vector<std::string> names = {"travel_time", "traffic_light", "class_residential",
-                                            "turn_left",   "turn_right",    "turn_uturn"};
-    const auto f = graph::compute_features(g, names);
-    Eigen::VectorXd truth(6);
-    truth << 0.1, 1.0, 0.8, 1.2, 0.4, 3.0;
+    ASSERT_TRUE(std::filesystem::exists(testing::kDrtNet)) << "run scripts/setup.sh";
+    const auto g = testing::drt_graph();
+    const auto f = graph::compute_features(g, testing::profile_features());
+    const Eigen::VectorXd truth = testing::profile_weights();
 
     SampleOptions so;
     so.trips = 2000;
