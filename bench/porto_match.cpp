@@ -46,9 +46,12 @@ int main(int argc, char** argv) {
         if (features.size() < 20 && with_points % 50 == 1) {
             nlohmann::json raw = nlohmann::json::array(), route = nlohmann::json::array();
             for (const auto& p : pts) raw.push_back({p.lon, p.lat});
-            for (const auto& span : r.spans)
+            for (const auto& span : r.spans) {  // one line per matched span
+                nlohmann::json line = nlohmann::json::array();
                 for (auto e : span.edges)
-                    for (auto p : g.shape_lonlat(e)) route.push_back({p.lon, p.lat});
+                    for (auto p : g.shape_lonlat(e)) line.push_back({p.lon, p.lat});
+                route.push_back(line);
+            }
             const nlohmann::json props = {
                 {"trip", trip.id}, {"spans", r.spans.size()}, {"unmatched", r.unmatched.size()}};
             features.push_back({{"type", "Feature"},
@@ -56,7 +59,7 @@ int main(int argc, char** argv) {
                                 {"geometry", {{"type", "MultiPoint"}, {"coordinates", raw}}}});
             features.push_back({{"type", "Feature"},
                                 {"properties", props},
-                                {"geometry", {{"type", "LineString"}, {"coordinates", route}}}});
+                                {"geometry", {{"type", "MultiLineString"}, {"coordinates", route}}}});
         }
     }
     std::ofstream(argv[3])
