@@ -29,20 +29,22 @@ int main(int argc, char** argv) {
     if (argc > 7) mo.max_candidates = std::atoi(argv[7]);
     const importers::MapMatcher matcher(g, mo);
     const auto trips = importers::read_porto_csv(argv[2]);
-    std::size_t points = 0, whole = 0, with_points = 0, breaks = 0, unmatched = 0;
+    std::size_t points = 0, whole = 0, with_points = 0, breaks = 0, unmatched = 0, outliers = 0;
     double seconds = 0;
     nlohmann::json features = nlohmann::json::array();
     for (const auto& trip : trips) {
         if (trip.points.size() < 2) continue;
         ++with_points;
         std::vector<graph::LonLat> pts;
-        for (const auto& p : trip.points) pts.push_back({p.lon, p.lat});
+        std::vector<double> times;
+        for (const auto& p : trip.points) pts.push_back({p.lon, p.lat}), times.push_back(p.t);
         const auto t0 = std::chrono::steady_clock::now();
-        const auto r = matcher.match(pts);
+        const auto r = matcher.match(pts, times);
         seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         points += pts.size();
-        breaks += r.breaks, unmatched += r.unmatched.size();
-        whole += r.spans.size() == 1 && r.unmatched.empty();
+        breaks += r.breaks, unmatched += r.unmatched.size() - r.outliers, outliers += r.outliers;
+        whole += r.spans.size() == 1 &&
+                 r.unmatched.size() == r.outliers;  // outliers dropped, rest one span
         if (features.size() < 20 && with_points % 50 == 1) {
             nlohmann::json raw = nlohmann::json::array(), route = nlohmann::json::array();
             for (const auto& p : pts) raw.push_back({p.lon, p.lat});
@@ -57,9 +59,10 @@ int main(int argc, char** argv) {
             features.push_back({{"type", "Feature"},
                                 {"properties", props},
                                 {"geometry", {{"type", "MultiPoint"}, {"coordinates", raw}}}});
-            features.push_back({{"type", "Feature"},
-                                {"properties", props},
-                                {"geometry", {{"type", "MultiLineString"}, {"coordinates", route}}}});
+            features.push_back(
+                {{"type", "Feature"},
+                 {"properties", props},
+                 {"geometry", {{"type", "MultiLineString"}, {"coordinates", route}}}});
         }
     }
     std::ofstream(argv[3])
@@ -70,6 +73,7 @@ int main(int argc, char** argv) {
                                 {"matched_end_to_end", static_cast<double>(whole) / with_points},
                                 {"breaks", breaks},
                                 {"unmatched_points", unmatched},
+                                {"outliers", outliers},
                                 {"points", points},
                                 {"points_per_second", points / seconds},
                                 {"peak_rss_mb", ru.ru_maxrss / 1024.0}}

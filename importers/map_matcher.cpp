@@ -62,8 +62,37 @@ MapMatcher::MapMatcher(const graph::RoadGraph& graph, MatchOptions options)
 
 MapMatcher::~MapMatcher() = default;
 
-MatchResult MapMatcher::match(const std::vector<graph::LonLat>& points) const {
+MatchResult MapMatcher::match(const std::vector<graph::LonLat>& all_points,
+                              const std::vector<double>& times) const {
     const auto& o = m_options;
+    // Outliers first: a point that the vehicle could only have reached from the last kept
+    // point faster than max_speed_mps is dropped (reported unmatched), unless the jump
+    // persists for more than max_outliers points, in which case the trace moved on.
+    std::vector<std::size_t> kept;  // indices into all_points
+    std::vector<std::size_t> dropped;
+    if (times.size() == all_points.size() && !all_points.empty()) {
+        kept.push_back(0);
+        std::vector<std::size_t> pending;
+        for (std::size_t i = 1; i < all_points.size(); ++i) {
+            const std::size_t last = kept.back();
+            const double dt = times[i] - times[last];
+            const double d = graph::haversine_m(all_points[last], all_points[i]);
+            if (dt > 0 && d / dt > o.max_speed_mps && d > o.radius_m) {
+                pending.push_back(i);
+                if (pending.size() <= static_cast<std::size_t>(o.max_outliers)) continue;
+                kept.insert(kept.end(), pending.begin(), pending.end());  // a real jump
+            } else {
+                dropped.insert(dropped.end(), pending.begin(), pending.end());
+                kept.push_back(i);
+            }
+            pending.clear();
+        }
+        dropped.insert(dropped.end(), pending.begin(), pending.end());
+    } else {
+        for (std::size_t i = 0; i < all_points.size(); ++i) kept.push_back(i);
+    }
+    std::vector<graph::LonLat> points;
+    for (auto i : kept) points.push_back(all_points[i]);
     const std::size_t n = points.size();
     std::vector<graph::XY> xy(n);
     for (std::size_t i = 0; i < n; ++i)
@@ -215,6 +244,13 @@ MatchResult MapMatcher::match(const std::vector<graph::LonLat>& points) const {
         for (std::size_t j = 0; j < cands[t].size(); ++j) score[t][j] = emission(cands[t][j]);
     }
     close_span(n - 1);
+    // back to the caller's point numbers
+    for (auto& span : result.spans)
+        span.first_point = kept[span.first_point], span.last_point = kept[span.last_point];
+    for (auto& u : result.unmatched) u = kept[u];
+    result.unmatched.insert(result.unmatched.end(), dropped.begin(), dropped.end());
+    std::sort(result.unmatched.begin(), result.unmatched.end());
+    result.outliers = dropped.size();
     return result;
 }
 

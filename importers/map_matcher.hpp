@@ -8,7 +8,9 @@
 // bounded edge-based Dijkstra that only follows allowed transitions (bound: `route_factor`
 // times the great-circle distance plus `route_slack_m`). Viterbi in log space. Where a
 // point has no candidate, or no candidate can be reached from the previous point's, the
-// trace is split there and the break is reported; nothing is bridged silently.
+// trace is split there and the break is reported; nothing is bridged silently. With times,
+// points that would need an impossible speed (a GPS jump out and back) are dropped first and
+// reported as outliers.
 #include <memory>
 #include <string>
 #include <vector>
@@ -24,6 +26,8 @@ struct MatchOptions {
     int max_candidates = 8;
     double route_factor = 2.0;  // search bound: factor * great-circle + slack
     double route_slack_m = 200;
+    double max_speed_mps = 60;  // faster jumps from the last kept point are outliers
+    int max_outliers = 3;       // a jump that lasts longer is real: the trace moved on
 };
 
 struct MatchedSpan {
@@ -33,8 +37,9 @@ struct MatchedSpan {
 
 struct MatchResult {
     std::vector<MatchedSpan> spans;      // split where the trace breaks
-    std::vector<std::size_t> unmatched;  // points with no candidate
+    std::vector<std::size_t> unmatched;  // points with no candidate, and outliers
     std::size_t breaks = 0;              // splits for lack of a route between points
+    std::size_t outliers = 0;            // points dropped for an impossible speed
 };
 
 class MapMatcher {
@@ -44,7 +49,9 @@ class MapMatcher {
     MapMatcher(const MapMatcher&) = delete;
     MapMatcher& operator=(const MapMatcher&) = delete;
 
-    MatchResult match(const std::vector<graph::LonLat>& points) const;
+    // `times` (seconds, one per point) enable the outlier check; without them every point is used.
+    MatchResult match(const std::vector<graph::LonLat>& points,
+                      const std::vector<double>& times = {}) const;
 
   private:
     struct Index;

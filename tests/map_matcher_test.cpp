@@ -97,6 +97,24 @@ TEST(MapMatcher, SplitsWhereNoRouteExistsInsteadOfBridging) {
     EXPECT_EQ(r2.spans.size(), 2u);
 }
 
+TEST(MapMatcher, DropsGpsJumpsThatWouldNeedAnImpossibleSpeed) {
+    Diagnostics diag;
+    const auto g = read_sumo_net(std::string(ROUTEPREF_DATA_DIR) + "/cross.net.xml", {}, diag);
+    const MapMatcher matcher(g);
+    const auto wc = g.shape_lonlat(*g.find_edge("WC"));
+    const auto ce = g.shape_lonlat(*g.find_edge("CE"));
+    // 1 s apart; the third point jumps 600 m north (600 m/s) and the fourth is back on CE
+    const std::vector<graph::LonLat> pts = {
+        wc[0], {(wc[0].lon + wc[1].lon) / 2, wc[0].lat}, {wc[1].lon, wc[1].lat + 0.0054}, ce[1]};
+    const auto with_times = matcher.match(pts, {0, 4, 5, 12});
+    EXPECT_EQ(with_times.outliers, 1u);
+    EXPECT_EQ(with_times.unmatched, std::vector<std::size_t>{2});
+    ASSERT_EQ(with_times.spans.size(), 1u);
+    EXPECT_EQ(with_times.spans[0].last_point, 3u);  // numbered as the caller's points
+    EXPECT_EQ(with_times.spans[0].edges,
+              (std::vector<EdgeIndex>{*g.find_edge("WC"), *g.find_edge("CE")}));
+}
+
 TEST(MapMatcher, KubickaBenchmarkTracks) {
     const std::string root = std::string(ROUTEPREF_SHARED_DIR) + "/data/kubicka-mm";
     if (!std::filesystem::exists(root)) GTEST_SKIP() << root << " is absent";
@@ -106,9 +124,10 @@ TEST(MapMatcher, KubickaBenchmarkTracks) {
         const auto track = read_kubicka(dir.path().string());
         const MapMatcher matcher(track.graph);
         std::vector<graph::LonLat> pts;
-        for (const auto& p : track.points) pts.push_back({p.lon, p.lat});
+        std::vector<double> times;
+        for (const auto& p : track.points) pts.push_back({p.lon, p.lat}), times.push_back(p.t);
         std::unordered_set<std::uint32_t> got;
-        for (const auto& span : matcher.match(pts).spans)
+        for (const auto& span : matcher.match(pts, times).spans)
             for (auto e : span.edges) got.insert(e.value());
         for (auto e : track.route) {
             total += track.graph.length_m(e);

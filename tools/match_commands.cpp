@@ -24,9 +24,10 @@ int match(const MatchOptionsCmd& o) {
         const auto track = importers::read_kubicka(dir);
         const importers::MapMatcher matcher(track.graph);
         std::vector<graph::LonLat> pts;
-        for (const auto& p : track.points) pts.push_back({p.lon, p.lat});
+        std::vector<double> times;
+        for (const auto& p : track.points) pts.push_back({p.lon, p.lat}), times.push_back(p.t);
         const auto t0 = std::chrono::steady_clock::now();
-        const auto result = matcher.match(pts);
+        const auto result = matcher.match(pts, times);
         const double s =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         std::unordered_set<std::uint32_t> matched;
@@ -44,6 +45,7 @@ int match(const MatchOptionsCmd& o) {
                           {"spans", result.spans.size()},
                           {"breaks", result.breaks},
                           {"unmatched_points", result.unmatched.size()},
+                          {"outliers", result.outliers},
                           {"seconds", s}});
         std::cerr << track.name << ": " << std::fixed << std::setprecision(4)
                   << (len > 0 ? ok / len : 1.0) << " of " << std::setprecision(0) << len
