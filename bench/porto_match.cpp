@@ -11,7 +11,7 @@
 
 #include "importers/map_matcher.hpp"
 #include "importers/network.hpp"
-#include "importers/porto_reader.hpp"
+#include "importers/trace_readers.hpp"
 
 using namespace routepref;
 

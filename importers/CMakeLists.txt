@@ -1,10 +1,9 @@
 add_library(routepref_importers
-  fcd_reader.cpp
   kubicka.cpp
   map_matcher.cpp
   network.cpp
   osm_reader.cpp
-  porto_reader.cpp
+  trace_readers.cpp
   sumo_net.cpp
   trip_file.cpp)
 target_include_directories(routepref_importers PRIVATE ${OSMIUM_INCLUDE_DIR})

@@ -9,12 +9,9 @@
 
 #include "graph/road_graph.hpp"
 #include "importers/diagnostics.hpp"
+#include "importers/trace_readers.hpp"  // GpsPoint
 
 namespace routepref::importers {
-
-struct GpsPoint {
-    double lon = 0, lat = 0, t = 0;
-};
 
 struct KubickaTrack {
     std::string name;

@@ -106,5 +106,5 @@ target_link_libraries(map_matcher_test PRIVATE routepref_importers)
 routepref_test(sumo_traces_test sumo_traces_test.cpp)
 target_link_libraries(sumo_traces_test PRIVATE routepref_importers pugixml::pugixml)
 
-routepref_test(porto_reader_test porto_reader_test.cpp)
-target_link_libraries(porto_reader_test PRIVATE routepref_importers)
+routepref_test(trace_readers_test trace_readers_test.cpp)
+target_link_libraries(trace_readers_test PRIVATE routepref_importers)

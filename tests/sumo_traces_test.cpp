@@ -12,9 +12,9 @@
 #include <unordered_set>
 
 #include "graph/shortest_path.hpp"
-#include "importers/fcd_reader.hpp"
 #include "importers/map_matcher.hpp"
 #include "importers/sumo_net.hpp"
+#include "importers/trace_readers.hpp"
 
 namespace routepref::importers {
 namespace {
@@ -76,7 +76,7 @@ TEST(SumoTraces, MatchedEdgesAgreeWithSumosRoutes) {
         ASSERT_EQ(d.exit.size(), d.edges.size()) << "vehroute without exit times";
     }
     const auto fcd = read_fcd((dir / "fcd.xml").string());
-    ASSERT_GE(fcd.by_vehicle.size(), 25u);
+    ASSERT_GE(fcd.size(), 25u);
 
     for (const int period : {1, 15}) {
         const MapMatcher matcher(g);  // default parameters
@@ -84,7 +84,7 @@ TEST(SumoTraces, MatchedEdgesAgreeWithSumosRoutes) {
         std::normal_distribution<double> noise(0, 5.0);  // metres
         std::size_t edges = 0, hits = 0;
         double len_all = 0, len_hit = 0;
-        for (const auto& [id, points] : fcd.by_vehicle) {
+        for (const auto& [id, points, line] : fcd) {
             if (!truth.count(id)) continue;
             std::vector<graph::LonLat> trace;
             double first_t = 0, last_t = 0;

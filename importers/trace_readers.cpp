@@ -1,0 +1,260 @@
+#include "importers/trace_readers.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <fstream>
+#include <map>
+#include <pugixml.hpp>
+#include <sstream>
+
+#include "importers/sumo_net.hpp"  // read_maybe_gzipped
+
+namespace routepref::importers {
+
+namespace {
+
+std::size_t line_at(const std::string& text, std::ptrdiff_t offset) {
+    const auto end = text.begin() + std::clamp<std::ptrdiff_t>(
+                                        offset, 0, static_cast<std::ptrdiff_t>(text.size()));
+    return static_cast<std::size_t>(std::count(text.begin(), end, '\n')) + 1;
+}
+
+bool parse_number(std::string_view s, double& v) {
+    while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\r')) s.remove_suffix(1);
+    auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    return !s.empty() && ec == std::errc() && p == s.data() + s.size();
+}
+
+// Days from 1970-01-01 to a proleptic Gregorian date (Howard Hinnant's algorithm).
+long days_from_civil(long y, unsigned m, unsigned d) {
+    y -= m <= 2;
+    const long era = (y >= 0 ? y : y - 399) / 400;
+    const unsigned yoe = static_cast<unsigned>(y - era * 400);
+    const unsigned doy = (153 * (m + (m > 2 ? -3 : 9)) + 2) / 5 + d - 1;
+    const unsigned doe = yoe * 365 + yoe / 4 - yoe / 100 + doy;
+    return era * 146097 + static_cast<long>(doe) - 719468;
+}
+
+// Splits one CSV row: commas outside double quotes; quotes are removed ("" is a quote).
+std::vector<std::string> split_csv(const std::string& row) {
+    std::vector<std::string> out(1);
+    bool quoted = false;
+    for (std::size_t i = 0; i < row.size(); ++i) {
+        const char c = row[i];
+        if (c == '"') {
+            if (quoted && i + 1 < row.size() && row[i + 1] == '"')
+                out.back() += '"', ++i;
+            else
+                quoted = !quoted;
+        } else if (c == ',' && !quoted) {
+            out.emplace_back();
+        } else if (c != '\r') {
+            out.back() += c;
+        }
+    }
+    return out;
+}
+
+pugi::xml_document load_xml(const std::string& path, std::string& text) {
+    text = read_maybe_gzipped(path);
+    pugi::xml_document doc;
+    const auto r = doc.load_buffer(text.data(), text.size());
+    if (!r)
+        throw ParseError(path, line_at(text, r.offset),
+                         std::string("malformed XML: ") + r.description());
+    return doc;
+}
+
+}  // namespace
+
+bool parse_time(std::string_view s, double& seconds) {
+    if (parse_number(s, seconds)) return true;
+    // YYYY-MM-DD[T ]hh:mm:ss[.fff][Z|+hh:mm|-hh:mm]
+    auto num = [&](std::size_t at, std::size_t len, int& v) {
+        if (at + len > s.size()) return false;
+        auto [p, ec] = std::from_chars(s.data() + at, s.data() + at + len, v);
+        return ec == std::errc() && p == s.data() + at + len;
+    };
+    int y, mo, d, h, mi, se;
+    if (s.size() < 19 || s[4] != '-' || s[7] != '-' || (s[10] != 'T' && s[10] != ' ') ||
+        s[13] != ':' || s[16] != ':' || !num(0, 4, y) || !num(5, 2, mo) || !num(8, 2, d) ||
+        !num(11, 2, h) || !num(14, 2, mi) || !num(17, 2, se) || mo < 1 || mo > 12 || d < 1 ||
+        d > 31 || h > 23 || mi > 59 || se > 60)
+        return false;
+    double t = static_cast<double>(
+                   days_from_civil(y, static_cast<unsigned>(mo), static_cast<unsigned>(d))) *
+                   86400 +
+               h * 3600 + mi * 60 + se;
+    std::size_t i = 19;
+    if (i < s.size() && s[i] == '.') {
+        std::size_t j = i + 1;
+        while (j < s.size() && s[j] >= '0' && s[j] <= '9') ++j;
+        double frac = 0;
+        if (!parse_number(std::string("0") + std::string(s.substr(i, j - i)), frac)) return false;
+        t += frac, i = j;
+    }
+    if (i < s.size() && s[i] == 'Z')
+        ++i;
+    else if (i < s.size() && (s[i] == '+' || s[i] == '-')) {
+        int oh, om;
+        if (!num(i + 1, 2, oh) || s.size() < i + 6 || s[i + 3] != ':' || !num(i + 4, 2, om))
+            return false;
+        t -= (s[i] == '+' ? 1 : -1) * (oh * 3600 + om * 60);
+        i += 6;
+    }
+    if (i != s.size()) return false;
+    seconds = t;
+    return true;
+}
+
+std::vector<Trace> read_csv_traces(const std::string& path, const CsvColumns& c) {
+    std::ifstream in(path);
+    if (!in) throw ParseError(path, 0, "cannot open file");
+    std::string line;
+    if (!std::getline(in, line)) throw ParseError(path, 1, "empty file");
+    const auto header = split_csv(line);
+    auto column = [&](const std::string& name) {
+        const auto it = std::find(header.begin(), header.end(), name);
+        if (it == header.end()) throw ParseError(path, 1, "no column '" + name + "' in the header");
+        return static_cast<std::size_t>(it - header.begin());
+    };
+    const auto ci = column(c.id), ct = column(c.time), cla = column(c.lat), clo = column(c.lon);
+    std::map<std::string, Trace> by_id;
+    std::vector<std::string> order;
+    for (std::size_t n = 2; std::getline(in, line); ++n) {
+        if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+        const auto f = split_csv(line);
+        auto bad = [&](const std::string& what) {
+            throw ParseError(path, n, what + " in row: " + line.substr(0, 200));
+        };
+        if (f.size() != header.size()) bad("expected " + std::to_string(header.size()) + " fields");
+        GpsPoint p;
+        if (!parse_time(f[ct], p.t))
+            bad("time '" + f[ct] + "' is neither ISO 8601 nor Unix seconds");
+        if (!parse_number(f[cla], p.lat) || p.lat < -90 || p.lat > 90)
+            bad("lat '" + f[cla] + "' is not a latitude");
+        if (!parse_number(f[clo], p.lon) || p.lon < -180 || p.lon > 180)
+            bad("lon '" + f[clo] + "' is not a longitude");
+        auto [it, inserted] = by_id.try_emplace(f[ci]);
+        if (inserted) it->second.id = f[ci], it->second.line = n, order.push_back(f[ci]);
+        it->second.points.push_back(p);
+    }
+    std::vector<Trace> out;
+    for (const auto& id : order) {
+        Trace& t = by_id[id];
+        std::stable_sort(t.points.begin(), t.points.end(),
+                         [](const GpsPoint& a, const GpsPoint& b) { return a.t < b.t; });
+        out.push_back(std::move(t));
+    }
+    return out;
+}
+
+std::vector<Trace> read_gpx(const std::string& path) {
+    std::string text;
+    const auto doc = load_xml(path, text);
+    const pugi::xml_node gpx = doc.child("gpx");
+    if (!gpx) throw ParseError(path, 0, "no <gpx> element");
+    std::vector<Trace> out;
+    int k = 0;
+    for (pugi::xml_node trk : gpx.children("trk")) {
+        Trace t;
+        t.id = trk.child_value("name");
+        if (t.id.empty()) t.id = "trk" + std::to_string(k);
+        ++k;
+        t.line = line_at(text, trk.offset_debug());
+        for (pugi::xml_node seg : trk.children("trkseg"))
+            for (pugi::xml_node pt : seg.children("trkpt")) {
+                GpsPoint p;
+                const auto line = line_at(text, pt.offset_debug());
+                if (!parse_number(pt.attribute("lat").value(), p.lat) ||
+                    !parse_number(pt.attribute("lon").value(), p.lon))
+                    throw ParseError(path, line, "<trkpt> needs numeric lat and lon");
+                if (!parse_time(pt.child_value("time"), p.t))
+                    throw ParseError(path, line,
+                                     std::string("<trkpt> time '") + pt.child_value("time") +
+                                         "' not understood");
+                t.points.push_back(p);
+            }
+        out.push_back(std::move(t));
+    }
+    return out;
+}
+
+std::vector<Trace> read_fcd(const std::string& path) {
+    std::string text;
+    const auto doc = load_xml(path, text);
+    const pugi::xml_node root = doc.child("fcd-export");
+    if (!root) throw ParseError(path, 0, "no <fcd-export>: not SUMO floating car data");
+    std::map<std::string, std::size_t> index;
+    std::vector<Trace> out;
+    auto number = [&](pugi::xml_node n, const char* name) {
+        double v = 0;
+        if (!parse_number(n.attribute(name).value(), v))
+            throw ParseError(path, line_at(text, n.offset_debug()),
+                             std::string("<") + n.name() + "> " + name + "=\"" +
+                                 n.attribute(name).value() + "\" is not a number");
+        return v;
+    };
+    for (pugi::xml_node step : root.children("timestep")) {
+        const double t = number(step, "time");
+        for (pugi::xml_node v : step.children("vehicle")) {
+            const std::string id = v.attribute("id").value();
+            auto [it, inserted] = index.try_emplace(id, out.size());
+            if (inserted) out.push_back({id, {}, line_at(text, v.offset_debug())});
+            out[it->second].points.push_back({number(v, "x"), number(v, "y"), t});
+        }
+    }
+    return out;
+}
+
+std::vector<Trace> read_porto_csv(const std::string& path) {
+    std::ifstream in(path);
+    if (!in) throw ParseError(path, 0, "cannot open file");
+    std::string line;
+    if (!std::getline(in, line)) throw ParseError(path, 1, "empty file");
+    const auto header = split_csv(line);
+    auto column = [&](const char* name) {
+        const auto it = std::find(header.begin(), header.end(), name);
+        if (it == header.end())
+            throw ParseError(path, 1, std::string("no column ") + name + " in the header");
+        return static_cast<std::size_t>(it - header.begin());
+    };
+    const auto c_id = column("TRIP_ID"), c_time = column("TIMESTAMP"), c_poly = column("POLYLINE");
+    std::vector<Trace> trips;
+    for (std::size_t n = 2; std::getline(in, line); ++n) {
+        if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+        const auto f = split_csv(line);
+        auto bad = [&](const std::string& what) {
+            throw ParseError(path, n, what + " in row: " + line.substr(0, 200));
+        };
+        if (f.size() != header.size()) bad("expected " + std::to_string(header.size()) + " fields");
+        Trace trip{f[c_id], {}, n};
+        double t0 = 0;
+        if (!parse_number(f[c_time], t0)) bad("TIMESTAMP is not a number");
+        // [[lon,lat],[lon,lat],...]: read the numbers in order, two per point
+        const std::string& poly = f[c_poly];
+        std::vector<double> v;
+        for (std::size_t i = 0; i < poly.size();) {
+            const char c = poly[i];
+            if (c == '-' || (c >= '0' && c <= '9')) {
+                double x = 0;
+                auto [p, ec] = std::from_chars(poly.data() + i, poly.data() + poly.size(), x);
+                if (ec != std::errc()) bad("POLYLINE has a bad number");
+                v.push_back(x);
+                i = static_cast<std::size_t>(p - poly.data());
+            } else if (c == '[' || c == ']' || c == ',' || c == ' ') {
+                ++i;
+            } else {
+                bad(std::string("POLYLINE has '") + c + "'");
+            }
+        }
+        if (v.size() % 2) bad("POLYLINE has an odd number of coordinates");
+        for (std::size_t k = 0; k + 1 < v.size(); k += 2)
+            trip.points.push_back({v[k], v[k + 1], t0 + 15.0 * static_cast<double>(k / 2)});
+        trips.push_back(std::move(trip));
+    }
+    return trips;
+}
+
+}  // namespace routepref::importers

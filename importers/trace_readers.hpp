@@ -1,0 +1,45 @@
+#pragma once
+// GPS trace readers. Every reader returns traces (id, points in time order, the line the
+// trace starts on) and throws ParseError naming the file, the line and what is wrong.
+// Coordinates are parsed with std::from_chars into double (no precision lost).
+//
+//  - CSV with a header: trace id, time (ISO 8601 such as 2013-07-01T00:00:58Z, with an
+//    optional fraction and Z or +hh:mm offset, or Unix seconds), lat, lon; other columns are
+//    ignored; CsvColumns maps other column names. Rows are grouped by id, then sorted by time.
+//  - GPX 1.1: each trk is one trace, trkseg/trkpt with lat/lon attributes and <time> (ISO
+//    8601, or plain seconds as SUMO's traceExporter writes).
+//  - SUMO FCD (--fcd-output, plain or gzipped): one trace per vehicle, x/y as written (lon/lat
+//    when the run used --fcd-output.geo).
+//  - The Porto taxi CSV (ECML/PKDD 2015): one trip per row, POLYLINE a JSON list of [lon, lat]
+//    every 15 s from TIMESTAMP (Unix seconds).
+#include <string>
+#include <vector>
+
+#include "importers/diagnostics.hpp"
+
+namespace routepref::importers {
+
+struct GpsPoint {
+    double lon = 0, lat = 0, t = 0;  // t in seconds
+};
+
+struct Trace {
+    std::string id;
+    std::vector<GpsPoint> points;
+    std::size_t line = 0;
+};
+
+struct CsvColumns {
+    std::string id = "id", time = "time", lat = "lat", lon = "lon";
+};
+
+std::vector<Trace> read_csv_traces(const std::string& path, const CsvColumns& columns = {});
+std::vector<Trace> read_gpx(const std::string& path);
+std::vector<Trace> read_fcd(const std::string& path);
+std::vector<Trace> read_porto_csv(const std::string& path);
+
+// "2013-07-01T00:00:58Z", "2013-07-01 00:00:58.5+01:00" or "1372636858" -> Unix seconds.
+// Returns false on anything else.
+bool parse_time(std::string_view text, double& seconds);
+
+}  // namespace routepref::importers
