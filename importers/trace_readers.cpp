@@ -56,6 +56,47 @@ std::vector<std::string> split_csv(const std::string& row) {
     return out;
 }
 
+// A CSV file with a header row: columns by name, then rows with their line numbers.
+class CsvReader {
+  public:
+    explicit CsvReader(const std::string& path) : m_path(path), m_in(path) {
+        if (!m_in) throw ParseError(path, 0, "cannot open file");
+        std::string line;
+        if (!std::getline(m_in, line)) throw ParseError(path, 1, "empty file");
+        m_header = split_csv(line);
+    }
+    std::size_t column(const std::string& name) const {
+        const auto it = std::find(m_header.begin(), m_header.end(), name);
+        if (it == m_header.end())
+            throw ParseError(m_path, 1, "no column '" + name + "' in the header");
+        return static_cast<std::size_t>(it - m_header.begin());
+    }
+    // The next non-blank row, split; false at the end. Rows with the wrong number of
+    // fields fail.
+    bool next(std::vector<std::string>& fields) {
+        while (std::getline(m_in, m_line)) {
+            ++m_number;
+            if (m_line.find_first_not_of(" \t\r") == std::string::npos) continue;
+            fields = split_csv(m_line);
+            if (fields.size() != m_header.size())
+                fail("expected " + std::to_string(m_header.size()) + " fields");
+            return true;
+        }
+        return false;
+    }
+    std::size_t line() const { return m_number; }
+    [[noreturn]] void fail(const std::string& what) const {
+        throw ParseError(m_path, m_number, what + " in row: " + m_line.substr(0, 200));
+    }
+
+  private:
+    std::string m_path;
+    std::ifstream m_in;
+    std::vector<std::string> m_header;
+    std::string m_line;
+    std::size_t m_number = 1;
+};
+
 pugi::xml_document load_xml(const std::string& path, std::string& text) {
     text = read_maybe_gzipped(path);
     pugi::xml_document doc;
@@ -109,35 +150,21 @@ bool parse_time(std::string_view s, double& seconds) {
 }
 
 std::vector<Trace> read_csv_traces(const std::string& path, const CsvColumns& c) {
-    std::ifstream in(path);
-    if (!in) throw ParseError(path, 0, "cannot open file");
-    std::string line;
-    if (!std::getline(in, line)) throw ParseError(path, 1, "empty file");
-    const auto header = split_csv(line);
-    auto column = [&](const std::string& name) {
-        const auto it = std::find(header.begin(), header.end(), name);
-        if (it == header.end()) throw ParseError(path, 1, "no column '" + name + "' in the header");
-        return static_cast<std::size_t>(it - header.begin());
-    };
-    const auto ci = column(c.id), ct = column(c.time), cla = column(c.lat), clo = column(c.lon);
+    CsvReader csv(path);
+    const auto ci = csv.column(c.id), ct = csv.column(c.time), cla = csv.column(c.lat),
+               clo = csv.column(c.lon);
     std::map<std::string, Trace> by_id;
     std::vector<std::string> order;
-    for (std::size_t n = 2; std::getline(in, line); ++n) {
-        if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-        const auto f = split_csv(line);
-        auto bad = [&](const std::string& what) {
-            throw ParseError(path, n, what + " in row: " + line.substr(0, 200));
-        };
-        if (f.size() != header.size()) bad("expected " + std::to_string(header.size()) + " fields");
+    for (std::vector<std::string> f; csv.next(f);) {
         GpsPoint p;
         if (!parse_time(f[ct], p.t))
-            bad("time '" + f[ct] + "' is neither ISO 8601 nor Unix seconds");
+            csv.fail("time '" + f[ct] + "' is neither ISO 8601 nor Unix seconds");
         if (!parse_number(f[cla], p.lat) || p.lat < -90 || p.lat > 90)
-            bad("lat '" + f[cla] + "' is not a latitude");
+            csv.fail("lat '" + f[cla] + "' is not a latitude");
         if (!parse_number(f[clo], p.lon) || p.lon < -180 || p.lon > 180)
-            bad("lon '" + f[clo] + "' is not a longitude");
+            csv.fail("lon '" + f[clo] + "' is not a longitude");
         auto [it, inserted] = by_id.try_emplace(f[ci]);
-        if (inserted) it->second.id = f[ci], it->second.line = n, order.push_back(f[ci]);
+        if (inserted) it->second.id = f[ci], it->second.line = csv.line(), order.push_back(f[ci]);
         it->second.points.push_back(p);
     }
     std::vector<Trace> out;
@@ -209,27 +236,13 @@ std::vector<Trace> read_fcd(const std::string& path) {
 }
 
 std::vector<Trace> read_porto_csv(const std::string& path) {
-    std::ifstream in(path);
-    if (!in) throw ParseError(path, 0, "cannot open file");
-    std::string line;
-    if (!std::getline(in, line)) throw ParseError(path, 1, "empty file");
-    const auto header = split_csv(line);
-    auto column = [&](const char* name) {
-        const auto it = std::find(header.begin(), header.end(), name);
-        if (it == header.end())
-            throw ParseError(path, 1, std::string("no column ") + name + " in the header");
-        return static_cast<std::size_t>(it - header.begin());
-    };
-    const auto c_id = column("TRIP_ID"), c_time = column("TIMESTAMP"), c_poly = column("POLYLINE");
+    CsvReader csv(path);
+    const auto c_id = csv.column("TRIP_ID"), c_time = csv.column("TIMESTAMP"),
+               c_poly = csv.column("POLYLINE");
     std::vector<Trace> trips;
-    for (std::size_t n = 2; std::getline(in, line); ++n) {
-        if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-        const auto f = split_csv(line);
-        auto bad = [&](const std::string& what) {
-            throw ParseError(path, n, what + " in row: " + line.substr(0, 200));
-        };
-        if (f.size() != header.size()) bad("expected " + std::to_string(header.size()) + " fields");
-        Trace trip{f[c_id], {}, n};
+    for (std::vector<std::string> f; csv.next(f);) {
+        auto bad = [&](const std::string& what) { csv.fail(what); };
+        Trace trip{f[c_id], {}, csv.line()};
         double t0 = 0;
         if (!parse_number(f[c_time], t0)) bad("TIMESTAMP is not a number");
         // [[lon,lat],[lon,lat],...]: read the numbers in order, two per point
