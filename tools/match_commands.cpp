@@ -1,5 +1,7 @@
 // routepref match --kubicka DIR...: HMM map matching of benchmark tracks against their own
 // maps, scored by the share of the ground-truth route's length matched.
+#include <sys/resource.h>
+
 #include <chrono>
 #include <iomanip>
 #include <iostream>
@@ -51,8 +53,11 @@ int match(const MatchOptionsCmd& o) {
                   << (len > 0 ? ok / len : 1.0) << " of " << std::setprecision(0) << len
                   << " m matched, " << pts.size() << " points\n";
     }
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
     const json out = {
         {"tracks", tracks},
+        {"peak_rss_mb", ru.ru_maxrss / 1024.0},
         {"overall_accuracy", total_len > 0 ? total_matched / total_len : 1.0},
         {"points", total_points},
         {"points_per_second", total_seconds > 0 ? total_points / total_seconds : 0.0}};
