@@ -108,3 +108,6 @@ target_link_libraries(sumo_traces_test PRIVATE routepref_importers pugixml::pugi
 
 routepref_test(trace_readers_test trace_readers_test.cpp)
 target_link_libraries(trace_readers_test PRIVATE routepref_importers)
+
+routepref_test(sumo_weights_test sumo_weights_test.cpp)
+target_link_libraries(sumo_weights_test PRIVATE routepref_predict routepref_importers pugixml::pugixml)

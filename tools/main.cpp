@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
     mod->add_option("name", mo.name, "model name (show, export)");
     mod->add_flag("--json", mo.json, "machine-readable output");
     mod->add_option("--format", mo.format, "export format")
-        ->check(CLI::IsMember({"json"}))
+        ->check(CLI::IsMember({"json", "sumo-weights"}))
         ->capture_default_str();
     mod->add_option("--db", mo.db, "database")->capture_default_str();
     mod->callback([&] {

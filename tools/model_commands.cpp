@@ -9,6 +9,8 @@
 #include "importers/trip_file.hpp"
 #include "maxent/sampler.hpp"
 #include "maxent/trainer.hpp"
+#include "predict/route_model.hpp"
+#include "predict/sumo_weights.hpp"
 #include "store/database.hpp"
 #include "tools/commands.hpp"
 #include "tools/common.hpp"
@@ -299,6 +301,16 @@ int model(const ModelOptions& o) {
     const auto m = db.model(o.name);
     if (!m) throw std::runtime_error("no model '" + o.name + "' in " + o.db);
     const json j = model_json(*m);
+    if (o.action == "export" && o.format == "sumo-weights") {
+        const graph::RoadGraph g = load_graph(m->network_path, "passenger");
+        const UsableModel um = load_model(o.db, o.name, g, m->network_path);
+        const predict::RouteModel model(g, graph::compute_features(g, um.features), um.theta);
+        if (model.transition_cost().size() && model.transition_cost().maxCoeff() > 0)
+            std::cerr
+                << "warning: SUMO weights are per edge; the model's turn costs are left out\n";
+        predict::write_sumo_weights(std::cout, g, model.edge_cost());
+        return 0;
+    }
     if (o.action == "export" || o.json) {
         std::cout << j.dump(2) << "\n";
         return 0;
