@@ -1,12 +1,22 @@
 #pragma once
 // One error type for bad input, thrown once and reported at the top, and a sink for
 // recoverable problems (each warning names the object, the bad value and the fallback).
+#include <algorithm>
 #include <cstddef>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace routepref::importers {
+
+// The 1-based line of a byte offset into a text (pugixml reports offsets); 0 when the offset
+// is unknown (negative).
+inline std::size_t line_at_offset(const std::string& text, std::ptrdiff_t offset) {
+    if (offset < 0) return 0;
+    const auto end =
+        text.begin() + std::min<std::ptrdiff_t>(offset, static_cast<std::ptrdiff_t>(text.size()));
+    return static_cast<std::size_t>(std::count(text.begin(), end, '\n')) + 1;
+}
 
 // "FILE:LINE: what is wrong". line 0 means the problem is not tied to one line.
 class ParseError : public std::runtime_error {

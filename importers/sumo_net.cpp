@@ -55,10 +55,7 @@ namespace {
 // reported (from a fresh read of the file: in-place parsing overwrites the buffer), so the
 // happy path pays nothing for it.
 std::size_t line_of(const std::string& path, std::ptrdiff_t offset) {
-    if (offset < 0) return 0;
-    const std::string text = read_maybe_gzipped(path);
-    const auto end = text.begin() + std::min<std::ptrdiff_t>(offset, text.size());
-    return static_cast<std::size_t>(std::count(text.begin(), end, '\n')) + 1;
+    return offset < 0 ? 0 : line_at_offset(read_maybe_gzipped(path), offset);
 }
 
 // Splits on ASCII whitespace without allocating.

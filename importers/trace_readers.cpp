@@ -13,12 +13,6 @@ namespace routepref::importers {
 
 namespace {
 
-std::size_t line_at(const std::string& text, std::ptrdiff_t offset) {
-    const auto end = text.begin() + std::clamp<std::ptrdiff_t>(
-                                        offset, 0, static_cast<std::ptrdiff_t>(text.size()));
-    return static_cast<std::size_t>(std::count(text.begin(), end, '\n')) + 1;
-}
-
 bool parse_number(std::string_view s, double& v) {
     while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
     while (!s.empty() && (s.back() == ' ' || s.back() == '\r')) s.remove_suffix(1);
@@ -102,7 +96,7 @@ pugi::xml_document load_xml(const std::string& path, std::string& text) {
     pugi::xml_document doc;
     const auto r = doc.load_buffer(text.data(), text.size());
     if (!r)
-        throw ParseError(path, line_at(text, r.offset),
+        throw ParseError(path, line_at_offset(text, r.offset),
                          std::string("malformed XML: ") + r.description());
     return doc;
 }
@@ -189,11 +183,11 @@ std::vector<Trace> read_gpx(const std::string& path) {
         t.id = trk.child_value("name");
         if (t.id.empty()) t.id = "trk" + std::to_string(k);
         ++k;
-        t.line = line_at(text, trk.offset_debug());
+        t.line = line_at_offset(text, trk.offset_debug());
         for (pugi::xml_node seg : trk.children("trkseg"))
             for (pugi::xml_node pt : seg.children("trkpt")) {
                 GpsPoint p;
-                const auto line = line_at(text, pt.offset_debug());
+                const auto line = line_at_offset(text, pt.offset_debug());
                 if (!parse_number(pt.attribute("lat").value(), p.lat) ||
                     !parse_number(pt.attribute("lon").value(), p.lon))
                     throw ParseError(path, line, "<trkpt> needs numeric lat and lon");
@@ -218,7 +212,7 @@ std::vector<Trace> read_fcd(const std::string& path) {
     auto number = [&](pugi::xml_node n, const char* name) {
         double v = 0;
         if (!parse_number(n.attribute(name).value(), v))
-            throw ParseError(path, line_at(text, n.offset_debug()),
+            throw ParseError(path, line_at_offset(text, n.offset_debug()),
                              std::string("<") + n.name() + "> " + name + "=\"" +
                                  n.attribute(name).value() + "\" is not a number");
         return v;
@@ -228,7 +222,7 @@ std::vector<Trace> read_fcd(const std::string& path) {
         for (pugi::xml_node v : step.children("vehicle")) {
             const std::string id = v.attribute("id").value();
             auto [it, inserted] = index.try_emplace(id, out.size());
-            if (inserted) out.push_back({id, {}, line_at(text, v.offset_debug())});
+            if (inserted) out.push_back({id, {}, line_at_offset(text, v.offset_debug())});
             out[it->second].points.push_back({number(v, "x"), number(v, "y"), t});
         }
     }

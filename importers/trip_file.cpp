@@ -10,12 +10,6 @@ namespace routepref::importers {
 
 namespace {
 
-std::size_t line_at(const std::string& text, std::ptrdiff_t offset) {
-    if (offset < 0) return 0;
-    const auto end = text.begin() + std::min<std::ptrdiff_t>(offset, text.size());
-    return static_cast<std::size_t>(std::count(text.begin(), end, '\n')) + 1;
-}
-
 EdgeSequence resolve(const std::vector<std::string>& ids, const graph::RoadGraph& g,
                      const std::string& path, std::size_t line) {
     EdgeSequence seq;
@@ -57,17 +51,17 @@ std::vector<EdgeSequence> read_trip_file(const std::string& path, const graph::R
         pugi::xml_document doc;
         const auto r = doc.load_buffer(text.data(), text.size());
         if (!r)
-            throw ParseError(path, line_at(text, r.offset),
+            throw ParseError(path, line_at_offset(text, r.offset),
                              std::string("malformed XML: ") + r.description());
         for (pugi::xml_node v : doc.child("routes").children("vehicle")) {
             const pugi::xml_node route = v.child("route");
             if (!route)
                 throw ParseError(
-                    path, line_at(text, v.offset_debug()),
+                    path, line_at_offset(text, v.offset_debug()),
                     "vehicle '" + std::string(v.attribute("id").value()) +
                         "' has no <route> (routes referenced by id are not supported)");
             out.push_back(resolve(split_ids(route.attribute("edges").value()), g, path,
-                                  line_at(text, route.offset_debug())));
+                                  line_at_offset(text, route.offset_debug())));
         }
         if (out.empty()) throw ParseError(path, 0, "no <vehicle><route edges=...> in the file");
         return out;
