@@ -4,6 +4,7 @@ add_library(routepref_importers
   network.cpp
   osm_reader.cpp
   trace_readers.cpp
+  trace_split.cpp
   sumo_net.cpp
   trip_file.cpp)
 target_include_directories(routepref_importers PRIVATE ${OSMIUM_INCLUDE_DIR})

@@ -6,9 +6,8 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <queue>
 #include <stdexcept>
-#include <unordered_map>
+#include <unordered_map>  // candidates per edge
 
 namespace routepref::importers {
 
@@ -91,6 +90,16 @@ MatchResult MapMatcher::match(const std::vector<graph::LonLat>& all_points,
     } else {
         for (std::size_t i = 0; i < all_points.size(); ++i) kept.push_back(i);
     }
+    // Points within min_move_m of the last used one add no information about the route, only
+    // chances for noise to pick a different road (Newson & Krumm drop those within 2 sigma).
+    if (o.min_move_m > 0 && kept.size() > 2) {
+        std::vector<std::size_t> moved = {kept.front()};
+        for (std::size_t k = 1; k < kept.size(); ++k)
+            if (k + 1 == kept.size() ||
+                graph::haversine_m(all_points[moved.back()], all_points[kept[k]]) >= o.min_move_m)
+                moved.push_back(kept[k]);
+        kept = std::move(moved);
+    }
     std::vector<graph::LonLat> points;
     for (auto i : kept) points.push_back(all_points[i]);
     const std::size_t n = points.size();
@@ -137,40 +146,53 @@ MatchResult MapMatcher::match(const std::vector<graph::LonLat>& all_points,
     }
 
     // Bounded Dijkstra over edges from a candidate's edge: dist[a] = metres from the end of
-    // `from` to the end of a. Returns the reached edges' distances and parents.
+    // `from` to the end of a, with parents. Dense arrays reset through the touched list; the
+    // search stops once every edge in `goals` is settled.
     const auto first_out = m_graph.first_out();
     const auto targets = m_graph.transition_targets();
-    std::unordered_map<std::uint32_t, std::pair<double, std::uint32_t>>
-        reach;  // edge -> (dist, parent)
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    std::vector<double> dist(m_graph.num_edges(), kInf);
+    std::vector<std::uint32_t> parent(m_graph.num_edges());
+    std::vector<std::uint32_t> touched;
+    using Item = std::pair<double, std::uint32_t>;
+    std::vector<Item> heap;
+    std::vector<std::uint32_t> goals;
+    auto step = [&](std::uint32_t t) {  // a U-turn counts as extra distance
+        return m_graph.length_m(EdgeIndex(targets[t])) +
+               (m_graph.turn(graph::TransitionIndex(t)) == graph::TurnClass::uturn
+                    ? o.uturn_penalty_m
+                    : 0.0);
+    };
     auto search = [&](std::uint32_t from, double bound) {
-        reach.clear();
-        using Item = std::pair<double, std::uint32_t>;
-        std::priority_queue<Item, std::vector<Item>, std::greater<>> q;
-        for (auto t = first_out[from]; t < first_out[from + 1]; ++t) {
-            const auto a = targets[t];
-            const double d = m_graph.length_m(EdgeIndex(a));
-            auto it = reach.find(a);
-            if (it == reach.end() || d < it->second.first) reach[a] = {d, from}, q.emplace(d, a);
-        }
-        while (!q.empty()) {
-            const auto [d, e] = q.top();
-            q.pop();
-            if (d > reach[e].first || d > bound) continue;
-            for (auto t = first_out[e]; t < first_out[e + 1]; ++t) {
-                const auto a = targets[t];
-                const double nd = d + m_graph.length_m(EdgeIndex(a));
-                auto it = reach.find(a);
-                if (it == reach.end() || nd < it->second.first)
-                    reach[a] = {nd, e}, q.emplace(nd, a);
-            }
+        for (auto e : touched) dist[e] = kInf;
+        touched.clear();
+        heap.clear();
+        auto relax = [&](std::uint32_t a, double d, std::uint32_t p) {
+            if (d >= dist[a]) return;
+            if (dist[a] == kInf) touched.push_back(a);
+            dist[a] = d, parent[a] = p;
+            heap.emplace_back(d, a);
+            std::push_heap(heap.begin(), heap.end(), std::greater<>());
+        };
+        for (auto t = first_out[from]; t < first_out[from + 1]; ++t)
+            relax(targets[t], step(t), from);
+        std::size_t open_goals = goals.size();
+        while (!heap.empty() && open_goals > 0) {
+            std::pop_heap(heap.begin(), heap.end(), std::greater<>());
+            const auto [d, e] = heap.back();
+            heap.pop_back();
+            if (d > dist[e]) continue;
+            if (d > bound) break;
+            open_goals -= static_cast<std::size_t>(std::count(goals.begin(), goals.end(), e));
+            for (auto t = first_out[e]; t < first_out[e + 1]; ++t)
+                relax(targets[t], d + step(t), e);
         }
     };
     // route distance from candidate a to candidate b (infinity when unreachable)
     auto route_distance = [&](const Candidate& a, const Candidate& b) {
         if (a.edge == b.edge && b.offset >= a.offset - 1e-9) return b.offset - a.offset;
-        const auto it = reach.find(b.edge);
-        if (it == reach.end()) return std::numeric_limits<double>::infinity();
-        return (m_graph.length_m(EdgeIndex(a.edge)) - a.offset) + it->second.first -
+        if (dist[b.edge] == kInf) return kInf;
+        return (m_graph.length_m(EdgeIndex(a.edge)) - a.offset) + dist[b.edge] -
                m_graph.length_m(EdgeIndex(b.edge)) + b.offset;
     };
     auto emission = [&](const Candidate& c) {
@@ -180,7 +202,53 @@ MatchResult MapMatcher::match(const std::vector<graph::LonLat>& all_points,
     MatchResult result;
     std::vector<std::vector<double>> score(n);
     std::vector<std::vector<int>> back(n);
+    // trans[t][i * |cands[t]| + j]: log transition from candidate i of t-1 to j of t
+    std::vector<std::vector<double>> trans(n);
     std::size_t span_start = n;  // first point of the open span
+    // Forward-backward over the span: the posterior probability of each chosen candidate.
+    auto confidence = [&](std::size_t last, const std::vector<int>& chosen) {
+        auto lse = [](const std::vector<double>& v) {
+            const double m = *std::max_element(v.begin(), v.end());
+            if (m == kNegInf) return kNegInf;
+            double s = 0;
+            for (double x : v) s += std::exp(x - m);
+            return m + std::log(s);
+        };
+        const std::size_t len = last - span_start + 1;
+        std::vector<std::vector<double>> alpha(len), beta(len);
+        std::vector<double> terms;
+        for (std::size_t k = 0; k < len; ++k) {
+            const std::size_t t = span_start + k;
+            alpha[k].resize(cands[t].size());
+            for (std::size_t j = 0; j < cands[t].size(); ++j) {
+                double a = 0;
+                if (k > 0) {
+                    terms.clear();
+                    for (std::size_t i = 0; i < cands[t - 1].size(); ++i)
+                        terms.push_back(alpha[k - 1][i] + trans[t][i * cands[t].size() + j]);
+                    a = lse(terms);
+                }
+                alpha[k][j] = a + emission(cands[t][j]);
+            }
+        }
+        beta[len - 1].assign(cands[last].size(), 0.0);
+        for (std::size_t k = len - 1; k-- > 0;) {
+            const std::size_t t = span_start + k;
+            beta[k].resize(cands[t].size());
+            for (std::size_t i = 0; i < cands[t].size(); ++i) {
+                terms.clear();
+                for (std::size_t j = 0; j < cands[t + 1].size(); ++j)
+                    terms.push_back(trans[t + 1][i * cands[t + 1].size() + j] +
+                                    emission(cands[t + 1][j]) + beta[k + 1][j]);
+                beta[k][i] = lse(terms);
+            }
+        }
+        const double log_z = lse(alpha[len - 1]);
+        double sum = 0;
+        for (std::size_t k = 0; k < len; ++k)
+            sum += std::exp(alpha[k][chosen[k]] + beta[k][chosen[k]] - log_z);
+        return sum / static_cast<double>(len);
+    };
     auto close_span = [&](std::size_t last) {
         if (span_start >= n || last < span_start) return;
         // backtrack the best candidate chain
@@ -193,20 +261,27 @@ MatchResult MapMatcher::match(const std::vector<graph::LonLat>& all_points,
         span.first_point = span_start;
         span.last_point = last;
         span.edges.push_back(EdgeIndex(cands[span_start][chosen[0]].edge));
+        span.points.push_back({span_start, 0, cands[span_start][chosen[0]].offset});
         for (std::size_t t = span_start + 1; t <= last; ++t) {
             const auto& a = cands[t - 1][chosen[t - 1 - span_start]];
             const auto& b = cands[t][chosen[t - span_start]];
-            if (a.edge == b.edge && b.offset >= a.offset - 1e-9) continue;
+            if (a.edge == b.edge && b.offset >= a.offset - 1e-9) {
+                span.points.push_back({t, span.edges.size() - 1, b.offset});
+                continue;
+            }
             const double gc = std::hypot(xy[t].x - xy[t - 1].x, xy[t].y - xy[t - 1].y);
+            goals.assign(1, b.edge);
             search(a.edge, o.route_factor * gc + o.route_slack_m);  // the bound Viterbi used
             std::vector<EdgeIndex> path;
             for (std::uint32_t e = b.edge; e != a.edge || path.empty();) {
                 path.push_back(EdgeIndex(e));
-                e = reach.at(e).second;
+                e = parent[e];
                 if (e == a.edge) break;
             }
             span.edges.insert(span.edges.end(), path.rbegin(), path.rend());
+            span.points.push_back({t, span.edges.size() - 1, b.offset});
         }
+        span.confidence = confidence(last, chosen);
         result.spans.push_back(std::move(span));
         span_start = n;
     };
@@ -222,13 +297,18 @@ MatchResult MapMatcher::match(const std::vector<graph::LonLat>& all_points,
         if (span_start < n) {
             const double gc = std::hypot(xy[t].x - xy[t - 1].x, xy[t].y - xy[t - 1].y);
             const double bound = o.route_factor * gc + o.route_slack_m;
+            trans[t].assign(cands[t - 1].size() * cands[t].size(), kNegInf);
+            goals.clear();
+            for (const auto& c : cands[t]) goals.push_back(c.edge);
             for (std::size_t i = 0; i < cands[t - 1].size(); ++i) {
                 if (score[t - 1][i] == kNegInf) continue;
                 search(cands[t - 1][i].edge, bound);
                 for (std::size_t j = 0; j < cands[t].size(); ++j) {
                     const double rd = route_distance(cands[t - 1][i], cands[t][j]);
                     if (!(rd <= bound)) continue;
-                    const double s = score[t - 1][i] - std::abs(rd - gc) / o.beta_m;
+                    const double log_trans = -std::abs(rd - gc) / o.beta_m;
+                    trans[t][i * cands[t].size() + j] = log_trans;
+                    const double s = score[t - 1][i] + log_trans;
                     if (s > score[t][j]) score[t][j] = s, back[t][j] = static_cast<int>(i);
                 }
             }
@@ -245,13 +325,43 @@ MatchResult MapMatcher::match(const std::vector<graph::LonLat>& all_points,
     }
     close_span(n - 1);
     // back to the caller's point numbers
-    for (auto& span : result.spans)
+    for (auto& span : result.spans) {
         span.first_point = kept[span.first_point], span.last_point = kept[span.last_point];
+        for (auto& p : span.points) p.point = kept[p.point];
+    }
     for (auto& u : result.unmatched) u = kept[u];
     result.unmatched.insert(result.unmatched.end(), dropped.begin(), dropped.end());
     std::sort(result.unmatched.begin(), result.unmatched.end());
     result.outliers = dropped.size();
     return result;
+}
+
+std::vector<TimedEdge> edge_times(const graph::RoadGraph& graph, const MatchedSpan& span,
+                                  const std::vector<double>& times) {
+    std::vector<TimedEdge> out;
+    if (span.edges.empty() || span.points.empty()) return out;
+    std::vector<double> start(span.edges.size() + 1, 0.0);  // path distance at each edge start
+    for (std::size_t i = 0; i < span.edges.size(); ++i)
+        start[i + 1] = start[i] + graph.length_m(span.edges[i]);
+    // the points' distances along the path, made non-decreasing against rounding
+    std::vector<double> at, t;
+    for (const auto& p : span.points) {
+        const double d = start[p.edge_pos] + p.offset_m;
+        at.push_back(at.empty() ? d : std::max(d, at.back()));
+        t.push_back(times.at(p.point));
+    }
+    auto time_at = [&](double d) {
+        if (d <= at.front()) return t.front();
+        if (d >= at.back()) return t.back();
+        const auto k =
+            static_cast<std::size_t>(std::upper_bound(at.begin(), at.end(), d) - at.begin()) - 1;
+        const double span_d = at[k + 1] - at[k];
+        return span_d > 0 ? t[k] + (d - at[k]) / span_d * (t[k + 1] - t[k]) : t[k];
+    };
+    for (std::size_t i = 0; i < span.edges.size(); ++i)
+        out.push_back({span.edges[i], i == 0 ? t.front() : time_at(start[i]),
+                       i + 1 == span.edges.size() ? t.back() : time_at(start[i + 1])});
+    return out;
 }
 
 }  // namespace routepref::importers

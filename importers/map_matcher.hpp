@@ -6,11 +6,11 @@
 // Emission: Gaussian in the point-to-edge distance (sigma_m). Transition: exponential in
 // |great-circle distance - route distance| (beta_m), where the route distance comes from a
 // bounded edge-based Dijkstra that only follows allowed transitions (bound: `route_factor`
-// times the great-circle distance plus `route_slack_m`). Viterbi in log space. Where a
-// point has no candidate, or no candidate can be reached from the previous point's, the
-// trace is split there and the break is reported; nothing is bridged silently. With times,
-// points that would need an impossible speed (a GPS jump out and back) are dropped first and
-// reported as outliers.
+// times the great-circle distance plus `route_slack_m`; each U-turn costs `uturn_penalty_m`).
+// Viterbi in log space. Where a point has no candidate, or no candidate can be reached from the
+// previous point's, the trace is split there and the break is reported; nothing is bridged
+// silently. With times, points that would need an impossible speed (a GPS jump out and back) are
+// dropped first and reported as outliers.
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,14 +26,40 @@ struct MatchOptions {
     int max_candidates = 8;
     double route_factor = 2.0;  // search bound: factor * great-circle + slack
     double route_slack_m = 200;
+    // Added to a route's distance per U-turn in it: otherwise a point that noise (or a junction's
+    // internal lane) puts nearer the opposite edge buys a U-turn out and back on a short edge.
+    double uturn_penalty_m = 50;
+    double min_move_m = 10;     // closer to the last used point: skipped (always keeps the last)
     double max_speed_mps = 60;  // faster jumps from the last kept point are outliers
     int max_outliers = 3;       // a jump that lasts longer is real: the trace moved on
+};
+
+// Where one matched point lies on its span's path.
+struct PointOnPath {
+    std::size_t point = 0;     // the caller's point number
+    std::size_t edge_pos = 0;  // index into MatchedSpan::edges
+    double offset_m = 0;       // metres from that edge's start
 };
 
 struct MatchedSpan {
     std::vector<graph::EdgeIndex> edges;  // the matched path, consecutive edges connected
     std::size_t first_point = 0, last_point = 0;
+    std::vector<PointOnPath> points;  // the span's matched points, in order
+    // Mean over the span's points of the posterior probability of the chosen candidate
+    // (forward-backward over the same HMM): near 1 when the match is unambiguous, 0.5 for a
+    // trace that fits two roads equally well.
+    double confidence = 0;
 };
+
+struct TimedEdge {
+    graph::EdgeIndex edge;
+    double entry = 0, exit = 0;  // seconds
+};
+// Entry and exit time per edge of a span, interpolated linearly in distance along the path
+// between the matched points around each edge boundary; the first edge is entered at the
+// first point's time and the last left at the last point's. `times` as given to match().
+std::vector<TimedEdge> edge_times(const graph::RoadGraph& graph, const MatchedSpan& span,
+                                  const std::vector<double>& times);
 
 struct MatchResult {
     std::vector<MatchedSpan> spans;      // split where the trace breaks

@@ -265,7 +265,10 @@ class Reader {
             spec.speed_mps = std::max(spec.speed_mps, speed);
         }
         const pugi::xml_node first = usable.front();
-        spec.shape_xy = e.attribute("shape") ? shape(e, "shape") : shape(first, "shape");
+        // The middle usable lane's shape, not the edge's: on a two-way road both directions'
+        // edges share one centre line, so only the lanes tell the directions apart (a GPS
+        // point on the right-hand lanes belongs to this edge, not to its opposite).
+        spec.shape_xy = shape(usable[usable.size() / 2], "shape");
         if (spec.shape_xy.size() < 2) {
             m_diag.warn("edge '" + id + "': no shape, using the straight line between junctions");
             spec.shape_xy = {m_junction_xy[spec.from_junction], m_junction_xy[spec.to_junction]};

@@ -50,10 +50,23 @@ std::vector<std::string> split_csv(const std::string& row) {
     return out;
 }
 
+// Runs f for one row or point; with a skip sink, a ParseError from it is recorded there and
+// the row is left out, otherwise it propagates.
+template <class F>
+void guarded(std::vector<ParseError>* skipped, F&& f) {
+    try {
+        f();
+    } catch (const ParseError& e) {
+        if (!skipped) throw;
+        skipped->push_back(e);
+    }
+}
+
 // A CSV file with a header row: columns by name, then rows with their line numbers.
 class CsvReader {
   public:
-    explicit CsvReader(const std::string& path) : m_path(path), m_in(path) {
+    CsvReader(const std::string& path, std::vector<ParseError>* skipped)
+        : m_path(path), m_in(path), m_skipped(skipped) {
         if (!m_in) throw ParseError(path, 0, "cannot open file");
         std::string line;
         if (!std::getline(m_in, line)) throw ParseError(path, 1, "empty file");
@@ -65,18 +78,21 @@ class CsvReader {
             throw ParseError(m_path, 1, "no column '" + name + "' in the header");
         return static_cast<std::size_t>(it - m_header.begin());
     }
-    // The next non-blank row, split; false at the end. Rows with the wrong number of
-    // fields fail.
-    bool next(std::vector<std::string>& fields) {
+    // Calls f(fields) for every non-blank row. A row with the wrong number of fields, or one
+    // f rejects with fail(), stops the read, or is skipped with a sink.
+    template <class F>
+    void rows(F&& f) {
+        std::vector<std::string> fields;
         while (std::getline(m_in, m_line)) {
             ++m_number;
             if (m_line.find_first_not_of(" \t\r") == std::string::npos) continue;
-            fields = split_csv(m_line);
-            if (fields.size() != m_header.size())
-                fail("expected " + std::to_string(m_header.size()) + " fields");
-            return true;
+            guarded(m_skipped, [&] {
+                fields = split_csv(m_line);
+                if (fields.size() != m_header.size())
+                    fail("expected " + std::to_string(m_header.size()) + " fields");
+                f(fields);
+            });
         }
-        return false;
     }
     std::size_t line() const { return m_number; }
     [[noreturn]] void fail(const std::string& what) const {
@@ -86,6 +102,7 @@ class CsvReader {
   private:
     std::string m_path;
     std::ifstream m_in;
+    std::vector<ParseError>* m_skipped;
     std::vector<std::string> m_header;
     std::string m_line;
     std::size_t m_number = 1;
@@ -143,13 +160,14 @@ bool parse_time(std::string_view s, double& seconds) {
     return true;
 }
 
-std::vector<Trace> read_csv_traces(const std::string& path, const CsvColumns& c) {
-    CsvReader csv(path);
+std::vector<Trace> read_csv_traces(const std::string& path, const CsvColumns& c,
+                                   std::vector<ParseError>* skipped) {
+    CsvReader csv(path, skipped);
     const auto ci = csv.column(c.id), ct = csv.column(c.time), cla = csv.column(c.lat),
                clo = csv.column(c.lon);
     std::map<std::string, Trace> by_id;
     std::vector<std::string> order;
-    for (std::vector<std::string> f; csv.next(f);) {
+    csv.rows([&](const std::vector<std::string>& f) {
         GpsPoint p;
         if (!parse_time(f[ct], p.t))
             csv.fail("time '" + f[ct] + "' is neither ISO 8601 nor Unix seconds");
@@ -160,7 +178,7 @@ std::vector<Trace> read_csv_traces(const std::string& path, const CsvColumns& c)
         auto [it, inserted] = by_id.try_emplace(f[ci]);
         if (inserted) it->second.id = f[ci], it->second.line = csv.line(), order.push_back(f[ci]);
         it->second.points.push_back(p);
-    }
+    });
     std::vector<Trace> out;
     for (const auto& id : order) {
         Trace& t = by_id[id];
@@ -171,7 +189,7 @@ std::vector<Trace> read_csv_traces(const std::string& path, const CsvColumns& c)
     return out;
 }
 
-std::vector<Trace> read_gpx(const std::string& path) {
+std::vector<Trace> read_gpx(const std::string& path, std::vector<ParseError>* skipped) {
     std::string text;
     const auto doc = load_xml(path, text);
     const pugi::xml_node gpx = doc.child("gpx");
@@ -185,24 +203,25 @@ std::vector<Trace> read_gpx(const std::string& path) {
         ++k;
         t.line = line_at_offset(text, trk.offset_debug());
         for (pugi::xml_node seg : trk.children("trkseg"))
-            for (pugi::xml_node pt : seg.children("trkpt")) {
-                GpsPoint p;
-                const auto line = line_at_offset(text, pt.offset_debug());
-                if (!parse_number(pt.attribute("lat").value(), p.lat) ||
-                    !parse_number(pt.attribute("lon").value(), p.lon))
-                    throw ParseError(path, line, "<trkpt> needs numeric lat and lon");
-                if (!parse_time(pt.child_value("time"), p.t))
-                    throw ParseError(path, line,
-                                     std::string("<trkpt> time '") + pt.child_value("time") +
-                                         "' not understood");
-                t.points.push_back(p);
-            }
+            for (pugi::xml_node pt : seg.children("trkpt"))
+                guarded(skipped, [&] {
+                    GpsPoint p;
+                    const auto line = line_at_offset(text, pt.offset_debug());
+                    if (!parse_number(pt.attribute("lat").value(), p.lat) ||
+                        !parse_number(pt.attribute("lon").value(), p.lon))
+                        throw ParseError(path, line, "<trkpt> needs numeric lat and lon");
+                    if (!parse_time(pt.child_value("time"), p.t))
+                        throw ParseError(path, line,
+                                         std::string("<trkpt> time '") + pt.child_value("time") +
+                                             "' not understood");
+                    t.points.push_back(p);
+                });
         out.push_back(std::move(t));
     }
     return out;
 }
 
-std::vector<Trace> read_fcd(const std::string& path) {
+std::vector<Trace> read_fcd(const std::string& path, std::vector<ParseError>* skipped) {
     std::string text;
     const auto doc = load_xml(path, text);
     const pugi::xml_node root = doc.child("fcd-export");
@@ -217,24 +236,27 @@ std::vector<Trace> read_fcd(const std::string& path) {
                                  n.attribute(name).value() + "\" is not a number");
         return v;
     };
-    for (pugi::xml_node step : root.children("timestep")) {
-        const double t = number(step, "time");
-        for (pugi::xml_node v : step.children("vehicle")) {
-            const std::string id = v.attribute("id").value();
-            auto [it, inserted] = index.try_emplace(id, out.size());
-            if (inserted) out.push_back({id, {}, line_at_offset(text, v.offset_debug())});
-            out[it->second].points.push_back({number(v, "x"), number(v, "y"), t});
-        }
-    }
+    for (pugi::xml_node step : root.children("timestep"))
+        guarded(skipped, [&] {
+            const double t = number(step, "time");
+            for (pugi::xml_node v : step.children("vehicle"))
+                guarded(skipped, [&] {
+                    const GpsPoint p{number(v, "x"), number(v, "y"), t};
+                    const std::string id = v.attribute("id").value();
+                    auto [it, inserted] = index.try_emplace(id, out.size());
+                    if (inserted) out.push_back({id, {}, line_at_offset(text, v.offset_debug())});
+                    out[it->second].points.push_back(p);
+                });
+        });
     return out;
 }
 
-std::vector<Trace> read_porto_csv(const std::string& path) {
-    CsvReader csv(path);
+std::vector<Trace> read_porto_csv(const std::string& path, std::vector<ParseError>* skipped) {
+    CsvReader csv(path, skipped);
     const auto c_id = csv.column("TRIP_ID"), c_time = csv.column("TIMESTAMP"),
                c_poly = csv.column("POLYLINE");
     std::vector<Trace> trips;
-    for (std::vector<std::string> f; csv.next(f);) {
+    csv.rows([&](const std::vector<std::string>& f) {
         auto bad = [&](const std::string& what) { csv.fail(what); };
         Trace trip{f[c_id], {}, csv.line()};
         double t0 = 0;
@@ -260,7 +282,7 @@ std::vector<Trace> read_porto_csv(const std::string& path) {
         for (std::size_t k = 0; k + 1 < v.size(); k += 2)
             trip.points.push_back({v[k], v[k + 1], t0 + 15.0 * static_cast<double>(k / 2)});
         trips.push_back(std::move(trip));
-    }
+    });
     return trips;
 }
 

@@ -33,10 +33,15 @@ struct CsvColumns {
     std::string id = "id", time = "time", lat = "lat", lon = "lon";
 };
 
-std::vector<Trace> read_csv_traces(const std::string& path, const CsvColumns& columns = {});
-std::vector<Trace> read_gpx(const std::string& path);
-std::vector<Trace> read_fcd(const std::string& path);
-std::vector<Trace> read_porto_csv(const std::string& path);
+// With `skipped`, a malformed row (CSV), point (GPX) or vehicle sample (FCD) is recorded
+// there and left out instead of failing the read; a file that cannot be read at all (no
+// header column, malformed XML) still fails.
+std::vector<Trace> read_csv_traces(const std::string& path, const CsvColumns& columns = {},
+                                   std::vector<ParseError>* skipped = nullptr);
+std::vector<Trace> read_gpx(const std::string& path, std::vector<ParseError>* skipped = nullptr);
+std::vector<Trace> read_fcd(const std::string& path, std::vector<ParseError>* skipped = nullptr);
+std::vector<Trace> read_porto_csv(const std::string& path,
+                                  std::vector<ParseError>* skipped = nullptr);
 
 // "2013-07-01T00:00:58Z", "2013-07-01 00:00:58.5+01:00" or "1372636858" -> Unix seconds.
 // Returns false on anything else.

@@ -104,6 +104,44 @@ const char* const kMigrations[] = {
          l2 REAL NOT NULL,
          metrics TEXT NOT NULL,        -- JSON object
          created TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%SZ', 'now')));)",
+    // 2: the GPS trip log. Raw traces and their points as imported, with provenance; each
+    // matching of a trace onto a network; matched trips are ordinary trips that point back.
+    R"(CREATE TABLE trace_files (
+         id INTEGER PRIMARY KEY,
+         path TEXT NOT NULL,
+         content_hash TEXT NOT NULL UNIQUE,
+         reader TEXT NOT NULL,
+         skipped TEXT NOT NULL,        -- JSON array of "FILE:LINE: what" left out (--skip-bad)
+         added TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%SZ', 'now')));
+       CREATE TABLE traces (
+         id INTEGER PRIMARY KEY,
+         file_id INTEGER NOT NULL REFERENCES trace_files(id),
+         name TEXT NOT NULL,
+         line INTEGER NOT NULL,
+         truth_edges TEXT,             -- JSON array of the edges actually driven, when known
+         UNIQUE (file_id, name));
+       CREATE TABLE points (
+         trace_id INTEGER NOT NULL REFERENCES traces(id),
+         seq INTEGER NOT NULL,
+         t REAL NOT NULL,              -- seconds (Unix time for real data)
+         lon REAL NOT NULL,
+         lat REAL NOT NULL,
+         PRIMARY KEY (trace_id, seq)) WITHOUT ROWID;
+       CREATE TABLE matches (
+         id INTEGER PRIMARY KEY,
+         trace_id INTEGER NOT NULL REFERENCES traces(id),
+         network_id INTEGER NOT NULL REFERENCES networks(id),
+         matcher TEXT NOT NULL,        -- JSON object: the matcher's parameters
+         unmatched TEXT NOT NULL,      -- JSON array of [first, last] point ranges
+         breaks INTEGER NOT NULL,
+         outliers INTEGER NOT NULL,
+         added TEXT NOT NULL DEFAULT (strftime('%Y-%m-%dT%H:%M:%SZ', 'now')),
+         UNIQUE (trace_id, network_id));
+       ALTER TABLE trips ADD COLUMN match_id INTEGER REFERENCES matches(id);
+       ALTER TABLE trips ADD COLUMN first_point INTEGER;
+       ALTER TABLE trips ADD COLUMN last_point INTEGER;
+       ALTER TABLE trips ADD COLUMN exit_times TEXT;  -- JSON array (s), matched trips only
+       ALTER TABLE trips ADD COLUMN confidence REAL;)",
 };
 static_assert(std::size(kMigrations) == Database::kSchemaVersion);
 
@@ -167,11 +205,18 @@ void Database::migrate() {
 }
 
 void Database::transaction(const std::function<void()>& f) {
+    if (m_depth > 0) {  // inside an outer transaction, which commits or rolls back for all
+        f();
+        return;
+    }
     exec("BEGIN IMMEDIATE");
+    ++m_depth;
     try {
         f();
+        --m_depth;
         exec("COMMIT");
     } catch (...) {
+        m_depth = 0;
         sqlite3_exec(m_db, "ROLLBACK", nullptr, nullptr, nullptr);
         throw;
     }
@@ -220,9 +265,10 @@ std::size_t Database::add_trips(std::int64_t network_id, const std::vector<TripR
 std::vector<TripRow> Database::trips(const std::string& fingerprint,
                                      const std::string& split) const {
     Statement q(m_db,
-                "SELECT t.id, t.edges, t.times, t.source, t.split FROM trips t JOIN networks n "
-                "ON n.id = t.network_id WHERE n.fingerprint = ? AND (? = '' OR t.split = ?) "
-                "ORDER BY t.id");
+                "SELECT t.id, t.edges, t.times, t.source, t.split, m.trace_id, t.first_point, "
+                "t.last_point, t.exit_times, t.confidence FROM trips t JOIN networks n "
+                "ON n.id = t.network_id LEFT JOIN matches m ON m.id = t.match_id "
+                "WHERE n.fingerprint = ? AND (? = '' OR t.split = ?) ORDER BY t.id");
     q.bind(1, fingerprint).bind(2, split).bind(3, split);
     std::vector<TripRow> out;
     while (q.step()) {
@@ -232,9 +278,130 @@ std::vector<TripRow> Database::trips(const std::string& fingerprint,
         if (!q.is_null(2)) r.times = nlohmann::json::parse(q.text(2)).get<std::vector<double>>();
         r.source = q.text(3);
         r.split = q.text(4);
+        if (!q.is_null(5)) {
+            r.trace_id = q.integer(5);
+            r.first_point = static_cast<std::size_t>(q.integer(6));
+            r.last_point = static_cast<std::size_t>(q.integer(7));
+            r.exit_times = nlohmann::json::parse(q.text(8)).get<std::vector<double>>();
+            r.confidence = q.real(9);
+        }
         out.push_back(std::move(r));
     }
     return out;
+}
+
+bool Database::add_trace_file(const TraceFileRow& file, const std::vector<TraceRow>& traces) {
+    bool added = false;
+    transaction([&] {
+        Statement find(m_db, "SELECT 1 FROM trace_files WHERE content_hash = ?");
+        find.bind(1, file.content_hash);
+        if (find.step()) return;
+        Statement add_file(m_db,
+                           "INSERT INTO trace_files (path, content_hash, reader, skipped) "
+                           "VALUES (?, ?, ?, ?)");
+        add_file.bind(1, file.path).bind(2, file.content_hash).bind(3, file.reader);
+        add_file.bind(4, nlohmann::json(file.skipped).dump());
+        add_file.step();
+        const std::int64_t file_id = sqlite3_last_insert_rowid(m_db);
+        Statement add_trace(
+            m_db, "INSERT INTO traces (file_id, name, line, truth_edges) VALUES (?, ?, ?, ?)");
+        Statement add_point(
+            m_db, "INSERT INTO points (trace_id, seq, t, lon, lat) VALUES (?, ?, ?, ?, ?)");
+        for (const auto& t : traces) {
+            add_trace.bind(1, file_id).bind(2, t.name).bind(3, static_cast<std::int64_t>(t.line));
+            if (t.truth_edges.empty())
+                add_trace.bind_null(4);
+            else
+                add_trace.bind(4, nlohmann::json(t.truth_edges).dump());
+            add_trace.step();
+            add_trace.reset();
+            const std::int64_t trace_id = sqlite3_last_insert_rowid(m_db);
+            for (std::size_t k = 0; k < t.points.size(); ++k) {
+                const auto& p = t.points[k];
+                add_point.bind(1, trace_id).bind(2, static_cast<std::int64_t>(k));
+                add_point.bind(3, p.t).bind(4, p.lon).bind(5, p.lat);
+                add_point.step();
+                add_point.reset();
+            }
+        }
+        added = true;
+    });
+    return added;
+}
+
+namespace {
+constexpr const char* kTraceColumns =
+    "SELECT tr.id, tr.name, tr.line, tr.truth_edges, f.path FROM traces tr "
+    "JOIN trace_files f ON f.id = tr.file_id";
+
+std::vector<TraceRow> read_traces(sqlite3* db, Statement& q) {
+    std::vector<TraceRow> out;
+    while (q.step()) {
+        TraceRow r;
+        r.id = q.integer(0);
+        r.name = q.text(1);
+        r.line = static_cast<std::size_t>(q.integer(2));
+        if (!q.is_null(3))
+            r.truth_edges = nlohmann::json::parse(q.text(3)).get<std::vector<std::string>>();
+        r.file = q.text(4);
+        out.push_back(std::move(r));
+    }
+    Statement pts(db, "SELECT t, lon, lat FROM points WHERE trace_id = ? ORDER BY seq");
+    for (auto& r : out) {
+        pts.bind(1, r.id);
+        while (pts.step()) r.points.push_back({pts.real(0), pts.real(1), pts.real(2)});
+        pts.reset();
+    }
+    return out;
+}
+}  // namespace
+
+std::vector<TraceRow> Database::traces(std::int64_t unmatched_on_network) const {
+    Statement q(m_db, (std::string(kTraceColumns) +
+                       " WHERE ? = 0 OR NOT EXISTS (SELECT 1 FROM matches m WHERE "
+                       "m.trace_id = tr.id AND m.network_id = ?) ORDER BY tr.id")
+                          .c_str());
+    q.bind(1, unmatched_on_network).bind(2, unmatched_on_network);
+    return read_traces(m_db, q);
+}
+
+std::optional<TraceRow> Database::trace(std::int64_t id) const {
+    Statement q(m_db, (std::string(kTraceColumns) + " WHERE tr.id = ?").c_str());
+    q.bind(1, id);
+    auto rows = read_traces(m_db, q);
+    if (rows.empty()) return std::nullopt;
+    return std::move(rows.front());
+}
+
+void Database::add_matches(std::int64_t network_id, const std::vector<MatchRow>& matches) {
+    transaction([&] {
+        Statement add_match(m_db,
+                            "INSERT INTO matches (trace_id, network_id, matcher, unmatched, "
+                            "breaks, outliers) VALUES (?, ?, ?, ?, ?, ?)");
+        Statement add_trip(m_db,
+                           "INSERT INTO trips (network_id, edges, times, source, split, match_id, "
+                           "first_point, last_point, exit_times, confidence) "
+                           "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+        for (const auto& m : matches) {
+            add_match.bind(1, m.trace_id).bind(2, network_id).bind(3, m.matcher_json);
+            add_match.bind(4, nlohmann::json(m.unmatched).dump());
+            add_match.bind(5, static_cast<std::int64_t>(m.breaks));
+            add_match.bind(6, static_cast<std::int64_t>(m.outliers));
+            add_match.step();
+            add_match.reset();
+            const std::int64_t match_id = sqlite3_last_insert_rowid(m_db);
+            for (const auto& t : m.trips) {
+                add_trip.bind(1, network_id).bind(2, nlohmann::json(t.edges).dump());
+                add_trip.bind(3, nlohmann::json(t.times).dump()).bind(4, t.source);
+                add_trip.bind(5, t.split).bind(6, match_id);
+                add_trip.bind(7, static_cast<std::int64_t>(t.first_point));
+                add_trip.bind(8, static_cast<std::int64_t>(t.last_point));
+                add_trip.bind(9, nlohmann::json(t.exit_times).dump()).bind(10, t.confidence);
+                add_trip.step();
+                add_trip.reset();
+            }
+        }
+    });
 }
 
 bool Database::has_source(const std::string& source) const {

@@ -1,7 +1,9 @@
 #pragma once
 // The SQLite store that is the default everywhere: networks (path, content fingerprint),
-// trips (edge id sequences, optional times, source, split) and models (features, weights,
-// l2, metrics, network fingerprint). The schema is versioned with PRAGMA user_version and
+// trips (edge id sequences, optional times, source, split), the GPS trip log (trace files
+// with provenance, traces, points, matches of traces onto networks; matched trips are trips
+// that point back to their trace) and models (features, weights, l2, metrics, network
+// fingerprint). The schema is versioned with PRAGMA user_version and
 // migrated in code; every write runs in one transaction, so a failed or interrupted write
 // leaves the database as it was. The store knows trips and models, not algorithms.
 #include <cstdint>
@@ -24,8 +26,43 @@ struct TripRow {
     std::int64_t id = 0;
     std::vector<std::string> edges;  // edge ids, origin first
     std::vector<double> times;       // entry time per edge (s), or empty
-    std::string source;              // where the trip came from (file, "sample:...")
+    std::string source;              // where the trip came from (file, "sample:...", "trace:...")
     std::string split = "train";     // train | validation | test
+    // Trips matched from a stored trace: the trace, its points the trip covers, the time
+    // each edge was left and the matcher's confidence. Zero / empty for other trips.
+    std::int64_t trace_id = 0;
+    std::size_t first_point = 0, last_point = 0;
+    std::vector<double> exit_times;
+    double confidence = 0;
+};
+
+// Raw GPS data as imported: one file (its provenance), its traces and their points.
+struct TracePoint {
+    double t = 0, lon = 0, lat = 0;
+};
+struct TraceRow {
+    std::int64_t id = 0;
+    std::string name;  // the trace's id in its file
+    std::size_t line = 0;
+    std::vector<TracePoint> points;
+    std::string file;                      // path of the file it came from
+    std::vector<std::string> truth_edges;  // the route actually driven, when known (simulation)
+};
+struct TraceFileRow {
+    std::string path;
+    std::string content_hash;          // a file whose content is stored is not imported again
+    std::string reader;                // csv | gpx | fcd | porto | simulation
+    std::vector<std::string> skipped;  // "FILE:LINE: what" of rows left out by --skip-bad
+};
+
+// One matching of one trace onto one network: the matcher's parameters, the trips it gave
+// and the point ranges it could not match.
+struct MatchRow {
+    std::int64_t trace_id = 0;
+    std::string matcher_json = "{}";
+    std::vector<std::pair<std::size_t, std::size_t>> unmatched;  // inclusive point ranges
+    std::size_t breaks = 0, outliers = 0;
+    std::vector<TripRow> trips;
 };
 
 struct ModelRow {
@@ -44,7 +81,7 @@ std::string split_for(const std::string& key);
 
 class Database {
   public:
-    static constexpr int kSchemaVersion = 1;
+    static constexpr int kSchemaVersion = 2;
 
     // Opens (creating if needed) and migrates to kSchemaVersion. Refuses a newer schema.
     explicit Database(const std::string& path);
@@ -53,6 +90,7 @@ class Database {
     Database& operator=(const Database&) = delete;
 
     // Runs f inside BEGIN IMMEDIATE ... COMMIT; rolls back and rethrows on any exception.
+    // Nested calls join the outermost transaction.
     void transaction(const std::function<void()>& f);
 
     // The id of the network with this fingerprint, inserting it if new.
@@ -64,6 +102,15 @@ class Database {
     std::vector<TripRow> trips(const std::string& fingerprint, const std::string& split = "") const;
     // Whether any trip with this source is stored (imports are idempotent by source).
     bool has_source(const std::string& source) const;
+
+    // Adds a trace file and its traces in the current or a new transaction. Returns false and
+    // adds nothing when a file with the same content hash is already stored.
+    bool add_trace_file(const TraceFileRow& file, const std::vector<TraceRow>& traces);
+    // Stored traces in insertion order; with a network id, only those not yet matched on it.
+    std::vector<TraceRow> traces(std::int64_t unmatched_on_network = 0) const;
+    std::optional<TraceRow> trace(std::int64_t id) const;
+    // Stores matches and their trips on a network, all in one transaction.
+    void add_matches(std::int64_t network_id, const std::vector<MatchRow>& matches);
 
     // Saves a model, replacing one of the same name.
     void save_model(const ModelRow& model);
@@ -78,6 +125,7 @@ class Database {
     void migrate();
     sqlite3* m_db = nullptr;
     std::string m_path;
+    int m_depth = 0;  // open transaction() calls
 };
 
 }  // namespace routepref::store

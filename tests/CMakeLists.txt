@@ -111,3 +111,9 @@ target_link_libraries(trace_readers_test PRIVATE routepref_importers)
 
 routepref_test(sumo_weights_test sumo_weights_test.cpp)
 target_link_libraries(sumo_weights_test PRIVATE routepref_predict routepref_importers pugixml::pugixml)
+
+routepref_test(trace_split_test trace_split_test.cpp)
+target_link_libraries(trace_split_test PRIVATE routepref_importers)
+add_test(NAME cli.trace_pipeline COMMAND ${PROJECT_SOURCE_DIR}/tests/trace_pipeline.sh ${RP}
+  ${PROJECT_SOURCE_DIR}/tests/fixtures)
+set_tests_properties(cli.trace_pipeline PROPERTIES PASS_REGULAR_EXPRESSION "trace pipeline ok")

@@ -115,6 +115,68 @@ TEST(MapMatcher, DropsGpsJumpsThatWouldNeedAnImpossibleSpeed) {
               (std::vector<EdgeIndex>{*g.find_edge("WC"), *g.find_edge("CE")}));
 }
 
+// Two parallel one-way roads 20 m apart running east from lon 0 at lat 0, each edge 1000 m
+// long, optionally followed by a second edge on road a.
+graph::RoadGraph parallel_roads() {
+    constexpr double kDegPerM = 1 / 111194.93;  // haversine metres per degree at the equator
+    graph::RoadGraphBuilder b;
+    auto road = [&](const std::string& id, double x0, double lat_m) {
+        graph::EdgeSpec e;
+        e.id = id;
+        e.from_junction = id + "0";
+        e.to_junction = id + "1";
+        e.length_m = 1000;
+        e.speed_mps = 10;
+        e.shape_lonlat = {{x0 * kDegPerM, lat_m * kDegPerM},
+                          {(x0 + 1000) * kDegPerM, lat_m * kDegPerM}};
+        e.shape_xy = {{x0, lat_m}, {x0 + 1000, lat_m}};
+        return b.add_edge(e);
+    };
+    const auto a1 = road("a1", 0, 0), a2 = road("a2", 1000, 0);
+    road("b1", 0, 20);
+    b.add_transition(a1, a2, graph::TurnClass::straight);
+    return std::move(b).build();
+}
+
+TEST(MapMatcher, ConfidenceIsThePosteriorOfTheChosenCandidates) {
+    const auto g = parallel_roads();
+    const MapMatcher matcher(g);
+    constexpr double kDegPerM = 1 / 111194.93;
+    // exactly midway between a1 and b1: both roads explain the points equally well
+    const auto mid =
+        matcher.match({{100 * kDegPerM, 10 * kDegPerM}, {300 * kDegPerM, 10 * kDegPerM}});
+    ASSERT_EQ(mid.spans.size(), 1u);
+    EXPECT_NEAR(mid.spans[0].confidence, 0.5, 1e-9);
+    // on a1, then on to a2, which only a1 leads to: b1 is ruled out by the route
+    const auto on_a = matcher.match(
+        {{100 * kDegPerM, 6 * kDegPerM}, {900 * kDegPerM, 6 * kDegPerM}, {1500 * kDegPerM, 0}});
+    ASSERT_EQ(on_a.spans.size(), 1u);
+    EXPECT_EQ(on_a.spans[0].edges,
+              (std::vector<EdgeIndex>{*g.find_edge("a1"), *g.find_edge("a2")}));
+    EXPECT_NEAR(on_a.spans[0].confidence, 1.0, 1e-6);
+}
+
+TEST(MapMatcher, EdgeTimesInterpolateBetweenPointsAtEdgeBoundaries) {
+    const auto g = parallel_roads();
+    const MapMatcher matcher(g);
+    constexpr double kDegPerM = 1 / 111194.93;
+    // 100 m at t=0, 900 m at t=80, 1300 m (300 m into a2) at t=120: 10 m/s throughout
+    const std::vector<double> times = {0, 80, 120};
+    const auto r =
+        matcher.match({{100 * kDegPerM, 0}, {900 * kDegPerM, 0}, {1300 * kDegPerM, 0}}, times);
+    ASSERT_EQ(r.spans.size(), 1u);
+    const auto& span = r.spans[0];
+    ASSERT_EQ(span.points.size(), 3u);
+    EXPECT_EQ(span.points[2].edge_pos, 1u);
+    EXPECT_NEAR(span.points[2].offset_m, 300, 0.5);
+    const auto timed = edge_times(g, span, times);
+    ASSERT_EQ(timed.size(), 2u);
+    EXPECT_DOUBLE_EQ(timed[0].entry, 0);   // the first point's time
+    EXPECT_NEAR(timed[0].exit, 90, 0.05);  // 1000 m reached at 10 m/s from 900 m at 80 s
+    EXPECT_NEAR(timed[1].entry, 90, 0.05);
+    EXPECT_DOUBLE_EQ(timed[1].exit, 120);  // the last point's time
+}
+
 TEST(MapMatcher, KubickaBenchmarkTracks) {
     const std::string root = std::string(ROUTEPREF_SHARED_DIR) + "/data/kubicka-mm";
     if (!std::filesystem::exists(root)) GTEST_SKIP() << root << " is absent";

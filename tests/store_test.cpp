@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 
 #include "store/database.hpp"
@@ -94,6 +95,97 @@ TEST(Store, TripsRoundTripAndFailedWritesLeaveNothing) {
     bad.split = "bogus";  // violates the CHECK constraint after a good row was written
     EXPECT_THROW(db.add_trips(net, {a, a, bad}), StoreError);
     EXPECT_EQ(db.trips("fp1").size(), 2u);
+}
+
+TEST(Store, MigratesAVersionOneDatabaseKeepingItsData) {
+    const auto path = fresh_db("v1");
+    sqlite3* raw = nullptr;
+    ASSERT_EQ(sqlite3_open(path.c_str(), &raw), SQLITE_OK);
+    std::ifstream in(std::string(ROUTEPREF_SOURCE_DIR) + "/tests/fixtures/schema_v1.sql");
+    const std::string sql((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ASSERT_FALSE(sql.empty());
+    ASSERT_EQ(sqlite3_exec(raw, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(raw);
+    Database db(path);
+    EXPECT_EQ(db.schema_version(), 2);
+    const auto trips = db.trips("fp1");
+    ASSERT_EQ(trips.size(), 1u);
+    EXPECT_EQ(trips[0].edges, (std::vector<std::string>{"e1", "e2"}));
+    EXPECT_EQ(trips[0].times, (std::vector<double>{0.0, 4.5}));
+    EXPECT_EQ(trips[0].trace_id, 0);
+    ASSERT_TRUE(db.model("m"));
+    EXPECT_EQ(db.model("m")->weights, std::vector<double>{1.0});
+    EXPECT_TRUE(db.traces().empty());
+}
+
+TEST(Store, TraceFilesAreStoredOnceAndMatchesPointBackToThem) {
+    Database db(fresh_db("traces"));
+    TraceRow t;
+    t.name = "car 7";
+    t.line = 2;
+    t.points = {{0, 8.61, 41.15}, {15, 8.6105, 41.1502}, {30, 8.611, 41.1504}};
+    TraceFileRow f{"gps.csv", "abc123", "csv", {"gps.csv:9: bad lat in row: x"}};
+    EXPECT_TRUE(db.add_trace_file(f, {t}));
+    f.path = "copy-of-gps.csv";  // same content under another name
+    EXPECT_FALSE(db.add_trace_file(f, {t, t}));
+    auto traces = db.traces();
+    ASSERT_EQ(traces.size(), 1u);
+    EXPECT_EQ(traces[0].name, "car 7");
+    EXPECT_EQ(traces[0].file, "gps.csv");
+    ASSERT_EQ(traces[0].points.size(), 3u);
+    EXPECT_EQ(traces[0].points[1].lon, 8.6105);  // doubles round-trip exactly
+    EXPECT_EQ(traces[0].points[2].t, 30);
+
+    const auto net = db.network("n.net.xml", "fpn", 3, 2);
+    MatchRow m;
+    m.trace_id = traces[0].id;
+    m.matcher_json = R"({"sigma_m":10})";
+    m.unmatched = {{2, 2}};
+    TripRow trip;
+    trip.edges = {"a", "b"};
+    trip.times = {0, 10};
+    trip.exit_times = {10, 15};
+    trip.confidence = 0.75;
+    trip.first_point = 0, trip.last_point = 1;
+    trip.source = "trace:gps.csv#car 7";
+    m.trips = {trip};
+    db.add_matches(net, {m});
+    EXPECT_TRUE(db.traces(net).empty());  // matched on this network
+    EXPECT_EQ(db.traces(net + 1).size(), 1u);
+    const auto trips = db.trips("fpn");
+    ASSERT_EQ(trips.size(), 1u);
+    EXPECT_EQ(trips[0].trace_id, traces[0].id);
+    EXPECT_EQ(trips[0].exit_times, trip.exit_times);
+    EXPECT_EQ(trips[0].confidence, 0.75);
+    EXPECT_EQ(trips[0].last_point, 1u);
+
+    // a second match of the same trace on the same network violates UNIQUE: nothing of the
+    // batch is written, including the trips of the first (valid) match in it
+    ASSERT_TRUE(db.add_trace_file({"more.csv", "def456", "csv", {}}, {t}));
+    MatchRow other = m;
+    other.trace_id = db.traces(net).at(0).id;  // the new, unmatched trace
+    EXPECT_THROW(db.add_matches(net, {other, m}), StoreError);
+    EXPECT_EQ(db.trips("fpn").size(), 1u);
+    EXPECT_EQ(db.traces(net).size(), 1u);
+}
+
+TEST(Store, NestedTransactionsCommitOrRollBackAsOne) {
+    Database db(fresh_db("nested"));
+    TraceRow t;
+    t.name = "a";
+    t.points = {{0, 1, 2}};
+    EXPECT_THROW(db.transaction([&] {
+        db.add_trace_file({"a.gpx", "h1", "gpx", {}}, {t});
+        db.add_trace_file({"b.gpx", "h2", "gpx", {}}, {t});
+        throw std::runtime_error("the third file is malformed");
+    }),
+                 std::runtime_error);
+    EXPECT_TRUE(db.traces().empty());
+    db.transaction([&] {
+        db.add_trace_file({"a.gpx", "h1", "gpx", {}}, {t});
+        db.add_trace_file({"b.gpx", "h2", "gpx", {}}, {t});
+    });
+    EXPECT_EQ(db.traces().size(), 2u);
 }
 
 TEST(Store, SplitIsDeterministicAndNearEightyTenTen) {

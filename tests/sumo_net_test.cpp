@@ -85,10 +85,12 @@ TEST(SumoNet, HandWrittenCrossEveryEdge) {
     }
     EXPECT_EQ(g.name(*g.find_edge("WC")), "Westweg");
     EXPECT_EQ(g.name(*g.find_edge("CW")), "");
-    // CE has an edge shape, which wins over the lane shape
+    // CE has an edge shape (the road's centre line), but the lane's shape is the one kept:
+    // it is where vehicles drive, and it tells a direction from its opposite
     const auto ce = g.shape_xy(*g.find_edge("CE"));
     ASSERT_EQ(ce.size(), 2u);
-    EXPECT_DOUBLE_EQ(ce[0].y, 0.0);
+    EXPECT_DOUBLE_EQ(ce[0].x, 5.0);
+    EXPECT_DOUBLE_EQ(ce[0].y, -1.6);
     // CS: no type, no priority, no speed: three warnings, each naming the edge
     EXPECT_EQ(diag.warning_count(), 3u);
     for (const auto& m : diag.messages()) EXPECT_NE(m.find("'CS'"), std::string::npos) << m;
@@ -125,9 +127,9 @@ TEST(SumoNet, LonLatThroughTheLocation) {
     // net (x, y) = UTM 33 (500000 + x, y). On the central meridian (15 E) the easting offset
     // is zero; near the equator 1 m of northing is 1 / (0.9996 * 110574.27) degrees of
     // latitude and 1 m of easting 1 / (0.9996 * 111319.49) degrees of longitude.
-    const auto ce = g.shape_lonlat(*g.find_edge("CE"));  // (0,0) -> (100,0)
-    EXPECT_NEAR(ce[0].lon, 15.0, 1e-9);
-    EXPECT_NEAR(ce[0].lat, 0.0, 1e-9);
+    const auto ce = g.shape_lonlat(*g.find_edge("CE"));  // lane CE_0: (5,-1.6) -> (100,-1.6)
+    EXPECT_NEAR(ce[0].lon, 15.0 + 5 / (0.9996 * 111319.49), 1e-9);
+    EXPECT_NEAR(ce[0].lat, -1.6 / (0.9996 * 110574.27), 1e-9);
     EXPECT_NEAR(ce[1].lon, 15.0 + 100 / (0.9996 * 111319.49), 1e-7);
     const auto cn = g.shape_lonlat(*g.find_edge("CN"));  // (1.6,5) -> (1.6,100)
     EXPECT_NEAR(cn[1].lat, 100 / (0.9996 * 110574.27), 1e-7);

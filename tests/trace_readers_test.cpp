@@ -9,8 +9,7 @@ namespace routepref::importers {
 namespace {
 
 std::string write(const std::string& name, const std::string& text) {
-    const auto p =
-        (std::filesystem::temp_directory_path() / ("routepref_traces_" + name)).string();
+    const auto p = (std::filesystem::temp_directory_path() / ("routepref_traces_" + name)).string();
     std::ofstream(p) << text;
     return p;
 }
@@ -44,6 +43,41 @@ TEST(PortoReader, BadRowsNameFileLineAndRow) {
         EXPECT_NE(what.find("1,C,,,2,1372636858"), std::string::npos) << what;
     }
     EXPECT_THROW(read_porto_csv(write("nohdr.csv", "A,B\n1,2\n")), ParseError);
+}
+
+TEST(TraceReaders, SkipBadLeavesOutMalformedRowsAndReportsEach) {
+    const auto path = write("skip.csv",
+                            "id,time,lat,lon\n"
+                            "a,0,41.1,-8.6\n"
+                            "a,1,91.5,-8.6\n"  // line 3: latitude out of range
+                            "a,2,41.2,-8.7\n"
+                            "b,yesterday,41.3,-8.8\n"  // line 5: time not understood
+                            "b,3,41.3\n"               // line 6: a field short
+                            "b,4,41.4,-8.9\n");
+    EXPECT_THROW(read_csv_traces(path), ParseError);
+    std::vector<ParseError> skipped;
+    const auto traces = read_csv_traces(path, {}, &skipped);
+    ASSERT_EQ(traces.size(), 2u);
+    EXPECT_EQ(traces[0].points.size(), 2u);
+    EXPECT_EQ(traces[1].points.size(), 1u);
+    ASSERT_EQ(skipped.size(), 3u);
+    EXPECT_EQ(skipped[0].line(), 3u);
+    EXPECT_EQ(skipped[1].line(), 5u);
+    EXPECT_EQ(skipped[2].line(), 6u);
+    EXPECT_NE(std::string(skipped[1].what()).find("in row: b,yesterday"), std::string::npos);
+
+    const auto gpx = write("skip.gpx",
+                           "<gpx><trk><trkseg>\n"
+                           "<trkpt lat=\"41.1\" lon=\"-8.6\"><time>10</time></trkpt>\n"
+                           "<trkpt lat=\"x\" lon=\"-8.6\"><time>11</time></trkpt>\n"
+                           "<trkpt lat=\"41.2\" lon=\"-8.6\"><time>12</time></trkpt>\n"
+                           "</trkseg></trk></gpx>\n");
+    skipped.clear();
+    const auto g = read_gpx(gpx, &skipped);
+    ASSERT_EQ(g.size(), 1u);
+    EXPECT_EQ(g[0].points.size(), 2u);
+    ASSERT_EQ(skipped.size(), 1u);
+    EXPECT_EQ(skipped[0].line(), 3u);
 }
 
 TEST(TraceReaders, IsoAndUnixTimes) {

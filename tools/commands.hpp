@@ -7,6 +7,10 @@
 #include <string>
 #include <vector>
 
+#include "importers/map_matcher.hpp"
+#include "importers/trace_readers.hpp"
+#include "importers/trace_split.hpp"
+
 namespace routepref::tools {
 
 struct NetInfoOptions {
@@ -114,10 +118,38 @@ int eval(const EvalOptions& o);
 namespace routepref::tools {
 
 struct MatchOptionsCmd {
-    std::vector<std::string> kubicka;  // benchmark track folders
+    std::vector<std::string> kubicka;  // benchmark track folders, or:
+    std::string net;                   // match the stored traces onto this network
+    std::string vclass = "passenger";
+    std::string db = "routepref.db";
+    importers::MatchOptions matcher;
+    importers::SplitOptions split;
     bool json = false;
 };
-// Map-matches benchmark tracks against their own maps; per-track and overall accuracy.
+// With kubicka: matches benchmark tracks against their own maps; per-track and overall
+// accuracy. With net: matches every stored trace not yet matched on that network and stores
+// the trips.
 int match(const MatchOptionsCmd& o);
+
+struct TracesImportOptions {
+    std::vector<std::string> files;
+    std::string format = "auto";  // auto | csv | gpx | fcd | porto
+    importers::CsvColumns columns;
+    bool skip_bad = false;
+    std::string db = "routepref.db";
+};
+// Reads GPS trace files and stores their traces and points, all files in one transaction.
+int traces_import(const TracesImportOptions& o);
+
+struct TripsExportOptions {
+    std::string net;
+    std::string vclass = "passenger";
+    std::string db = "routepref.db";
+    std::string format = "geojson";
+    std::size_t limit = 100;
+    std::string out;  // default stdout
+};
+// Matched routes and the raw points they came from, side by side, as GeoJSON.
+int trips_export(const TripsExportOptions& o);
 
 }  // namespace routepref::tools

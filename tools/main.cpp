@@ -145,8 +145,59 @@ int main(int argc, char** argv) {
     mat->add_option("--kubicka", mt.kubicka,
                     "Kubicka benchmark track folders (NNN/NNN.nodes, .arcs, .track, .route)")
         ->check(CLI::ExistingDirectory);
-    mat->add_flag("--json", mt.json, "machine-readable output");
-    mat->callback([&] { run = [&] { return match(mt); }; });
+    mat->add_flag("--json", mt.json, "machine-readable output (--kubicka)");
+    mat->add_option("--net", mt.net, "match the stored traces onto this network")
+        ->check(CLI::ExistingFile);
+    mat->add_option("--vclass", mt.vclass, "vehicle class")->capture_default_str();
+    mat->add_option("--db", mt.db, "database")->capture_default_str();
+    mat->add_option("--sigma", mt.matcher.sigma_m, "GPS noise sigma (m)")->capture_default_str();
+    mat->add_option("--beta", mt.matcher.beta_m, "route vs straight-line tolerance (m)")
+        ->capture_default_str();
+    mat->add_option("--radius", mt.matcher.radius_m, "candidate radius (m)")->capture_default_str();
+    mat->add_option("--max-gap", mt.split.max_gap_s, "cut trips at a gap longer than this (s)")
+        ->capture_default_str();
+    mat->add_option("--max-stop", mt.split.max_stop_s, "cut trips at a stop longer than this (s)")
+        ->capture_default_str();
+    mat->add_option("--stop-radius", mt.split.stop_radius_m, "a stop stays within this (m)")
+        ->capture_default_str();
+    mat->callback([&] {
+        if (mt.net.empty() == mt.kubicka.empty())
+            throw CLI::ValidationError("match needs exactly one of --net and --kubicka");
+        run = [&] { return match(mt); };
+    });
+
+    auto* traces = app.add_subcommand("traces", "The raw GPS traces in the trip log");
+    traces->require_subcommand(1);
+    TracesImportOptions tri;
+    auto* trim = traces->add_subcommand("import", "Import GPS traces: CSV, GPX, SUMO FCD, Porto");
+    trim->add_option("files", tri.files, "trace files")->required()->check(CLI::ExistingFile);
+    trim->add_option("--format", tri.format, "reader (auto: by extension and CSV header)")
+        ->check(CLI::IsMember({"auto", "csv", "gpx", "fcd", "porto"}))
+        ->capture_default_str();
+    trim->add_option("--id-column", tri.columns.id, "CSV trace id column")->capture_default_str();
+    trim->add_option("--time-column", tri.columns.time, "CSV time column (ISO 8601 or Unix s)")
+        ->capture_default_str();
+    trim->add_option("--lat-column", tri.columns.lat, "CSV latitude column")->capture_default_str();
+    trim->add_option("--lon-column", tri.columns.lon, "CSV longitude column")
+        ->capture_default_str();
+    trim->add_flag("--skip-bad", tri.skip_bad, "leave out malformed rows and report them");
+    trim->add_option("--db", tri.db, "database")->capture_default_str();
+    trim->callback([&] { run = [&] { return traces_import(tri); }; });
+
+    TripsExportOptions tex;
+    auto* texp =
+        trips->add_subcommand("export", "Matched routes beside their raw points (GeoJSON)");
+    texp->add_option("--net", tex.net, "network the trips run on")
+        ->required()
+        ->check(CLI::ExistingFile);
+    texp->add_option("--format", tex.format, "output format")
+        ->check(CLI::IsMember({"geojson"}))
+        ->capture_default_str();
+    texp->add_option("--limit", tex.limit, "trips to export")->capture_default_str();
+    texp->add_option("--out", tex.out, "output file (default stdout)");
+    texp->add_option("--vclass", tex.vclass, "vehicle class")->capture_default_str();
+    texp->add_option("--db", tex.db, "database")->capture_default_str();
+    texp->callback([&] { run = [&] { return trips_export(tex); }; });
 
     DemoOptions de;
     auto* dem = app.add_subcommand("demo", "Sample drivers with a known profile, learn, compare");
