@@ -19,6 +19,17 @@ find_package(Threads REQUIRED)
 find_path(OSMIUM_INCLUDE_DIR osmium/osm.hpp REQUIRED)  # libosmium ships no CMake config
 find_package(EXPAT REQUIRED)
 find_package(BZip2 REQUIRED)
+find_package(SUMO CONFIG QUIET)  # /usr/share/sumo/cmake/SUMOConfig.cmake
+if(TARGET SUMO::libsumocpp)
+  set(LIBSUMO_TARGET SUMO::libsumocpp)
+else()
+  find_path(LIBSUMO_INCLUDE_DIR libsumo/libsumo.h REQUIRED)
+  find_library(LIBSUMO_LIBRARY NAMES sumocpp REQUIRED)
+  add_library(libsumo_manual SHARED IMPORTED)
+  set_target_properties(libsumo_manual PROPERTIES IMPORTED_LOCATION "${LIBSUMO_LIBRARY}"
+                        INTERFACE_INCLUDE_DIRECTORIES "${LIBSUMO_INCLUDE_DIR}")
+  set(LIBSUMO_TARGET libsumo_manual)
+endif()
 
 # Shared warning and language settings, attached to each of our targets.
 add_library(routepref_options INTERFACE)
@@ -31,6 +42,7 @@ add_subdirectory(importers)
 add_subdirectory(maxent)
 add_subdirectory(predict)
 add_subdirectory(store)
+add_subdirectory(sim)
 add_subdirectory(tools)
 
 if(ROUTEPREF_BUILD_TESTS)

@@ -117,3 +117,7 @@ target_link_libraries(trace_split_test PRIVATE routepref_importers)
 add_test(NAME cli.trace_pipeline COMMAND ${PROJECT_SOURCE_DIR}/tests/trace_pipeline.sh ${RP}
   ${PROJECT_SOURCE_DIR}/tests/fixtures)
 set_tests_properties(cli.trace_pipeline PROPERTIES PASS_REGULAR_EXPRESSION "trace pipeline ok")
+
+# the only test binary that links libsumo (through routepref_sim)
+routepref_test(sim_harness_test sim_harness_test.cpp)
+target_link_libraries(sim_harness_test PRIVATE routepref_sim pugixml::pugixml)
