@@ -2,6 +2,7 @@ add_executable(routepref
   common.cpp
   main.cpp
   match_commands.cpp
+  pipeline.cpp
   model_commands.cpp
   net_commands.cpp
   predict_commands.cpp

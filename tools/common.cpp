@@ -1,5 +1,7 @@
 #include "tools/common.hpp"
 
+#include <sys/resource.h>
+
 #include <charconv>
 #include <chrono>
 #include <fstream>
@@ -15,6 +17,12 @@
 namespace routepref::tools {
 
 using nlohmann::json;
+
+double peak_rss_mb() {
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    return static_cast<double>(ru.ru_maxrss) / 1024.0;
+}
 
 graph::RoadGraph load_graph(const std::string& path, const std::string& vclass) {
     const auto start = std::chrono::steady_clock::now();

@@ -9,6 +9,9 @@
 
 namespace routepref::tools {
 
+// Peak resident memory of this process so far (MB).
+double peak_rss_mb();
+
 // Loads a network, reporting time and warnings on stderr. Throws on bad input.
 graph::RoadGraph load_graph(const std::string& path, const std::string& vclass);
 

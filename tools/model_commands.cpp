@@ -14,6 +14,7 @@
 #include "store/database.hpp"
 #include "tools/commands.hpp"
 #include "tools/common.hpp"
+#include "tools/pipeline.hpp"
 
 namespace routepref::tools {
 
@@ -21,33 +22,6 @@ using graph::EdgeIndex;
 using nlohmann::json;
 
 namespace {
-
-// Default model features: time, road classes drivers are known to avoid, lights and turns.
-const std::vector<std::string> kDefaultFeatures = {
-    "travel_time",   "traffic_light", "class_residential", "class_living_street",
-    "class_service", "turn_left",     "turn_right",        "turn_uturn"};
-
-std::uint64_t content_hash(const std::string& s) {
-    std::uint64_t h = 14695981039346656037ull;
-    for (unsigned char c : s) h = (h ^ c) * 1099511628211ull;
-    return h;
-}
-
-std::vector<std::string> edge_ids(const graph::RoadGraph& g,
-                                  const std::vector<std::uint32_t>& edges) {
-    std::vector<std::string> ids;
-    ids.reserve(edges.size());
-    for (auto e : edges) ids.push_back(g.edge_id(EdgeIndex(e)));
-    return ids;
-}
-
-std::vector<maxent::Trip> to_trips(const graph::RoadGraph& g,
-                                   const std::vector<store::TripRow>& rows) {
-    std::vector<maxent::Trip> trips;
-    trips.reserve(rows.size());
-    for (const auto& r : rows) trips.push_back({edge_indices(g, r.edges)});
-    return trips;
-}
 
 json model_json(const store::ModelRow& m) {
     json weights = json::object();
@@ -97,121 +71,6 @@ int trips_import(const TripsImportOptions& o) {
         << "\n";
     return 0;
 }
-
-namespace {
-
-struct SampleSummary {
-    std::size_t added = 0;
-    std::string source;
-    double mean_edges = 0;
-};
-
-// Samples trips from a profile and stores them (nothing if this sample is stored already).
-SampleSummary sample_into(store::Database& db, const graph::RoadGraph& g, const std::string& net,
-                          const Profile& p, std::size_t n, std::uint64_t seed,
-                          double min_distance) {
-    const auto f = graph::compute_features(g, p.features);
-    maxent::SampleOptions so;
-    so.trips = n;
-    so.seed = seed;
-    so.min_distance_m = min_distance;
-    SampleSummary summary;
-    summary.source =
-        "sample:" + p.name + ":seed=" + std::to_string(seed) + ":n=" + std::to_string(n);
-    if (db.has_source(summary.source)) {
-        std::cerr << "these trips (" << summary.source << ") are already stored, nothing added\n";
-        return summary;
-    }
-    std::cerr << "sampling " << n << " trips from profile '" << p.name << "' ...\n";
-    const auto trips =
-        maxent::sample_trips(g, f,
-                             Eigen::Map<const Eigen::VectorXd>(
-                                 p.weights.data(), static_cast<Eigen::Index>(p.weights.size())),
-                             so);
-    std::vector<store::TripRow> rows;
-    double edges = 0;
-    for (std::size_t i = 0; i < trips.size(); ++i) {
-        store::TripRow r;
-        r.edges = edge_ids(g, trips[i].edges);
-        r.source = summary.source;
-        r.split = store::split_for(summary.source + "#" + std::to_string(i));
-        edges += static_cast<double>(r.edges.size());
-        rows.push_back(std::move(r));
-    }
-    db.add_trips(db.network(net, graph::fingerprint(g), g.num_edges(), g.num_transitions()), rows);
-    summary.added = rows.size();
-    summary.mean_edges = edges / std::max<double>(1, static_cast<double>(rows.size()));
-    return summary;
-}
-
-// Trains on the stored train split (l2 given, or chosen on the validation split) and saves
-// the model. Throws if training hit a numerical problem.
-store::ModelRow train_into(store::Database& db, const graph::RoadGraph& g, const std::string& net,
-                           const std::string& name, const std::vector<std::string>& names,
-                           std::optional<double> l2_given, int max_iterations, int threads) {
-    const auto f = graph::compute_features(g, names);
-    const std::string fp = graph::fingerprint(g);
-    const auto train_trips = to_trips(g, db.trips(fp, "train"));
-    const auto validation_trips = to_trips(g, db.trips(fp, "validation"));
-    if (train_trips.empty())
-        throw std::runtime_error(
-            "no training trips for this network in the database (run "
-            "`routepref trips import` or `routepref sample` first)");
-    std::cerr << "training '" << name << "' on " << train_trips.size() << " trips ("
-              << validation_trips.size() << " for validation), features: ";
-    for (const auto& n : names) std::cerr << n << " ";
-    std::cerr << "\n";
-    const maxent::Likelihood train_lik(g, f, train_trips);
-    const maxent::Likelihood validation_lik(g, f, validation_trips);
-
-    maxent::TrainOptions to;
-    to.max_iterations = max_iterations;
-    to.threads = threads;
-    to.progress = &std::cerr;
-    maxent::TrainResult result;
-    double l2 = 0;
-    json grid = json::array();
-    if (l2_given || validation_trips.empty()) {
-        to.l2 = l2 = l2_given.value_or(0.0);
-        result = maxent::train(train_lik, to);
-    } else {
-        const auto sel = maxent::select_l2(train_lik, validation_lik, {0.0, 0.1, 1.0, 10.0}, to);
-        l2 = sel.l2;
-        result = sel.result;
-        for (const auto& [l, nll] : sel.grid)
-            grid.push_back({{"l2", l}, {"validation_nll_per_trip", nll}});
-    }
-    if (result.status == maxent::TrainStatus::numerical_problem)
-        throw std::runtime_error("training failed: " + result.message);
-    const auto v = validation_lik.evaluate(result.theta, threads);
-    json metrics = {{"status", maxent::to_string(result.status)},
-                    {"message", result.message},
-                    {"iterations", result.iterations},
-                    {"evaluations", result.evaluations},
-                    {"seconds", result.seconds},
-                    {"train_trips", train_trips.size()},
-                    {"validation_trips", validation_trips.size()},
-                    {"train_nll_per_trip", result.nll_per_trip},
-                    {"validation_nll_per_trip",
-                     v.trips ? json(v.nll / static_cast<double>(v.trips)) : json(nullptr)},
-                    {"projected_gradient_norm", result.projected_gradient_norm},
-                    {"l2_grid", grid}};
-    store::ModelRow m;
-    m.name = name;
-    m.network_fingerprint = fp;
-    m.network_path = net;
-    m.features = names;
-    m.weights.assign(result.theta.data(), result.theta.data() + result.theta.size());
-    m.l2 = l2;
-    m.metrics_json = metrics.dump();
-    db.save_model(m);
-    if (result.status != maxent::TrainStatus::converged)
-        std::cerr << "warning: training did not converge (" << maxent::to_string(result.status)
-                  << ": " << result.message << "); the model was saved with that status\n";
-    return *db.model(name);
-}
-
-}  // namespace
 
 int sample(const SampleOptions& o) {
     const graph::RoadGraph g = load_graph(o.net, o.vclass);

@@ -12,6 +12,7 @@
 #include "store/database.hpp"
 #include "tools/commands.hpp"
 #include "tools/common.hpp"
+#include "tools/pipeline.hpp"
 
 namespace routepref::tools {
 
@@ -21,13 +22,6 @@ using nlohmann::json;
 namespace {
 
 // The prior over destinations: the train split's destinations, smoothed.
-predict::DestinationPrior prior_from_log(const std::string& db, const graph::RoadGraph& g) {
-    std::vector<double> counts(g.num_edges(), 0.0);
-    for (const auto& row : store::Database(db).trips(graph::fingerprint(g), "train"))
-        if (auto e = g.find_edge(row.edges.back())) counts[e->value()] += 1;
-    return predict::DestinationPrior::from_counts(counts);
-}
-
 std::vector<EdgeIndex> observed_edges(const graph::RoadGraph& g, const DestinationOptions& o) {
     std::vector<EdgeIndex> edges;
     if (!o.edges.empty()) {
@@ -73,7 +67,7 @@ int destination(const DestinationOptions& o) {
     const UsableModel m = load_model(o.db, o.model, g, net);
     const predict::RouteModel model(g, graph::compute_features(g, m.features), m.theta);
     predict::DestinationPredictor predictor(g, model.edge_cost(), model.transition_cost(),
-                                            prior_from_log(o.db, g));
+                                            prior_from_log(store::Database(o.db), g));
     const auto observed = observed_edges(g, o);
     const auto p = predictor.posterior(observed);
     json top = json::array(), features = json::array();
@@ -136,7 +130,7 @@ int eval(const EvalOptions& o) {
         predict::evaluate_routes(g, "model", by(model), test, &model),
         predict::evaluate_routes(g, "shortest_time", by(fastest), test),
         predict::evaluate_routes(g, "shortest_distance", by(shortest), test)};
-    const auto prior = prior_from_log(o.db, g);
+    const auto prior = prior_from_log(store::Database(o.db), g);
     predict::DestinationPredictor predictor(g, model.edge_cost(), model.transition_cost(), prior);
     const auto dests =
         predict::evaluate_destinations(g, predictor, prior, test, {0.2, 0.4, 0.6, 0.8});

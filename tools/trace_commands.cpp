@@ -10,6 +10,7 @@
 #include "store/database.hpp"
 #include "tools/commands.hpp"
 #include "tools/common.hpp"
+#include "tools/pipeline.hpp"
 
 namespace routepref::tools {
 
@@ -22,17 +23,14 @@ bool ends_with(const std::string& s, const std::string& suffix) {
            s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
-// FNV-1a 64 of the file's bytes, hex: the same content imported twice is recognised.
-std::string content_hash(const std::string& path) {
+// The hash of the file's bytes, hex: the same content imported twice is recognised.
+std::string file_hash(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw std::runtime_error(path + ": cannot open file");
-    std::uint64_t h = 14695981039346656037ull;
-    char buf[1 << 16];
-    while (in.read(buf, sizeof buf) || in.gcount() > 0)
-        for (std::streamsize i = 0; i < in.gcount(); ++i)
-            h = (h ^ static_cast<unsigned char>(buf[i])) * 1099511628211ull;
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
     std::ostringstream out;
-    out << std::hex << h;
+    out << std::hex << content_hash(bytes.str());
     return out.str();
 }
 
@@ -80,7 +78,7 @@ int traces_import(const TracesImportOptions& o) {
         std::vector<importers::ParseError> skipped;
         const auto traces = read_traces(path, format, o.columns, o.skip_bad ? &skipped : nullptr);
         FileData d;
-        d.file = {path, content_hash(path), format, {}};
+        d.file = {path, file_hash(path), format, {}};
         for (const auto& e : skipped) d.file.skipped.push_back(e.what());
         for (const auto& t : traces) {
             if (t.points.empty()) continue;
