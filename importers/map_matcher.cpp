@@ -188,9 +188,14 @@ MatchResult MapMatcher::match(const std::vector<graph::LonLat>& all_points,
                 relax(targets[t], d + step(t), e);
         }
     };
+    // b on a's edge, ahead of a or behind it by no more than noise: the vehicle stayed on the
+    // edge (a stopped car's fixes scatter backwards too; that is no loop around the block)
+    auto stays = [&](const Candidate& a, const Candidate& b) {
+        return a.edge == b.edge && b.offset >= a.offset - 2 * o.sigma_m;
+    };
     // route distance from candidate a to candidate b (infinity when unreachable)
     auto route_distance = [&](const Candidate& a, const Candidate& b) {
-        if (a.edge == b.edge && b.offset >= a.offset - 1e-9) return b.offset - a.offset;
+        if (stays(a, b)) return std::max(0.0, b.offset - a.offset);
         if (dist[b.edge] == kInf) return kInf;
         return (m_graph.length_m(EdgeIndex(a.edge)) - a.offset) + dist[b.edge] -
                m_graph.length_m(EdgeIndex(b.edge)) + b.offset;
@@ -265,7 +270,7 @@ MatchResult MapMatcher::match(const std::vector<graph::LonLat>& all_points,
         for (std::size_t t = span_start + 1; t <= last; ++t) {
             const auto& a = cands[t - 1][chosen[t - 1 - span_start]];
             const auto& b = cands[t][chosen[t - span_start]];
-            if (a.edge == b.edge && b.offset >= a.offset - 1e-9) {
+            if (stays(a, b)) {
                 span.points.push_back({t, span.edges.size() - 1, b.offset});
                 continue;
             }

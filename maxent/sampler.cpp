@@ -66,8 +66,10 @@ std::vector<Trip> sample_trips(const graph::RoadGraph& graph,
                 o = pool[pick(rng)], d = pool[pick(rng)];
                 const auto a = graph.shape_xy(graph::EdgeIndex(o)).front();
                 const auto b = graph.shape_xy(graph::EdgeIndex(d)).back();
-                if (o != d &&
-                    (std::hypot(a.x - b.x, a.y - b.y) >= options.min_distance_m || attempt > 1000))
+                const double dist = std::hypot(a.x - b.x, a.y - b.y);
+                if (o != d && ((dist >= options.min_distance_m &&
+                                (options.max_distance_m <= 0 || dist <= options.max_distance_m)) ||
+                               attempt > 1000))
                     break;
             }
             if (solver.backward(edge_cost, transition_cost, d) != PassStatus::converged) {

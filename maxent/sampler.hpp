@@ -15,8 +15,9 @@ struct SampleOptions {
     std::size_t trips = 100;
     std::uint64_t seed = 1;
     // Origins and destinations are drawn uniformly from the largest strongly connected
-    // component, at least this many metres apart (straight line, xy).
+    // component, at least this many metres apart (straight line, xy), after 1000 tries any.
     double min_distance_m = 0;
+    double max_distance_m = 0;  // and at most this many (0: no limit)
     int threads = 0;
 };
 

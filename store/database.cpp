@@ -290,12 +290,16 @@ std::vector<TripRow> Database::trips(const std::string& fingerprint,
     return out;
 }
 
+bool Database::has_trace_file(const std::string& content_hash) const {
+    Statement find(m_db, "SELECT 1 FROM trace_files WHERE content_hash = ?");
+    find.bind(1, content_hash);
+    return find.step();
+}
+
 bool Database::add_trace_file(const TraceFileRow& file, const std::vector<TraceRow>& traces) {
     bool added = false;
     transaction([&] {
-        Statement find(m_db, "SELECT 1 FROM trace_files WHERE content_hash = ?");
-        find.bind(1, file.content_hash);
-        if (find.step()) return;
+        if (has_trace_file(file.content_hash)) return;
         Statement add_file(m_db,
                            "INSERT INTO trace_files (path, content_hash, reader, skipped) "
                            "VALUES (?, ?, ?, ?)");

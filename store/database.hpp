@@ -106,6 +106,7 @@ class Database {
     // Adds a trace file and its traces in the current or a new transaction. Returns false and
     // adds nothing when a file with the same content hash is already stored.
     bool add_trace_file(const TraceFileRow& file, const std::vector<TraceRow>& traces);
+    bool has_trace_file(const std::string& content_hash) const;
     // Stored traces in insertion order; with a network id, only those not yet matched on it.
     std::vector<TraceRow> traces(std::int64_t unmatched_on_network = 0) const;
     std::optional<TraceRow> trace(std::int64_t id) const;

@@ -73,10 +73,10 @@ set_tests_properties(cli.model_other_network_refused PROPERTIES
 
 routepref_test(long_trips_test long_trips_test.cpp)
 target_link_libraries(long_trips_test PRIVATE routepref_maxent routepref_importers)
-add_test(NAME cli.demo COMMAND ${RP} demo --profile ${PROFILE} --trips 600
+add_test(NAME cli.demo COMMAND ${RP} demo --profile ${PROFILE} --vehicles 600
   --db ${CMAKE_CURRENT_BINARY_DIR}/cli_demo.db)
-set_tests_properties(cli.demo PROPERTIES
-  PASS_REGULAR_EXPRESSION "training: converged.*cosine\\(learned, true\\) +0\\.99")
+set_tests_properties(cli.demo PROPERTIES ENVIRONMENT SUMO_HOME=/usr/share/sumo
+  PASS_REGULAR_EXPRESSION "simulated in SUMO.*matching found 0\\.99.*training: converged.*cosine\\(learned, true\\) +0\\.9[5-9]")
 
 routepref_test(trip_file_test trip_file_test.cpp)
 target_link_libraries(trip_file_test PRIVATE routepref_importers)
@@ -121,3 +121,9 @@ set_tests_properties(cli.trace_pipeline PROPERTIES PASS_REGULAR_EXPRESSION "trac
 # the only test binary that links libsumo (through routepref_sim)
 routepref_test(sim_harness_test sim_harness_test.cpp)
 target_link_libraries(sim_harness_test PRIVATE routepref_sim pugixml::pugixml)
+
+# simulate twice: the second adds nothing; validate's verdict on a small run of decisive drivers
+add_test(NAME cli.simulate_validate COMMAND sh -c
+  "D=$<TARGET_FILE_DIR:routepref>/cli_validate.db; rm -f $D*; ${RP} simulate --net ${DRT} --profile ${PROJECT_SOURCE_DIR}/data/profiles/decisive.json --vehicles 50 --db $D 2>/dev/null && ${RP} simulate --net ${DRT} --profile ${PROJECT_SOURCE_DIR}/data/profiles/decisive.json --vehicles 50 --db $D 2>/dev/null && ${RP} validate --net ${DRT} --profile ${PROJECT_SOURCE_DIR}/data/profiles/decisive.json --vehicles 500 --db $D --out $D.json 2>/dev/null")
+set_tests_properties(cli.simulate_validate PROPERTIES ENVIRONMENT SUMO_HOME=/usr/share/sumo
+  PASS_REGULAR_EXPRESSION "\"already_stored\": false.*\"already_stored\": true.*driven in SUMO.*verdict: the learned preferences reproduce the drivers'")

@@ -10,6 +10,7 @@
 #include "importers/map_matcher.hpp"
 #include "importers/trace_readers.hpp"
 #include "importers/trace_split.hpp"
+#include "sim/harness.hpp"
 
 namespace routepref::tools {
 
@@ -77,15 +78,7 @@ struct ModelOptions {
 };
 int model(const ModelOptions& o);
 
-struct DemoOptions {
-    std::string net = "/usr/share/sumo/tools/game/DRT/osm.net.xml";
-    std::string profile;
-    std::string db = "routepref-demo.db";  // recreated on every run
-    std::size_t trips = 2000;
-    std::uint64_t seed = 42;
-};
-// Samples trips from a known profile, learns from them, prints learned next to true weights.
-int demo(const DemoOptions& o);
+
 
 }  // namespace routepref::tools
 
@@ -151,5 +144,49 @@ struct TripsExportOptions {
 };
 // Matched routes and the raw points they came from, side by side, as GeoJSON.
 int trips_export(const TripsExportOptions& o);
+
+}  // namespace routepref::tools
+
+namespace routepref::tools {
+
+struct SimulateOptions {
+    std::string net;
+    std::string vclass = "passenger";
+    std::string profile;
+    std::string db = "routepref.db";
+    std::size_t vehicles = 1000;
+    std::uint64_t seed = 1;
+    double min_distance_m = 500;  // least straight-line origin-destination distance
+    double max_distance_m = 0;    // most (0: any); long trips on big networks train slowly
+    double depart_every_s = 5;    // vehicle i departs at i * this (denser jams DRT: teleports)
+    sim::NoiseModel noise;
+};
+// Samples routes from a profile's MaxEnt distribution, drives them in SUMO and stores the
+// noisy traces in the trip log (as imported GPS would be) with the realised routes beside them.
+int simulate(const SimulateOptions& o);
+
+struct ValidateOptions {
+    SimulateOptions sim;
+    importers::MatchOptions matcher;
+    importers::SplitOptions split;
+    std::string model;  // default: "validate-" + the profile's name
+    int threads = 0;
+    bool json = false;
+    std::string out;  // also write the JSON report here
+};
+// simulate -> match -> train -> evaluate against the true routes -> drive the learned and the
+// shortest-time routes in SUMO next to the demonstrations. Table (or JSON) on stdout.
+int validate(const ValidateOptions& o);
+
+struct DemoOptions {
+    std::string net = "/usr/share/sumo/tools/game/DRT/osm.net.xml";
+    std::string profile;
+    std::string db = "routepref-demo.db";  // recreated on every run
+    std::size_t vehicles = 2000;
+    std::uint64_t seed = 42;
+};
+// The main job: simulate drivers with a known profile in SUMO, match their traces, learn, and
+// print what was learned next to what was put in, with route and destination accuracy.
+int demo(const DemoOptions& o);
 
 }  // namespace routepref::tools

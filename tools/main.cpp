@@ -199,15 +199,55 @@ int main(int argc, char** argv) {
     texp->add_option("--db", tex.db, "database")->capture_default_str();
     texp->callback([&] { run = [&] { return trips_export(tex); }; });
 
+    // Options shared by simulate and validate.
+    auto simulation_options = [](CLI::App* c, SimulateOptions& so) {
+        c->add_option("--net", so.net, "SUMO network (.net.xml)")->required()->check(CLI::ExistingFile);
+        c->add_option("--profile", so.profile, "the drivers' true weights (profile JSON)")
+            ->required()
+            ->check(CLI::ExistingFile);
+        c->add_option("--vehicles", so.vehicles, "vehicles (trips) to simulate")->capture_default_str();
+        c->add_option("--seed", so.seed, "seed of routes, SUMO and noise")->capture_default_str();
+        c->add_option("--min-distance", so.min_distance_m, "least origin-destination distance (m)")
+            ->capture_default_str();
+        c->add_option("--max-distance", so.max_distance_m, "most origin-destination distance (m, 0: any)")
+            ->capture_default_str();
+        c->add_option("--depart-every", so.depart_every_s, "seconds between departures")
+            ->capture_default_str();
+        c->add_option("--sigma", so.noise.sigma_m, "GPS noise per axis (m)")->capture_default_str();
+        c->add_option("--period", so.noise.period_s, "seconds between GPS fixes")
+            ->capture_default_str();
+        c->add_option("--dropout", so.noise.dropout, "probability a fix is lost")
+            ->check(CLI::Range(0.0, 1.0))
+            ->capture_default_str();
+        c->add_option("--vclass", so.vclass, "vehicle class")->capture_default_str();
+        c->add_option("--db", so.db, "database")->capture_default_str();
+    };
+    SimulateOptions sio;
+    auto* simc = app.add_subcommand(
+        "simulate", "Drive routes sampled from a profile in SUMO; noisy traces into the trip log");
+    simulation_options(simc, sio);
+    simc->callback([&] { run = [&] { return simulate(sio); }; });
+
+    ValidateOptions vao;
+    vao.sim.vehicles = 2000;
+    vao.sim.db = "routepref-validate.db";
+    auto* val = app.add_subcommand(
+        "validate", "simulate -> match -> train -> evaluate, and drive the learned routes in SUMO");
+    simulation_options(val, vao.sim);
+    val->add_option("--model", vao.model, "model name (default validate-PROFILE)");
+    val->add_option("--threads", vao.threads, "training threads (0: all cores)")->capture_default_str();
+    val->add_flag("--json", vao.json, "the report as JSON instead of the table");
+    val->add_option("--out", vao.out, "also write the JSON report to this file");
+    val->callback([&] { run = [&] { return validate(vao); }; });
+
     DemoOptions de;
-    auto* dem = app.add_subcommand("demo", "Sample drivers with a known profile, learn, compare");
+    auto* dem = app.add_subcommand(
+        "demo", "Simulate drivers with a known profile in SUMO, match, learn, compare");
     dem->add_option("--profile", de.profile, "the drivers' true weights (profile JSON)")
         ->required()
         ->check(CLI::ExistingFile);
-    dem->add_option("--net", de.net, "network file")
-        ->check(CLI::ExistingFile)
-        ->capture_default_str();
-    dem->add_option("--trips", de.trips, "trips to sample")->capture_default_str();
+    dem->add_option("--net", de.net, "SUMO network")->check(CLI::ExistingFile)->capture_default_str();
+    dem->add_option("--vehicles", de.vehicles, "drivers to simulate")->capture_default_str();
     dem->add_option("--seed", de.seed, "random seed")->capture_default_str();
     dem->add_option("--db", de.db, "database (recreated)")->capture_default_str();
     dem->callback([&] { run = [&] { return demo(de); }; });

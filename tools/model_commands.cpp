@@ -95,48 +95,6 @@ int train(const TrainOptions& o) {
     return 0;
 }
 
-int demo(const DemoOptions& o) {
-    for (const char* ext : {"", "-wal", "-shm"}) std::remove((o.db + ext).c_str());
-    const graph::RoadGraph g = load_graph(o.net, "passenger");
-    const Profile p = read_profile(o.profile);
-    store::Database db(o.db);
-    const auto s = sample_into(db, g, o.net, p, o.trips, o.seed, 300);
-    const auto m = train_into(db, g, o.net, "demo", p.features, std::nullopt, 200, 0);
-
-    // Held-out comparison on the test split: learned weights against the true ones.
-    const auto f = graph::compute_features(g, p.features);
-    const auto test = to_trips(g, db.trips(graph::fingerprint(g), "test"));
-    const maxent::Likelihood test_lik(g, f, test);
-    const Eigen::Map<const Eigen::VectorXd> truth(p.weights.data(),
-                                                  static_cast<Eigen::Index>(p.weights.size()));
-    const Eigen::Map<const Eigen::VectorXd> learned(m.weights.data(),
-                                                    static_cast<Eigen::Index>(m.weights.size()));
-    const double n = std::max<double>(1, static_cast<double>(test.size()));
-    const double nll_learned = test_lik.evaluate(learned).nll / n;
-    const double nll_truth = test_lik.evaluate(truth).nll / n;
-    const double cosine = learned.dot(truth) / (learned.norm() * truth.norm());
-    const auto metrics = json::parse(m.metrics_json);
-
-    std::cout << "routepref demo: " << s.added << " trips sampled from profile '" << p.name
-              << "' on " << o.net << " (" << g.num_edges() << " car edges), mean " << std::fixed
-              << std::setprecision(1) << s.mean_edges << " edges per trip\n"
-              << "training: " << metrics["status"].get<std::string>() << " after "
-              << metrics["iterations"].get<int>() << " iterations, l2 " << m.l2 << "\n\n"
-              << std::left << std::setw(20) << "feature" << std::right << std::setw(10) << "true"
-              << std::setw(10) << "learned"
-              << "\n";
-    for (std::size_t i = 0; i < p.features.size(); ++i)
-        std::cout << std::left << std::setw(20) << p.features[i] << std::right
-                  << std::setprecision(3) << std::setw(10) << p.weights[i] << std::setw(10)
-                  << m.weights[i] << "\n";
-    std::cout << "\ncosine(learned, true)          " << std::setprecision(4) << cosine << "\n"
-              << "held-out NLL per trip, learned " << std::setprecision(4) << nll_learned << "\n"
-              << "held-out NLL per trip, true    " << nll_truth << "  (" << test.size()
-              << " test trips)\n"
-              << "state in " << o.db << "\n";
-    return 0;
-}
-
 int model(const ModelOptions& o) {
     store::Database db(o.db);
     if (o.action == "list") {

@@ -1,5 +1,6 @@
 #include "tools/pipeline.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <iostream>
 
@@ -35,10 +36,15 @@ std::vector<maxent::Trip> to_trips(const graph::RoadGraph& g,
                                    const std::vector<store::TripRow>& rows) {
     std::vector<maxent::Trip> trips;
     trips.reserve(rows.size());
-    for (const auto& r : rows) trips.push_back({edge_indices(g, r.edges)});
+    for (const auto& r : rows) {
+        auto edges = edge_indices(g, r.edges);
+        // MaxEnt trips end on first arrival at their destination: one that reaches its last
+        // edge earlier and loops back to it is cut at that first arrival.
+        edges.erase(std::find(edges.begin(), edges.end(), edges.back()) + 1, edges.end());
+        trips.push_back({std::move(edges)});
+    }
     return trips;
 }
-
 
 SampleSummary sample_into(store::Database& db, const graph::RoadGraph& g, const std::string& net,
                           const Profile& p, std::size_t n, std::uint64_t seed,
