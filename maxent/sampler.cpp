@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "maxent/sampler.hpp"
 
 #include <omp.h>
@@ -76,7 +77,12 @@ std::vector<Trip> sample_trips(const graph::RoadGraph& graph,
                 failed[i] = 1;
                 continue;
             }
-            trips[i].edges = sample_path(graph, solver, o, d, rng, 100 * graph.num_edges());
+            for (int attempt = 0; attempt < (options.loop_free ? 1000 : 1); ++attempt) {
+                trips[i].edges = sample_path(graph, solver, o, d, rng, 100 * graph.num_edges());
+                auto sorted = trips[i].edges;
+                std::sort(sorted.begin(), sorted.end());
+                if (std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end()) break;
+            }
             failed[i] = trips[i].edges.empty();
         }
     }

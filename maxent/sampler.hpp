@@ -18,6 +18,10 @@ struct SampleOptions {
     // component, at least this many metres apart (straight line, xy), after 1000 tries any.
     double min_distance_m = 0;
     double max_distance_m = 0;  // and at most this many (0: no limit)
+    // Draw again (up to 1000 times) while the path uses an edge twice: the MaxEnt distribution
+    // conditioned on loop-free routes. Where loops are cheap (a mini-roundabout of 20 m has
+    // almost no cost) exact draws circle them, which drivers do not.
+    bool loop_free = false;
     int threads = 0;
 };
 

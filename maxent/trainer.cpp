@@ -96,6 +96,7 @@ class GuardedLineSearch {
     static void LineSearch(Foo& f, Scalar& fx, Vector& x, Vector& grad, Scalar& step,
                            const Scalar& step_max, const Vector& drt, const Vector& xp,
                            const LBFGSpp::LBFGSBParam<Scalar>& param) {
+        const Scalar f0 = fx, slope0 = grad.dot(drt);  // at xp, as LBFGSpp passes them
         Scalar limit = step_max;
         for (int halvings = 0;; ++halvings) {
             Vector trial = xp + step * drt;
@@ -106,8 +107,24 @@ class GuardedLineSearch {
             step /= 2;
             limit = step;
         }
-        LBFGSpp::LineSearchMoreThuente<Scalar>::LineSearch(f, fx, x, grad, step, limit, drt, xp,
-                                                           param);
+        try {
+            LBFGSpp::LineSearchMoreThuente<Scalar>::LineSearch(f, fx, x, grad, step, limit, drt,
+                                                               xp, param);
+        } catch (const std::runtime_error&) {
+            // Far from the optimum the loss can fall almost linearly up to the edge of the
+            // convergent region, so no step in it meets the curvature condition and More-Thuente
+            // gives up. Take instead the largest step, halving from that edge, with enough
+            // decrease (Armijo); L-BFGS-B skips a curvature update that would not help.
+            Scalar trial_step = std::min(limit, std::max(step, Scalar(1)) * 1024);
+            bool found = false;
+            for (int k = 0; k < 80 && !found; ++k, trial_step /= 2) {
+                x = xp + trial_step * drt;
+                fx = f(x, grad);
+                found = std::isfinite(fx) && fx <= f0 + param.ftol * trial_step * slope0;
+                if (found) step = trial_step;
+            }
+            if (!found) throw;
+        }
         f.on_iteration(fx, grad);
     }
 };

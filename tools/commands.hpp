@@ -170,6 +170,8 @@ struct ValidateOptions {
     importers::MatchOptions matcher;
     importers::SplitOptions split;
     std::string model;  // default: "validate-" + the profile's name
+    std::optional<double> l2;  // none: chosen on the validation split
+    int max_iterations = 200;
     int threads = 0;
     bool json = false;
     std::string out;  // also write the JSON report here

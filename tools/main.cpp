@@ -236,6 +236,9 @@ int main(int argc, char** argv) {
     simulation_options(val, vao.sim);
     val->add_option("--model", vao.model, "model name (default validate-PROFILE)");
     val->add_option("--threads", vao.threads, "training threads (0: all cores)")->capture_default_str();
+    val->add_option("--l2", vao.l2, "L2 weight (default: chosen on the validation split)");
+    val->add_option("--max-iterations", vao.max_iterations, "L-BFGS-B iterations")
+        ->capture_default_str();
     val->add_flag("--json", vao.json, "the report as JSON instead of the table");
     val->add_option("--out", vao.out, "also write the JSON report to this file");
     val->callback([&] { run = [&] { return validate(vao); }; });

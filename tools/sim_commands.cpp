@@ -45,7 +45,7 @@ store::TraceFileRow simulation_file(const graph::RoadGraph& g, const Profile& p,
     std::ostringstream key;
     key << name.str() << ":" << graph::fingerprint(g) << ":" << json(p.features).dump()
         << json(p.weights).dump() << ":" << o.min_distance_m << ":" << o.max_distance_m << ":"
-        << o.depart_every_s;
+        << o.depart_every_s << ":loop-free";
     std::ostringstream hash;
     hash << std::hex << content_hash(key.str());
     return {name.str(), hash.str(), "simulation", {}};
@@ -73,7 +73,9 @@ Simulated simulate_into(store::Database& db, const graph::RoadGraph& g, const Pr
     so.seed = o.seed;
     so.min_distance_m = o.min_distance_m;
     so.max_distance_m = o.max_distance_m;
-    std::cerr << "sampling " << o.vehicles << " routes from profile '" << p.name << "' ...\n";
+    so.loop_free = true;  // simulated drivers do not circle a block
+    std::cerr << "sampling " << o.vehicles << " loop-free routes from profile '" << p.name
+              << "' ...\n";
     const auto routes =
         maxent::sample_trips(g, graph::compute_features(g, p.features), weights_of(p), so);
     std::vector<sim::VehiclePlan> plans;
@@ -192,7 +194,8 @@ ValidationRun run_validation(store::Database& db, const graph::RoadGraph& g, con
     report["matching"]["seconds"] = seconds();
 
     const std::string name = o.model.empty() ? "validate-" + p.name : o.model;
-    const auto model = train_into(db, g, o.sim.net, name, p.features, std::nullopt, 200, o.threads);
+    const auto model =
+        train_into(db, g, o.sim.net, name, p.features, o.l2, o.max_iterations, o.threads);
     const auto metrics = json::parse(model.metrics_json);
     report["training"] = {{"model", name},
                           {"status", metrics["status"]},
