@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # routepref validate on three SUMO networks, drivers with the bundled `decisive` profile,
 # GPS every 1 s with 5 m noise: DRT (Berlin-Adlershof, 2000 trips), Braunschweig (SUMO's bs3d
-# game network, 1000 trips) and SUMO's netconvert of the Porto OSM extract (1000 trips, origin
-# and destination at most 2.5 km apart; needs ../shared/data). Reports in build/bench-out/.
+# game network, signal program rebuilt, 1000 trips) and SUMO's netconvert of the Porto OSM extract (1000 trips, origin
+# and destination at most 2.5 km apart, l2 fixed at 1 and 80 iterations: each evaluation
+# takes seconds on 30k edges; needs ../shared/data). Reports in build/bench-out/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export SUMO_HOME=/usr/share/sumo
@@ -20,11 +21,16 @@ run() {  # NAME NET ARGS...
   cat "$out/validate_$name.txt"
 }
 run drt /usr/share/sumo/tools/game/DRT/osm.net.xml --vehicles 2000
-run braunschweig /usr/share/sumo/tools/game/bs3d/bs.net.xml --vehicles 1000
+# bs3d's one signal program leaves some movements without green (SUMO warns "Missing green
+# phase" and teleports the cars that wait for it): rebuild it with netconvert
+[ -f "$out/bs_rebuilt.net.xml" ] || netconvert -s /usr/share/sumo/tools/game/bs3d/bs.net.xml \
+  --tls.discard-loaded --tls.set cluster_104171179_28142770_28298581_28298587 \
+  -o "$out/bs_rebuilt.net.xml" >/dev/null 2>&1
+run braunschweig "$out/bs_rebuilt.net.xml" --vehicles 1000
 porto=../shared/data/porto/porto_drive.osm.gz
 if [ -f "$porto" ]; then
   [ -f "$out/porto.net.xml" ] || netconvert --osm-files "$porto" -o "$out/porto.net.xml" >/dev/null 2>&1
-  run porto "$out/porto.net.xml" --vehicles 1000 --max-distance 2500
+  run porto "$out/porto.net.xml" --vehicles 1000 --max-distance 2500 --l2 1 --max-iterations 80
 else
   echo "$porto is absent: Porto skipped" >&2
 fi
