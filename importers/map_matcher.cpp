@@ -22,6 +22,11 @@ struct MapMatcher::Index {
     bgi::rtree<Value, bgi::quadratic<16>> tree;
     std::vector<std::vector<graph::XY>> shapes;  // per edge, local metres
     std::vector<double> scale;                   // edge length / shape length
+    // Per transition: the straight distance from the end of one edge's shape to the start of
+    // the next, i.e. across the junction. Edge lengths stop at the junction; without this a
+    // route through large junctions looks shorter than the vehicle's path, and a detour that
+    // adds the missing metres would fit the points better than the road taken.
+    std::vector<double> junction_m;
 };
 
 namespace {
@@ -57,6 +62,14 @@ MapMatcher::MapMatcher(const graph::RoadGraph& graph, MatchOptions options)
         m_index->shapes.push_back(std::move(xy));
     }
     m_index->tree = bgi::rtree<Value, bgi::quadratic<16>>(values.begin(), values.end());
+    for (std::uint32_t t = 0; t < graph.num_transitions(); ++t) {
+        const auto& a = m_index->shapes[graph.transition_source(graph::TransitionIndex(t)).value()];
+        const auto& b = m_index->shapes[graph.transition_target(graph::TransitionIndex(t)).value()];
+        m_index->junction_m.push_back(
+            a.empty() || b.empty()
+                ? 0.0
+                : std::hypot(b.front().x - a.back().x, b.front().y - a.back().y));
+    }
 }
 
 MapMatcher::~MapMatcher() = default;
@@ -158,7 +171,7 @@ MatchResult MapMatcher::match(const std::vector<graph::LonLat>& all_points,
     std::vector<Item> heap;
     std::vector<std::uint32_t> goals;
     auto step = [&](std::uint32_t t) {  // a U-turn counts as extra distance
-        return m_graph.length_m(EdgeIndex(targets[t])) +
+        return m_graph.length_m(EdgeIndex(targets[t])) + m_index->junction_m[t] +
                (m_graph.turn(graph::TransitionIndex(t)) == graph::TurnClass::uturn
                     ? o.uturn_penalty_m
                     : 0.0);

@@ -4,7 +4,8 @@
 // Candidates: the edges within `radius_m` of a point (Boost.Geometry R-tree over the edges'
 // segments, metric xy), at most `max_candidates` nearest, each with its offset along the edge.
 // Emission: Gaussian in the point-to-edge distance (sigma_m). Transition: exponential in
-// |great-circle distance - route distance| (beta_m), where the route distance comes from a
+// |great-circle distance - route distance| (beta_m), where the route distance (edge lengths
+// plus the straight distance across each junction) comes from a
 // bounded edge-based Dijkstra that only follows allowed transitions (bound: `route_factor`
 // times the great-circle distance plus `route_slack_m`; each U-turn costs `uturn_penalty_m`).
 // Viterbi in log space. Where a point has no candidate, or no candidate can be reached from the

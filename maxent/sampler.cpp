@@ -1,8 +1,8 @@
-#include <algorithm>
 #include "maxent/sampler.hpp"
 
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>

@@ -108,8 +108,8 @@ class GuardedLineSearch {
             limit = step;
         }
         try {
-            LBFGSpp::LineSearchMoreThuente<Scalar>::LineSearch(f, fx, x, grad, step, limit, drt,
-                                                               xp, param);
+            LBFGSpp::LineSearchMoreThuente<Scalar>::LineSearch(f, fx, x, grad, step, limit, drt, xp,
+                                                               param);
         } catch (const std::runtime_error&) {
             // Far from the optimum the loss can fall almost linearly up to the edge of the
             // convergent region, so no step in it meets the curvature condition and More-Thuente

@@ -78,8 +78,6 @@ struct ModelOptions {
 };
 int model(const ModelOptions& o);
 
-
-
 }  // namespace routepref::tools
 
 namespace routepref::tools {
@@ -169,7 +167,7 @@ struct ValidateOptions {
     SimulateOptions sim;
     importers::MatchOptions matcher;
     importers::SplitOptions split;
-    std::string model;  // default: "validate-" + the profile's name
+    std::string model;         // default: "validate-" + the profile's name
     std::optional<double> l2;  // none: chosen on the validation split
     int max_iterations = 200;
     int threads = 0;

@@ -201,15 +201,19 @@ int main(int argc, char** argv) {
 
     // Options shared by simulate and validate.
     auto simulation_options = [](CLI::App* c, SimulateOptions& so) {
-        c->add_option("--net", so.net, "SUMO network (.net.xml)")->required()->check(CLI::ExistingFile);
+        c->add_option("--net", so.net, "SUMO network (.net.xml)")
+            ->required()
+            ->check(CLI::ExistingFile);
         c->add_option("--profile", so.profile, "the drivers' true weights (profile JSON)")
             ->required()
             ->check(CLI::ExistingFile);
-        c->add_option("--vehicles", so.vehicles, "vehicles (trips) to simulate")->capture_default_str();
+        c->add_option("--vehicles", so.vehicles, "vehicles (trips) to simulate")
+            ->capture_default_str();
         c->add_option("--seed", so.seed, "seed of routes, SUMO and noise")->capture_default_str();
         c->add_option("--min-distance", so.min_distance_m, "least origin-destination distance (m)")
             ->capture_default_str();
-        c->add_option("--max-distance", so.max_distance_m, "most origin-destination distance (m, 0: any)")
+        c->add_option("--max-distance", so.max_distance_m,
+                      "most origin-destination distance (m, 0: any)")
             ->capture_default_str();
         c->add_option("--depart-every", so.depart_every_s, "seconds between departures")
             ->capture_default_str();
@@ -235,7 +239,8 @@ int main(int argc, char** argv) {
         "validate", "simulate -> match -> train -> evaluate, and drive the learned routes in SUMO");
     simulation_options(val, vao.sim);
     val->add_option("--model", vao.model, "model name (default validate-PROFILE)");
-    val->add_option("--threads", vao.threads, "training threads (0: all cores)")->capture_default_str();
+    val->add_option("--threads", vao.threads, "training threads (0: all cores)")
+        ->capture_default_str();
     val->add_option("--l2", vao.l2, "L2 weight (default: chosen on the validation split)");
     val->add_option("--max-iterations", vao.max_iterations, "L-BFGS-B iterations")
         ->capture_default_str();
@@ -249,7 +254,9 @@ int main(int argc, char** argv) {
     dem->add_option("--profile", de.profile, "the drivers' true weights (profile JSON)")
         ->required()
         ->check(CLI::ExistingFile);
-    dem->add_option("--net", de.net, "SUMO network")->check(CLI::ExistingFile)->capture_default_str();
+    dem->add_option("--net", de.net, "SUMO network")
+        ->check(CLI::ExistingFile)
+        ->capture_default_str();
     dem->add_option("--vehicles", de.vehicles, "drivers to simulate")->capture_default_str();
     dem->add_option("--seed", de.seed, "random seed")->capture_default_str();
     dem->add_option("--db", de.db, "database (recreated)")->capture_default_str();

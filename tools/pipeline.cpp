@@ -148,7 +148,6 @@ store::ModelRow train_into(store::Database& db, const graph::RoadGraph& g, const
     return *db.model(name);
 }
 
-
 predict::DestinationPrior prior_from_log(const store::Database& db, const graph::RoadGraph& g) {
     std::vector<double> counts(g.num_edges(), 0.0);
     for (const auto& row : db.trips(graph::fingerprint(g), "train"))
@@ -263,6 +262,5 @@ json match_stored_traces(store::Database& db, const graph::RoadGraph& g, const s
         {"peak_rss_mb", peak_rss_mb()}};
     return out;
 }
-
 
 }  // namespace routepref::tools

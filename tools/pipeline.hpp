@@ -38,8 +38,7 @@ struct SampleSummary {
 };
 // Samples trips from a profile and stores them (nothing if this sample is stored already).
 SampleSummary sample_into(store::Database& db, const graph::RoadGraph& g, const std::string& net,
-                          const Profile& p, std::size_t n, std::uint64_t seed,
-                          double min_distance);
+                          const Profile& p, std::size_t n, std::uint64_t seed, double min_distance);
 
 // Trains on the stored train split (l2 given, or chosen on the validation split) and saves
 // the model. Throws if training hit a numerical problem.

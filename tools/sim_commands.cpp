@@ -107,15 +107,15 @@ Simulated simulate_into(store::Database& db, const graph::RoadGraph& g, const Pr
     }
     db.add_trace_file(s.file, rows);
     s.stored = rows.size();
-    std::cerr << "stored " << s.stored << " traces (" << s.not_arrived << " vehicles did not arrive, "
-              << s.teleported << " were teleported)\n";
+    std::cerr << "stored " << s.stored << " traces (" << s.not_arrived
+              << " vehicles did not arrive, " << s.teleported << " were teleported)\n";
     return s;
 }
 
 json simulated_json(const Simulated& s) {
-    return {{"file", s.file.path},         {"vehicles", s.vehicles},
-            {"traces_stored", s.stored},   {"not_arrived", s.not_arrived},
-            {"teleported", s.teleported},  {"already_stored", s.already}};
+    return {{"file", s.file.path},        {"vehicles", s.vehicles},
+            {"traces_stored", s.stored},  {"not_arrived", s.not_arrived},
+            {"teleported", s.teleported}, {"already_stored", s.already}};
 }
 
 // Drives each route of `routes` (one vehicle each, departing every `every` s) and returns the
@@ -125,7 +125,8 @@ json drive(const std::string& net, const graph::RoadGraph& g,
     std::vector<sim::VehiclePlan> plans;
     for (std::size_t i = 0; i < routes.size(); ++i) {
         sim::VehiclePlan p;
-        p.id = std::string("v").append(std::to_string(i));  // (GCC 12 -Wrestrict misfires on "v" + s)
+        p.id =
+            std::string("v").append(std::to_string(i));  // (GCC 12 -Wrestrict misfires on "v" + s)
         p.depart = static_cast<double>(i) * every;
         for (auto e : routes[i]) p.edges.push_back(g.edge_id(e));
         plans.push_back(std::move(p));
@@ -197,12 +198,9 @@ ValidationRun run_validation(store::Database& db, const graph::RoadGraph& g, con
     const auto model =
         train_into(db, g, o.sim.net, name, p.features, o.l2, o.max_iterations, o.threads);
     const auto metrics = json::parse(model.metrics_json);
-    report["training"] = {{"model", name},
-                          {"status", metrics["status"]},
-                          {"iterations", metrics["iterations"]},
-                          {"l2", model.l2},
-                          {"trips", metrics["train_trips"]},
-                          {"seconds", seconds()}};
+    report["training"] = {
+        {"model", name},  {"status", metrics["status"]},     {"iterations", metrics["iterations"]},
+        {"l2", model.l2}, {"trips", metrics["train_trips"]}, {"seconds", seconds()}};
     const Eigen::VectorXd truth = weights_of(p);
     const Eigen::Map<const Eigen::VectorXd> learned(
         model.weights.data(), static_cast<Eigen::Index>(model.weights.size()));
@@ -305,9 +303,9 @@ void print_routes(const json& report) {
               << std::setw(8) << "top-5" << std::setw(12) << "error (m)\n";
     for (const auto& d : report["destinations"])
         std::cout << std::left << std::setw(16) << d["method"].get<std::string>() << std::right
-                  << std::setprecision(3) << std::setw(8) << d["top1"].get<double>()
-                  << std::setw(8) << d["top5"].get<double>() << std::setw(11)
-                  << std::setprecision(0) << d["mean_error_m"].get<double>() << "\n";
+                  << std::setprecision(3) << std::setw(8) << d["top1"].get<double>() << std::setw(8)
+                  << d["top5"].get<double>() << std::setw(11) << std::setprecision(0)
+                  << d["mean_error_m"].get<double>() << "\n";
 }
 
 }  // namespace
