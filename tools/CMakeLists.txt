@@ -1,12 +1,21 @@
-add_executable(routepref
+# The commands shared by both binaries, compiled once.
+add_library(routepref_commands OBJECT
   common.cpp
-  main.cpp
   match_commands.cpp
   pipeline.cpp
   model_commands.cpp
   net_commands.cpp
   predict_commands.cpp
-  sim_commands.cpp
   trace_commands.cpp)
-target_link_libraries(routepref PRIVATE
-  routepref_importers routepref_maxent routepref_predict routepref_store routepref_sim CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(routepref_commands PUBLIC
+  routepref_importers routepref_maxent routepref_predict routepref_store CLI11::CLI11
+  nlohmann_json::nlohmann_json)
+
+# routepref: everything that does not run SUMO; hands simulate/validate/demo to routepref-sim.
+add_executable(routepref main.cpp)
+target_link_libraries(routepref PRIVATE routepref_commands)
+
+# routepref-sim: the same command line plus the sub-commands that run SUMO (links libsumo).
+add_executable(routepref-sim main.cpp sim_commands.cpp)
+target_compile_definitions(routepref-sim PRIVATE ROUTEPREF_SIMULATION)
+target_link_libraries(routepref-sim PRIVATE routepref_commands routepref_sim)

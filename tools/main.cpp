@@ -1,7 +1,17 @@
 // routepref: the command-line tool. Parsing and validation live here (CLI11 generates the
 // help); each sub-command is one library call in tools/*_commands.cpp.
+//
+// The same file builds two binaries. `routepref-sim` (ROUTEPREF_SIMULATION defined) also has
+// the sub-commands that run SUMO (simulate, validate, demo) and links libsumo; `routepref`
+// does not link it (libsumo costs every process 0.2 s and 60 MB of shared libraries) and
+// hands those sub-commands to routepref-sim beside it.
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
+#include <cerrno>
+#include <cstring>
 #include <exception>
+#include <filesystem>
 #include <functional>
 #include <iostream>
 
@@ -9,7 +19,30 @@
 
 using namespace routepref::tools;
 
+namespace {
+
+[[maybe_unused]] const char* const kSimulationCommands[] = {"simulate", "validate", "demo"};
+
+#ifndef ROUTEPREF_SIMULATION
+// Runs routepref-sim from this binary's folder with the same arguments; returns only on error.
+int run_simulation_binary(char** argv) {
+    std::error_code ec;
+    const auto self = std::filesystem::read_symlink("/proc/self/exe", ec);
+    const auto sim = (ec ? std::filesystem::path(argv[0]) : self).parent_path() / "routepref-sim";
+    execv(sim.c_str(), argv);
+    std::cerr << "routepref: " << argv[1] << " runs in " << sim.string()
+              << ", which could not be started: " << std::strerror(errno) << "\n";
+    return 1;
+}
+#endif
+
+}  // namespace
+
 int main(int argc, char** argv) {
+#ifndef ROUTEPREF_SIMULATION
+    for (const char* c : kSimulationCommands)
+        if (argc > 1 && std::strcmp(argv[1], c) == 0) return run_simulation_binary(argv);
+#endif
     CLI::App app{"routepref: learn drivers' route preferences from the routes they drove"};
     app.set_version_flag("--version", "routepref 0.1.0");
     app.require_subcommand(1);
@@ -199,6 +232,7 @@ int main(int argc, char** argv) {
     texp->add_option("--db", tex.db, "database")->capture_default_str();
     texp->callback([&] { run = [&] { return trips_export(tex); }; });
 
+#ifdef ROUTEPREF_SIMULATION
     // Options shared by simulate and validate.
     auto simulation_options = [](CLI::App* c, SimulateOptions& so) {
         c->add_option("--net", so.net, "SUMO network (.net.xml)")
@@ -261,6 +295,12 @@ int main(int argc, char** argv) {
     dem->add_option("--seed", de.seed, "random seed")->capture_default_str();
     dem->add_option("--db", de.db, "database (recreated)")->capture_default_str();
     dem->callback([&] { run = [&] { return demo(de); }; });
+
+#else
+    std::string footer = "Run by routepref-sim (SUMO, libsumo):";
+    for (const char* c : kSimulationCommands) footer += std::string(" ") + c;
+    app.footer(footer + " (see routepref-sim --help)");
+#endif
 
     CLI11_PARSE(app, argc, argv);
     try {
