@@ -72,6 +72,12 @@ class CsvReader {
         if (!std::getline(m_in, line)) throw ParseError(path, 1, "empty file");
         m_header = split_csv(line);
     }
+    // The column's index, or npos when the header lacks it.
+    std::size_t optional_column(const std::string& name) const {
+        const auto it = std::find(m_header.begin(), m_header.end(), name);
+        return it == m_header.end() ? std::string::npos
+                                    : static_cast<std::size_t>(it - m_header.begin());
+    }
     std::size_t column(const std::string& name) const {
         const auto it = std::find(m_header.begin(), m_header.end(), name);
         if (it == m_header.end())
@@ -164,7 +170,8 @@ std::vector<Trace> read_csv_traces(const std::string& path, const CsvColumns& c,
                                    std::vector<ParseError>* skipped) {
     CsvReader csv(path, skipped);
     const auto ci = csv.column(c.id), ct = csv.column(c.time), cla = csv.column(c.lat),
-               clo = csv.column(c.lon);
+               clo = csv.column(c.lon), cs = csv.optional_column(c.speed),
+               ch = csv.optional_column(c.heading);
     std::map<std::string, Trace> by_id;
     std::vector<std::string> order;
     csv.rows([&](const std::vector<std::string>& f) {
@@ -175,6 +182,10 @@ std::vector<Trace> read_csv_traces(const std::string& path, const CsvColumns& c,
             csv.fail("lat '" + f[cla] + "' is not a latitude");
         if (!parse_number(f[clo], p.lon) || p.lon < -180 || p.lon > 180)
             csv.fail("lon '" + f[clo] + "' is not a longitude");
+        if (cs != std::string::npos && !f[cs].empty() && !parse_number(f[cs], p.speed))
+            csv.fail("speed '" + f[cs] + "' is not a number");
+        if (ch != std::string::npos && !f[ch].empty() && !parse_number(f[ch], p.heading))
+            csv.fail("heading '" + f[ch] + "' is not a number");
         auto [it, inserted] = by_id.try_emplace(f[ci]);
         if (inserted) it->second.id = f[ci], it->second.line = csv.line(), order.push_back(f[ci]);
         it->second.points.push_back(p);
@@ -241,7 +252,9 @@ std::vector<Trace> read_fcd(const std::string& path, std::vector<ParseError>* sk
             const double t = number(step, "time");
             for (pugi::xml_node v : step.children("vehicle"))
                 guarded(skipped, [&] {
-                    const GpsPoint p{number(v, "x"), number(v, "y"), t};
+                    GpsPoint p{number(v, "x"), number(v, "y"), t};
+                    if (v.attribute("speed")) p.speed = number(v, "speed");
+                    if (v.attribute("angle")) p.heading = number(v, "angle");
                     const std::string id = v.attribute("id").value();
                     auto [it, inserted] = index.try_emplace(id, out.size());
                     if (inserted) out.push_back({id, {}, line_at_offset(text, v.offset_debug())});

@@ -5,13 +5,14 @@
 //
 //  - CSV with a header: trace id, time (ISO 8601 such as 2013-07-01T00:00:58Z, with an
 //    optional fraction and Z or +hh:mm offset, or Unix seconds), lat, lon; other columns are
-//    ignored; CsvColumns maps other column names. Rows are grouped by id, then sorted by time.
+//    ignored except optional speed and heading; CsvColumns maps other column names. Rows are grouped by id, then sorted by time.
 //  - GPX 1.1: each trk is one trace, trkseg/trkpt with lat/lon attributes and <time> (ISO
 //    8601, or plain seconds as SUMO's traceExporter writes).
 //  - SUMO FCD (--fcd-output, plain or gzipped): one trace per vehicle, x/y as written (lon/lat
-//    when the run used --fcd-output.geo).
+//    when the run used --fcd-output.geo), with its speed and angle.
 //  - The Porto taxi CSV (ECML/PKDD 2015): one trip per row, POLYLINE a JSON list of [lon, lat]
 //    every 15 s from TIMESTAMP (Unix seconds).
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,9 @@ namespace routepref::importers {
 
 struct GpsPoint {
     double lon = 0, lat = 0, t = 0;  // t in seconds
+    // As the file gives them (m/s, degrees clockwise from north); NaN where it has none.
+    double speed = std::numeric_limits<double>::quiet_NaN();
+    double heading = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct Trace {
@@ -31,6 +35,7 @@ struct Trace {
 
 struct CsvColumns {
     std::string id = "id", time = "time", lat = "lat", lon = "lon";
+    std::string speed = "speed", heading = "heading";  // optional: read when in the header
 };
 
 // With `skipped`, a malformed row (CSV), point (GPX) or vehicle sample (FCD) is recorded

@@ -2,6 +2,7 @@
 
 #include <sqlite3.h>
 
+#include <cmath>
 #include <cstring>
 #include <nlohmann/json.hpp>
 
@@ -126,6 +127,8 @@ const char* const kMigrations[] = {
          t REAL NOT NULL,              -- seconds (Unix time for real data)
          lon REAL NOT NULL,
          lat REAL NOT NULL,
+         speed REAL,                   -- m/s, when the file has it
+         heading REAL,                 -- degrees clockwise from north, when the file has it
          PRIMARY KEY (trace_id, seq)) WITHOUT ROWID;
        CREATE TABLE matches (
          id INTEGER PRIMARY KEY,
@@ -309,8 +312,9 @@ bool Database::add_trace_file(const TraceFileRow& file, const std::vector<TraceR
         const std::int64_t file_id = sqlite3_last_insert_rowid(m_db);
         Statement add_trace(
             m_db, "INSERT INTO traces (file_id, name, line, truth_edges) VALUES (?, ?, ?, ?)");
-        Statement add_point(
-            m_db, "INSERT INTO points (trace_id, seq, t, lon, lat) VALUES (?, ?, ?, ?, ?)");
+        Statement add_point(m_db,
+                            "INSERT INTO points (trace_id, seq, t, lon, lat, speed, heading) "
+                            "VALUES (?, ?, ?, ?, ?, ?, ?)");
         for (const auto& t : traces) {
             add_trace.bind(1, file_id).bind(2, t.name).bind(3, static_cast<std::int64_t>(t.line));
             if (t.truth_edges.empty())
@@ -324,6 +328,14 @@ bool Database::add_trace_file(const TraceFileRow& file, const std::vector<TraceR
                 const auto& p = t.points[k];
                 add_point.bind(1, trace_id).bind(2, static_cast<std::int64_t>(k));
                 add_point.bind(3, p.t).bind(4, p.lon).bind(5, p.lat);
+                if (std::isnan(p.speed))
+                    add_point.bind_null(6);
+                else
+                    add_point.bind(6, p.speed);
+                if (std::isnan(p.heading))
+                    add_point.bind_null(7);
+                else
+                    add_point.bind(7, p.heading);
                 add_point.step();
                 add_point.reset();
             }
@@ -350,10 +362,15 @@ std::vector<TraceRow> read_traces(sqlite3* db, Statement& q) {
         r.file = q.text(4);
         out.push_back(std::move(r));
     }
-    Statement pts(db, "SELECT t, lon, lat FROM points WHERE trace_id = ? ORDER BY seq");
+    Statement pts(db,
+                  "SELECT t, lon, lat, speed, heading FROM points WHERE trace_id = ? ORDER BY seq");
+    constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
     for (auto& r : out) {
         pts.bind(1, r.id);
-        while (pts.step()) r.points.push_back({pts.real(0), pts.real(1), pts.real(2)});
+        while (pts.step())
+            r.points.push_back({pts.real(0), pts.real(1), pts.real(2),
+                                pts.is_null(3) ? kNone : pts.real(3),
+                                pts.is_null(4) ? kNone : pts.real(4)});
         pts.reset();
     }
     return out;

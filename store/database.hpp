@@ -8,6 +8,7 @@
 // leaves the database as it was. The store knows trips and models, not algorithms.
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -39,6 +40,8 @@ struct TripRow {
 // Raw GPS data as imported: one file (its provenance), its traces and their points.
 struct TracePoint {
     double t = 0, lon = 0, lat = 0;
+    double speed = std::numeric_limits<double>::quiet_NaN();  // NaN: not in the file (NULL)
+    double heading = std::numeric_limits<double>::quiet_NaN();
 };
 struct TraceRow {
     std::int64_t id = 0;

@@ -123,7 +123,7 @@ TEST(Store, TraceFilesAreStoredOnceAndMatchesPointBackToThem) {
     TraceRow t;
     t.name = "car 7";
     t.line = 2;
-    t.points = {{0, 8.61, 41.15}, {15, 8.6105, 41.1502}, {30, 8.611, 41.1504}};
+    t.points = {{0, 8.61, 41.15, 7.5, 90}, {15, 8.6105, 41.1502}, {30, 8.611, 41.1504}};
     TraceFileRow f{"gps.csv", "abc123", "csv", {"gps.csv:9: bad lat in row: x"}};
     EXPECT_TRUE(db.add_trace_file(f, {t}));
     f.path = "copy-of-gps.csv";  // same content under another name
@@ -135,6 +135,9 @@ TEST(Store, TraceFilesAreStoredOnceAndMatchesPointBackToThem) {
     ASSERT_EQ(traces[0].points.size(), 3u);
     EXPECT_EQ(traces[0].points[1].lon, 8.6105);  // doubles round-trip exactly
     EXPECT_EQ(traces[0].points[2].t, 30);
+    EXPECT_EQ(traces[0].points[0].speed, 7.5);
+    EXPECT_EQ(traces[0].points[0].heading, 90);
+    EXPECT_TRUE(std::isnan(traces[0].points[1].speed));  // NULL: the file had none
 
     const auto net = db.network("n.net.xml", "fpn", 3, 2);
     MatchRow m;

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -78,6 +79,22 @@ TEST(TraceReaders, SkipBadLeavesOutMalformedRowsAndReportsEach) {
     EXPECT_EQ(g[0].points.size(), 2u);
     ASSERT_EQ(skipped.size(), 1u);
     EXPECT_EQ(skipped[0].line(), 3u);
+}
+
+TEST(TraceReaders, CsvSpeedAndHeadingWhenPresent) {
+    const auto with = read_csv_traces(write("speed.csv",
+                                            "id,time,lat,lon,speed,heading\n"
+                                            "a,0,41.1,-8.6,12.5,270\n"
+                                            "a,1,41.1,-8.6,,\n"));
+    ASSERT_EQ(with.size(), 1u);
+    EXPECT_DOUBLE_EQ(with[0].points[0].speed, 12.5);
+    EXPECT_DOUBLE_EQ(with[0].points[0].heading, 270);
+    EXPECT_TRUE(std::isnan(with[0].points[1].speed));  // empty field: not known
+    const auto without = read_csv_traces(write("nospeed.csv", "id,time,lat,lon\na,0,41.1,-8.6\n"));
+    EXPECT_TRUE(std::isnan(without[0].points[0].speed));
+    EXPECT_THROW(
+        read_csv_traces(write("badspeed.csv", "id,time,lat,lon,speed\na,0,41.1,-8.6,fast\n")),
+        ParseError);
 }
 
 TEST(TraceReaders, IsoAndUnixTimes) {

@@ -213,6 +213,10 @@ int main(int argc, char** argv) {
     trim->add_option("--lat-column", tri.columns.lat, "CSV latitude column")->capture_default_str();
     trim->add_option("--lon-column", tri.columns.lon, "CSV longitude column")
         ->capture_default_str();
+    trim->add_option("--speed-column", tri.columns.speed, "CSV speed column (m/s, optional)")
+        ->capture_default_str();
+    trim->add_option("--heading-column", tri.columns.heading, "CSV heading column (optional)")
+        ->capture_default_str();
     trim->add_flag("--skip-bad", tri.skip_bad, "leave out malformed rows and report them");
     trim->add_option("--db", tri.db, "database")->capture_default_str();
     trim->callback([&] { run = [&] { return traces_import(tri); }; });

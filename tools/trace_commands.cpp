@@ -85,7 +85,8 @@ int traces_import(const TracesImportOptions& o) {
             store::TraceRow row;
             row.name = t.id;
             row.line = t.line;
-            for (const auto& p : t.points) row.points.push_back({p.t, p.lon, p.lat});
+            for (const auto& p : t.points)
+                row.points.push_back({p.t, p.lon, p.lat, p.speed, p.heading});
             d.points += row.points.size();
             d.traces.push_back(std::move(row));
         }
