@@ -13,6 +13,7 @@
 
 #include "graph/features.hpp"
 #include "graph/fingerprint.hpp"
+#include "maxent/likelihood.hpp"
 #include "maxent/sampler.hpp"
 #include "predict/evaluation.hpp"
 #include "predict/route_model.hpp"
@@ -222,27 +223,38 @@ ValidationRun run_validation(store::Database& db, const graph::RoadGraph& g, con
         return [&r](EdgeIndex a, EdgeIndex b) { return r.most_likely(a, b); };
     };
     const std::vector<predict::RouteMetrics> routes = {
-        predict::evaluate_routes(g, "learned", by(learned_model), test, &learned_model),
-        predict::evaluate_routes(g, "true_profile", by(true_model), test, &true_model),
+        predict::evaluate_routes(g, "learned", by(learned_model), test),
+        predict::evaluate_routes(g, "true_profile", by(true_model), test),
         predict::evaluate_routes(g, "shortest_time", by(fastest), test)};
+    // NLL through the likelihood's shared factorisation: the per-trip passes of RouteModel
+    // can need more sweeps than allowed where learned weights leave short loops nearly free.
+    const maxent::Likelihood test_likelihood(g, f, test);
+    const double n_test = static_cast<double>(test.size());
+    const double nll[] = {test_likelihood.evaluate(learned).nll / n_test,
+                          test_likelihood.evaluate(truth).nll / n_test};
     report["routes"] = json::array();
-    for (const auto& r : routes)
-        report["routes"].push_back(
-            {{"method", r.method},
-             {"distance_match", r.distance_match},
-             {"share_90", r.share_90},
-             {"exact", r.exact},
-             {"nll_per_trip", r.nll_per_trip ? json(*r.nll_per_trip) : json(nullptr)}});
+    for (std::size_t i = 0; i < routes.size(); ++i)
+        report["routes"].push_back({{"method", routes[i].method},
+                                    {"distance_match", routes[i].distance_match},
+                                    {"share_90", routes[i].share_90},
+                                    {"exact", routes[i].exact},
+                                    {"nll_per_trip", i < 2 ? json(nll[i]) : json(nullptr)}});
     const auto prior = prior_from_log(db, g);
-    predict::DestinationPredictor predictor(g, learned_model.edge_cost(),
-                                            learned_model.transition_cost(), prior);
     report["destinations"] = json::array();
-    for (const auto& d : predict::evaluate_destinations(g, predictor, prior, test, {0.5}))
-        report["destinations"].push_back({{"method", d.method == "model" ? "learned" : d.method},
-                                          {"observed", d.fraction},
-                                          {"top1", d.top1},
-                                          {"top5", d.top5},
-                                          {"mean_error_m", d.mean_error_m}});
+    try {
+        predict::DestinationPredictor predictor(g, learned_model.edge_cost(),
+                                                learned_model.transition_cost(), prior);
+        for (const auto& d : predict::evaluate_destinations(g, predictor, prior, test, {0.5}))
+            report["destinations"].push_back(
+                {{"method", d.method == "model" ? "learned" : d.method},
+                 {"observed", d.fraction},
+                 {"top1", d.top1},
+                 {"top5", d.top5},
+                 {"mean_error_m", d.mean_error_m}});
+    } catch (const std::runtime_error& e) {  // its passes did not converge within the sweeps
+        report["destinations_error"] = e.what();
+        std::cerr << "destinations not evaluated: " << e.what() << "\n";
+    }
 
     if (drive_again) {
         std::cerr << "driving the demonstrations, the learned and the shortest-time routes of the "
@@ -298,6 +310,11 @@ void print_routes(const json& report) {
                   << std::setprecision(3) << std::setw(12) << r["distance_match"].get<double>()
                   << std::setw(8) << r["share_90"].get<double>() << std::setw(8)
                   << r["exact"].get<double>() << "\n";
+    if (report.contains("destinations_error")) {
+        std::cout << "\ndestinations not evaluated: "
+                  << report["destinations_error"].get<std::string>() << "\n";
+        return;
+    }
     std::cout << "\ndestinations after half of each held-out trip\n"
               << std::left << std::setw(16) << "method" << std::right << std::setw(8) << "top-1"
               << std::setw(8) << "top-5" << std::setw(12) << "error (m)\n";
