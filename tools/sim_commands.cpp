@@ -67,6 +67,7 @@ Simulated simulate_into(store::Database& db, const graph::RoadGraph& g, const Pr
     if (db.has_trace_file(s.file.content_hash)) {
         std::cerr << "this simulation is stored already (" << s.file.path << ")\n";
         s.already = true;
+        for (const auto& t : db.traces()) s.stored += t.file == s.file.path;
         return s;
     }
     maxent::SampleOptions so;
