@@ -127,3 +127,6 @@ add_test(NAME cli.simulate_validate COMMAND sh -c
   "D=$<TARGET_FILE_DIR:routepref>/cli_validate.db; rm -f $D*; ${RP} simulate --net ${DRT} --profile ${PROJECT_SOURCE_DIR}/data/profiles/decisive.json --vehicles 50 --db $D 2>/dev/null && ${RP} simulate --net ${DRT} --profile ${PROJECT_SOURCE_DIR}/data/profiles/decisive.json --vehicles 50 --db $D 2>/dev/null && ${RP} validate --net ${DRT} --profile ${PROJECT_SOURCE_DIR}/data/profiles/decisive.json --vehicles 500 --db $D --out $D.json 2>/dev/null")
 set_tests_properties(cli.simulate_validate PROPERTIES ENVIRONMENT SUMO_HOME=/usr/share/sumo
   PASS_REGULAR_EXPRESSION "\"already_stored\": false.*\"already_stored\": true.*driven in SUMO.*verdict: the learned preferences reproduce the drivers'")
+
+routepref_test(sampler_test sampler_test.cpp)
+target_link_libraries(sampler_test PRIVATE routepref_maxent)

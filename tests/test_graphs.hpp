@@ -15,7 +15,9 @@ inline graph::RoadGraph grid_graph(int rows, int cols, unsigned seed, double spa
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> speed(8.0, 20.0);
     graph::RoadGraphBuilder b;
-    auto jid = [&](int r, int c) { return "j" + std::to_string(r) + "_" + std::to_string(c); };
+    auto jid = [&](int r, int c) {  // (not "j" + s: GCC 12 -Wrestrict misfires on it)
+        return std::string("j").append(std::to_string(r)).append("_").append(std::to_string(c));
+    };
     const graph::RoadClass classes[] = {graph::RoadClass::primary, graph::RoadClass::residential,
                                         graph::RoadClass::secondary};
     auto add = [&](int r1, int c1, int r2, int c2) {
