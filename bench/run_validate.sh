@@ -2,7 +2,7 @@
 # routepref validate on three SUMO networks, drivers with the bundled `decisive` profile,
 # GPS every 1 s with 5 m noise: DRT (Berlin-Adlershof, 2000 trips), Braunschweig (SUMO's bs3d
 # game network, signal program rebuilt, 1000 trips) and SUMO's netconvert of the Porto OSM
-# extract (1000 trips, origin and destination at most 1.2 km apart, l2 fixed at 1, at most 60
+# extract (1000 trips, origin and destination at most 1.2 km apart, l2 fixed at 0, at most 100
 # iterations: longer trips push Z(o, d) below 1e-280, where the slow scaled passes take over;
 # needs ../shared/data).
 # Reports in build/bench-out/.
@@ -32,7 +32,7 @@ run braunschweig "$out/bs_rebuilt.net.xml" --vehicles 1000
 porto=../shared/data/porto/porto_drive.osm.gz
 if [ -f "$porto" ]; then
   [ -f "$out/porto.net.xml" ] || netconvert --osm-files "$porto" -o "$out/porto.net.xml" >/dev/null 2>&1
-  run porto "$out/porto.net.xml" --vehicles 1000 --max-distance 1200 --l2 1 --max-iterations 60
+  run porto "$out/porto.net.xml" --vehicles 1000 --max-distance 1200 --l2 0 --max-iterations 100
 else
   echo "$porto is absent: Porto skipped" >&2
 fi
