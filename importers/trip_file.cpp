@@ -10,6 +10,16 @@ namespace routepref::importers {
 
 namespace {
 
+// '#' starts a comment at the start of a line or after a blank or comma; inside a word it is
+// part of an edge id (SUMO splits OSM ways into "314415495#4", "314415495#5", ...).
+std::string without_comment(const std::string& line) {
+    for (std::size_t i = 0; i < line.size(); ++i)
+        if (line[i] == '#' &&
+            (i == 0 || line[i - 1] == ' ' || line[i - 1] == '\t' || line[i - 1] == ','))
+            return line.substr(0, i);
+    return line;
+}
+
 EdgeSequence resolve(const std::vector<std::string>& ids, const graph::RoadGraph& g,
                      const std::string& path, std::size_t line) {
     EdgeSequence seq;
@@ -69,7 +79,7 @@ std::vector<EdgeSequence> read_trip_file(const std::string& path, const graph::R
     std::istringstream in(text);
     std::string line;
     for (std::size_t n = 1; std::getline(in, line); ++n) {
-        line = line.substr(0, line.find('#'));
+        line = without_comment(line);
         const auto ids = split_ids(line);
         if (!ids.empty()) out.push_back(resolve(ids, g, path, n));
     }

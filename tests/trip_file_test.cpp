@@ -33,6 +33,21 @@ TEST(TripFile, ReadsEdgeLines) {
     EXPECT_EQ(trips[0].line, 2u);                                         // after the comment line
 }
 
+TEST(TripFile, HashInsideAnEdgeIdIsNoComment) {
+    const std::string drt = "/usr/share/sumo/tools/game/DRT/osm.net.xml";
+    ASSERT_TRUE(std::filesystem::exists(drt)) << "run scripts/setup.sh";
+    Diagnostics d;
+    const auto g = read_sumo_net(drt, {}, d);
+    const auto path = std::filesystem::temp_directory_path() / "routepref_trip_hash.txt";
+    std::ofstream(path) << "# a comment line\n314415495#4 314415495#5 # the rest is a comment\n"
+                           "314415495#5,314415495#6#not-a-comment-start\n";
+    EXPECT_THROW(read_trip_file(path.string(), g), ParseError);  // "314415495#6#not-..." unknown
+    std::ofstream(path) << "# a comment line\n314415495#4 314415495#5 # the rest is a comment\n";
+    const auto trips = read_trip_file(path.string(), g);
+    ASSERT_EQ(trips.size(), 1u);
+    EXPECT_EQ(ids(g, trips[0]), (std::vector<std::string>{"314415495#4", "314415495#5"}));
+}
+
 TEST(TripFile, ReadsSumoRouteFiles) {
     const auto g = cross();
     const auto trips = read_trip_file(kFixtures + "/cross_routes.rou.xml", g);
