@@ -350,7 +350,7 @@ constexpr const char* kTraceColumns =
     "SELECT tr.id, tr.name, tr.line, tr.truth_edges, f.path FROM traces tr "
     "JOIN trace_files f ON f.id = tr.file_id";
 
-std::vector<TraceRow> read_traces(sqlite3* db, Statement& q) {
+std::vector<TraceRow> read_traces(sqlite3* db, Statement& q, bool with_points) {
     std::vector<TraceRow> out;
     while (q.step()) {
         TraceRow r;
@@ -362,6 +362,7 @@ std::vector<TraceRow> read_traces(sqlite3* db, Statement& q) {
         r.file = q.text(4);
         out.push_back(std::move(r));
     }
+    if (!with_points) return out;
     Statement pts(db,
                   "SELECT t, lon, lat, speed, heading FROM points WHERE trace_id = ? ORDER BY seq");
     constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
@@ -377,19 +378,19 @@ std::vector<TraceRow> read_traces(sqlite3* db, Statement& q) {
 }
 }  // namespace
 
-std::vector<TraceRow> Database::traces(std::int64_t unmatched_on_network) const {
+std::vector<TraceRow> Database::traces(std::int64_t unmatched_on_network, bool with_points) const {
     Statement q(m_db, (std::string(kTraceColumns) +
                        " WHERE ? = 0 OR NOT EXISTS (SELECT 1 FROM matches m WHERE "
                        "m.trace_id = tr.id AND m.network_id = ?) ORDER BY tr.id")
                           .c_str());
     q.bind(1, unmatched_on_network).bind(2, unmatched_on_network);
-    return read_traces(m_db, q);
+    return read_traces(m_db, q, with_points);
 }
 
 std::optional<TraceRow> Database::trace(std::int64_t id) const {
     Statement q(m_db, (std::string(kTraceColumns) + " WHERE tr.id = ?").c_str());
     q.bind(1, id);
-    auto rows = read_traces(m_db, q);
+    auto rows = read_traces(m_db, q, true);
     if (rows.empty()) return std::nullopt;
     return std::move(rows.front());
 }

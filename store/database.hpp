@@ -111,7 +111,9 @@ class Database {
     bool add_trace_file(const TraceFileRow& file, const std::vector<TraceRow>& traces);
     bool has_trace_file(const std::string& content_hash) const;
     // Stored traces in insertion order; with a network id, only those not yet matched on it.
-    std::vector<TraceRow> traces(std::int64_t unmatched_on_network = 0) const;
+    // Without points, only the traces' own columns are read (no point rows).
+    std::vector<TraceRow> traces(std::int64_t unmatched_on_network = 0,
+                                 bool with_points = true) const;
     std::optional<TraceRow> trace(std::int64_t id) const;
     // Stores matches and their trips on a network, all in one transaction.
     void add_matches(std::int64_t network_id, const std::vector<MatchRow>& matches);

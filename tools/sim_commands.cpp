@@ -67,7 +67,7 @@ Simulated simulate_into(store::Database& db, const graph::RoadGraph& g, const Pr
     if (db.has_trace_file(s.file.content_hash)) {
         std::cerr << "this simulation is stored already (" << s.file.path << ")\n";
         s.already = true;
-        for (const auto& t : db.traces()) s.stored += t.file == s.file.path;
+        for (const auto& t : db.traces(0, false)) s.stored += t.file == s.file.path;
         return s;
     }
     maxent::SampleOptions so;
@@ -174,7 +174,7 @@ ValidationRun run_validation(store::Database& db, const graph::RoadGraph& g, con
     report["matching"] = match_stored_traces(db, g, o.sim.net, o.matcher, o.split);
 
     // How well the matched trips cover the true routes (share of the true length).
-    const auto traces = db.traces();
+    const auto traces = db.traces(0, false);  // their names and true routes suffice
     std::map<std::int64_t, std::vector<std::string>> matched_edges;
     for (const auto& t : db.trips(graph::fingerprint(g)))
         if (t.trace_id)
