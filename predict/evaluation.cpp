@@ -7,6 +7,10 @@ namespace routepref::predict {
 
 using graph::EdgeIndex;
 
+RoutePredictor most_likely_routes(const RouteModel& model) {
+    return [&model](graph::EdgeIndex a, graph::EdgeIndex b) { return model.most_likely(a, b); };
+}
+
 double distance_match(const graph::RoadGraph& g, const std::vector<EdgeIndex>& truth,
                       const std::vector<EdgeIndex>& predicted) {
     std::unordered_set<EdgeIndex> used(predicted.begin(), predicted.end());

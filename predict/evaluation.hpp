@@ -41,6 +41,9 @@ struct DestinationMetrics {
 using RoutePredictor =
     std::function<std::optional<graph::Path>(graph::EdgeIndex, graph::EdgeIndex)>;
 
+// A model's most likely route as a predictor (the model must outlive it).
+RoutePredictor most_likely_routes(const RouteModel& model);
+
 // Distance match of one predicted route against the true one.
 double distance_match(const graph::RoadGraph& g, const std::vector<graph::EdgeIndex>& truth,
                       const std::vector<graph::EdgeIndex>& predicted);

@@ -123,13 +123,11 @@ int eval(const EvalOptions& o) {
                                       Eigen::VectorXd::Ones(1));
     const predict::RouteModel shortest(g, graph::compute_features(g, {"length"}),
                                        Eigen::VectorXd::Ones(1));
-    auto by = [](const predict::RouteModel& r) {
-        return [&r](EdgeIndex a, EdgeIndex b) { return r.most_likely(a, b); };
-    };
     const std::vector<predict::RouteMetrics> routes = {
-        predict::evaluate_routes(g, "model", by(model), test, &model),
-        predict::evaluate_routes(g, "shortest_time", by(fastest), test),
-        predict::evaluate_routes(g, "shortest_distance", by(shortest), test)};
+        predict::evaluate_routes(g, "model", predict::most_likely_routes(model), test, &model),
+        predict::evaluate_routes(g, "shortest_time", predict::most_likely_routes(fastest), test),
+        predict::evaluate_routes(g, "shortest_distance", predict::most_likely_routes(shortest),
+                                 test)};
     const auto prior = prior_from_log(store::Database(o.db), g);
     predict::DestinationPredictor predictor(g, model.edge_cost(), model.transition_cost(), prior);
     const auto dests =

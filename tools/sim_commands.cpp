@@ -220,13 +220,10 @@ ValidationRun run_validation(store::Database& db, const graph::RoadGraph& g, con
     const predict::RouteModel true_model(g, f, truth);
     const predict::RouteModel fastest(g, graph::compute_features(g, {"travel_time"}),
                                       Eigen::VectorXd::Ones(1));
-    auto by = [](const predict::RouteModel& r) {
-        return [&r](EdgeIndex a, EdgeIndex b) { return r.most_likely(a, b); };
-    };
     const std::vector<predict::RouteMetrics> routes = {
-        predict::evaluate_routes(g, "learned", by(learned_model), test),
-        predict::evaluate_routes(g, "true_profile", by(true_model), test),
-        predict::evaluate_routes(g, "shortest_time", by(fastest), test)};
+        predict::evaluate_routes(g, "learned", predict::most_likely_routes(learned_model), test),
+        predict::evaluate_routes(g, "true_profile", predict::most_likely_routes(true_model), test),
+        predict::evaluate_routes(g, "shortest_time", predict::most_likely_routes(fastest), test)};
     // NLL through the likelihood's shared factorisation: the per-trip passes of RouteModel
     // can need more sweeps than allowed where learned weights leave short loops nearly free.
     const maxent::Likelihood test_likelihood(g, f, test);
