@@ -171,10 +171,11 @@ MatchResult MapMatcher::match(const std::vector<graph::LonLat>& all_points,
     std::vector<Item> heap;
     std::vector<std::uint32_t> goals;
     auto step = [&](std::uint32_t t) {  // a U-turn counts as extra distance
+        const auto turn = m_graph.turn(graph::TransitionIndex(t));
         return m_graph.length_m(EdgeIndex(targets[t])) + m_index->junction_m[t] +
-               (m_graph.turn(graph::TransitionIndex(t)) == graph::TurnClass::uturn
-                    ? o.uturn_penalty_m
-                    : 0.0);
+               (turn == graph::TurnClass::uturn ? o.uturn_penalty_m
+                : turn == graph::TurnClass::straight ? 0.0
+                                                     : o.turn_penalty_m);
     };
     auto search = [&](std::uint32_t from, double bound) {
         for (auto e : touched) dist[e] = kInf;

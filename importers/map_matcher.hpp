@@ -30,7 +30,12 @@ struct MatchOptions {
     // Added to a route's distance per U-turn in it: otherwise a point that noise (or a junction's
     // internal lane) puts nearer the opposite edge buys a U-turn out and back on a short edge.
     double uturn_penalty_m = 50;
-    double min_move_m = 10;     // closer to the last used point: skipped (always keeps the last)
+    // Added per left or right turn: where parallel edges of a junction cluster lie within the
+    // noise of each other, the straighter path is the likelier (as Valhalla's Meili does).
+    double turn_penalty_m = 0;
+    // Closer to the last used point: skipped, the last point always kept. Newson & Krumm skip
+    // within 2 sigma: a stopped car's scattered fixes are no route.
+    double min_move_m = 20;
     double max_speed_mps = 60;  // faster jumps from the last kept point are outliers
     int max_outliers = 3;       // a jump that lasts longer is real: the trace moved on
 };

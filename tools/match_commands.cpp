@@ -32,7 +32,7 @@ int match(const MatchOptionsCmd& o) {
     std::size_t total_points = 0;
     for (const auto& dir : o.kubicka) {
         const auto track = importers::read_kubicka(dir);
-        const importers::MapMatcher matcher(track.graph);
+        const importers::MapMatcher matcher(track.graph, o.matcher);
         std::vector<graph::LonLat> pts;
         std::vector<double> times;
         for (const auto& p : track.points) pts.push_back({p.lon, p.lat}), times.push_back(p.t);

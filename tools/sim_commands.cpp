@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -40,7 +41,9 @@ Eigen::VectorXd weights_of(const Profile& p) {
 store::TraceFileRow simulation_file(const graph::RoadGraph& g, const Profile& p,
                                     const SimulateOptions& o) {
     std::ostringstream name;
-    name << "simulation:" << o.net << ":profile=" << p.name << ":vehicles=" << o.vehicles
+    // the network's canonical path: the same simulation from another working directory is
+    // still the same simulation
+    name << "simulation:" << std::filesystem::weakly_canonical(o.net).string() << ":profile=" << p.name << ":vehicles=" << o.vehicles
          << ":seed=" << o.seed << ":sigma=" << o.noise.sigma_m << ":period=" << o.noise.period_s
          << ":dropout=" << o.noise.dropout;
     std::ostringstream key;
