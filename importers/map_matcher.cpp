@@ -36,6 +36,7 @@ struct Candidate {
     std::uint32_t edge;
     double offset;  // metres from the edge's start (in edge length units)
     double distance;
+    graph::XY at;  // the point's projection onto the edge, local metres
 };
 }  // namespace
 
@@ -131,6 +132,7 @@ MatchResult MapMatcher::match(const std::vector<graph::LonLat>& all_points,
             const auto& shape = m_index->shapes[it->second];
             // offset of the projection along the edge
             double along = 0, dist = std::numeric_limits<double>::infinity(), off = 0;
+            graph::XY at{};
             for (std::size_t s = 0; s + 1 < shape.size(); ++s) {
                 const double dx = shape[s + 1].x - shape[s].x, dy = shape[s + 1].y - shape[s].y;
                 const double l2 = dx * dx + dy * dy, l = std::sqrt(l2);
@@ -141,14 +143,17 @@ MatchResult MapMatcher::match(const std::vector<graph::LonLat>& all_points,
                            : 0.0;
                 const double d =
                     std::hypot(shape[s].x + u * dx - xy[i].x, shape[s].y + u * dy - xy[i].y);
-                if (d < dist) dist = d, off = along + u * l;
+                if (d < dist) {
+                    dist = d, off = along + u * l;
+                    at = {shape[s].x + u * dx, shape[s].y + u * dy};
+                }
                 along += l;
             }
             if (dist > o.radius_m) continue;
             auto [pos, inserted] = best.emplace(
-                it->second, Candidate{it->second, off * m_index->scale[it->second], dist});
+                it->second, Candidate{it->second, off * m_index->scale[it->second], dist, at});
             if (!inserted && dist < pos->second.distance)
-                pos->second = {it->second, off * m_index->scale[it->second], dist};
+                pos->second = {it->second, off * m_index->scale[it->second], dist, at};
         }
         for (const auto& [e, c] : best) cands[i].push_back(c);
         std::sort(cands[i].begin(), cands[i].end(), [](const Candidate& a, const Candidate& b) {
@@ -171,11 +176,10 @@ MatchResult MapMatcher::match(const std::vector<graph::LonLat>& all_points,
     std::vector<Item> heap;
     std::vector<std::uint32_t> goals;
     auto step = [&](std::uint32_t t) {  // a U-turn counts as extra distance
-        const auto turn = m_graph.turn(graph::TransitionIndex(t));
         return m_graph.length_m(EdgeIndex(targets[t])) + m_index->junction_m[t] +
-               (turn == graph::TurnClass::uturn ? o.uturn_penalty_m
-                : turn == graph::TurnClass::straight ? 0.0
-                                                     : o.turn_penalty_m);
+               (m_graph.turn(graph::TransitionIndex(t)) == graph::TurnClass::uturn
+                    ? o.uturn_penalty_m
+                    : 0.0);
     };
     auto search = [&](std::uint32_t from, double bound) {
         for (auto e : touched) dist[e] = kInf;
@@ -281,6 +285,27 @@ MatchResult MapMatcher::match(const std::vector<graph::LonLat>& all_points,
         span.last_point = last;
         span.edges.push_back(EdgeIndex(cands[span_start][chosen[0]].edge));
         span.points.push_back({span_start, 0, cands[span_start][chosen[0]].offset});
+        // A path back onto one of its edges within max_loop_m (a lap of a mini-roundabout, out
+        // and back on a stub) is how the HMM explains a slow or stopped car's scattered fixes,
+        // not a route: the loop is cut out and its points stay where the vehicle was on that
+        // edge.
+        auto append = [&](EdgeIndex e) {
+            double loop = 0;
+            for (std::size_t k = span.edges.size(); k-- > 0 && loop <= o.max_loop_m;) {
+                if (span.edges[k] != e) {
+                    loop += m_graph.length_m(span.edges[k]);
+                    continue;
+                }
+                span.edges.resize(k + 1);
+                double held = m_graph.length_m(e);  // the loop left the edge at its end
+                for (const auto& p : span.points)
+                    if (p.edge_pos == k) held = p.offset_m;
+                for (auto& p : span.points)
+                    if (p.edge_pos > k) p.edge_pos = k, p.offset_m = held;
+                return;
+            }
+            span.edges.push_back(e);
+        };
         for (std::size_t t = span_start + 1; t <= last; ++t) {
             const auto& a = cands[t - 1][chosen[t - 1 - span_start]];
             const auto& b = cands[t][chosen[t - span_start]];
@@ -297,7 +322,7 @@ MatchResult MapMatcher::match(const std::vector<graph::LonLat>& all_points,
                 e = parent[e];
                 if (e == a.edge) break;
             }
-            span.edges.insert(span.edges.end(), path.rbegin(), path.rend());
+            for (auto e = path.rbegin(); e != path.rend(); ++e) append(*e);
             span.points.push_back({t, span.edges.size() - 1, b.offset});
         }
         span.confidence = confidence(last, chosen);
@@ -325,7 +350,12 @@ MatchResult MapMatcher::match(const std::vector<graph::LonLat>& all_points,
                 for (std::size_t j = 0; j < cands[t].size(); ++j) {
                     const double rd = route_distance(cands[t - 1][i], cands[t][j]);
                     if (!(rd <= bound)) continue;
-                    const double log_trans = -std::abs(rd - gc) / o.beta_m;
+                    // against the distance between the candidates, not the fixes: the fixes
+                    // of a stopped car lie metres apart, which a lap of a mini-roundabout
+                    // would explain better than standing still
+                    const auto &p = cands[t - 1][i].at, &q = cands[t][j].at;
+                    const double log_trans =
+                        -std::abs(rd - std::hypot(q.x - p.x, q.y - p.y)) / o.beta_m;
                     trans[t][i * cands[t].size() + j] = log_trans;
                     const double s = score[t - 1][i] + log_trans;
                     if (s > score[t][j]) score[t][j] = s, back[t][j] = static_cast<int>(i);

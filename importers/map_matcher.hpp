@@ -4,10 +4,11 @@
 // Candidates: the edges within `radius_m` of a point (Boost.Geometry R-tree over the edges'
 // segments, metric xy), at most `max_candidates` nearest, each with its offset along the edge.
 // Emission: Gaussian in the point-to-edge distance (sigma_m). Transition: exponential in
-// |great-circle distance - route distance| (beta_m), where the route distance (edge lengths
-// plus the straight distance across each junction) comes from a
-// bounded edge-based Dijkstra that only follows allowed transitions (bound: `route_factor`
-// times the great-circle distance plus `route_slack_m`; each U-turn costs `uturn_penalty_m`).
+// |straight distance between the two candidates' positions - route distance| (beta_m), where
+// the route distance (edge lengths plus the straight distance across each junction) comes from
+// a bounded edge-based Dijkstra that only follows allowed transitions (bound: `route_factor`
+// times the great-circle distance between the points plus `route_slack_m`; each U-turn costs
+// `uturn_penalty_m`). Newson & Krumm compare with the distance between the points themselves.
 // Viterbi in log space. Where a point has no candidate, or no candidate can be reached from the
 // previous point's, the trace is split there and the break is reported; nothing is bridged
 // silently. With times, points that would need an impossible speed (a GPS jump out and back) are
@@ -30,12 +31,12 @@ struct MatchOptions {
     // Added to a route's distance per U-turn in it: otherwise a point that noise (or a junction's
     // internal lane) puts nearer the opposite edge buys a U-turn out and back on a short edge.
     double uturn_penalty_m = 50;
-    // Added per left or right turn: where parallel edges of a junction cluster lie within the
-    // noise of each other, the straighter path is the likelier (as Valhalla's Meili does).
-    double turn_penalty_m = 0;
     // Closer to the last used point: skipped, the last point always kept. Newson & Krumm skip
     // within 2 sigma: a stopped car's scattered fixes are no route.
     double min_move_m = 20;
+    // A matched path back onto one of its edges within this many metres is a stopped car's
+    // noise, not a route: the loop is cut out.
+    double max_loop_m = 50;
     double max_speed_mps = 60;  // faster jumps from the last kept point are outliers
     int max_outliers = 3;       // a jump that lasts longer is real: the trace moved on
 };

@@ -177,6 +177,68 @@ TEST(MapMatcher, EdgeTimesInterpolateBetweenPointsAtEdgeBoundaries) {
     EXPECT_DOUBLE_EQ(timed[1].exit, 120);  // the last point's time
 }
 
+// A road east from lon 0 at lat 0: a1 (200 m) into a mini-roundabout of four 7 m edges
+// (r1 north-east, r2 south-east, r3 south-west, r4 north-west), out on a2 (200 m) from its
+// eastern corner.
+graph::RoadGraph road_through_mini_roundabout() {
+    constexpr double kDegPerM = 1 / 111194.93;
+    graph::RoadGraphBuilder b;
+    auto edge = [&](const std::string& id, graph::XY from, graph::XY to, const std::string& j0,
+                    const std::string& j1) {
+        graph::EdgeSpec e;
+        e.id = id, e.from_junction = j0, e.to_junction = j1;
+        e.length_m = std::hypot(to.x - from.x, to.y - from.y);
+        e.speed_mps = 10;
+        e.shape_xy = {from, to};
+        e.shape_lonlat = {{from.x * kDegPerM, from.y * kDegPerM},
+                          {to.x * kDegPerM, to.y * kDegPerM}};
+        return b.add_edge(e);
+    };
+    const auto a1 = edge("a1", {0, 0}, {200, 0}, "A", "W");
+    const auto r1 = edge("r1", {200, 0}, {205, 5}, "W", "N");
+    const auto r2 = edge("r2", {205, 5}, {210, 0}, "N", "E");
+    const auto r3 = edge("r3", {210, 0}, {205, -5}, "E", "S");
+    const auto r4 = edge("r4", {205, -5}, {200, 0}, "S", "W");
+    const auto a2 = edge("a2", {210, 0}, {410, 0}, "E", "B");
+    using graph::TurnClass;
+    b.add_transition(a1, r1, TurnClass::left);
+    b.add_transition(r1, r2, TurnClass::right);
+    b.add_transition(r2, r3, TurnClass::right);
+    b.add_transition(r3, r4, TurnClass::right);
+    b.add_transition(r4, r1, TurnClass::right);
+    b.add_transition(r2, a2, TurnClass::left);
+    return std::move(b).build();
+}
+
+TEST(MapMatcher, AStoppedCarsScatteredFixesBuyNoLapsOfAMiniRoundabout) {
+    const auto g = road_through_mini_roundabout();
+    const MapMatcher matcher(g);
+    constexpr double kDegPerM = 1 / 111194.93;
+    const std::vector<EdgeIndex> driven = {*g.find_edge("a1"), *g.find_edge("r1"),
+                                           *g.find_edge("r2"), *g.find_edge("a2")};
+    for (unsigned seed = 0; seed < 20; ++seed) {
+        // 1 Hz, 5 m noise: along a1 at 10 m/s, a minute waiting at the roundabout's entry,
+        // then through it and along a2
+        std::mt19937 rng(seed);
+        std::normal_distribution<double> noise(0, 5);
+        std::vector<graph::LonLat> pts;
+        std::vector<double> times;
+        auto fix = [&](double x, double y) {
+            pts.push_back({(x + noise(rng)) * kDegPerM, (y + noise(rng)) * kDegPerM});
+            times.push_back(static_cast<double>(times.size()));
+        };
+        for (double x = 0; x < 198; x += 10) fix(x, 0);
+        for (int s = 0; s < 60; ++s) fix(198, 0);
+        fix(205, 5);
+        for (double x = 210; x <= 400; x += 10) fix(x, 0);
+        const auto r = matcher.match(pts, times);
+        ASSERT_EQ(r.spans.size(), 1u) << "seed " << seed;
+        std::string got;
+        for (auto e : r.spans[0].edges) got += g.edge_id(e) + " ";
+        EXPECT_EQ(r.spans[0].edges, driven) << "seed " << seed << ": " << got;
+    }
+}
+
 TEST(MapMatcher, KubickaBenchmarkTracks) {
     const std::string root = std::string(ROUTEPREF_SHARED_DIR) + "/data/kubicka-mm";
     if (!std::filesystem::exists(root)) GTEST_SKIP() << root << " is absent";

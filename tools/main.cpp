@@ -190,9 +190,6 @@ int main(int argc, char** argv) {
     mat->add_option("--min-move", mt.matcher.min_move_m,
                     "skip points closer than this to the last used one (m)")
         ->capture_default_str();
-    mat->add_option("--turn-penalty", mt.matcher.turn_penalty_m,
-                    "added to the route distance per left or right turn (m)")
-        ->capture_default_str();
     mat->add_option("--max-gap", mt.split.max_gap_s, "cut trips at a gap longer than this (s)")
         ->capture_default_str();
     mat->add_option("--max-stop", mt.split.max_stop_s, "cut trips at a stop longer than this (s)")

@@ -43,8 +43,9 @@ store::TraceFileRow simulation_file(const graph::RoadGraph& g, const Profile& p,
     std::ostringstream name;
     // the network's canonical path: the same simulation from another working directory is
     // still the same simulation
-    name << "simulation:" << std::filesystem::weakly_canonical(o.net).string() << ":profile=" << p.name << ":vehicles=" << o.vehicles
-         << ":seed=" << o.seed << ":sigma=" << o.noise.sigma_m << ":period=" << o.noise.period_s
+    name << "simulation:" << std::filesystem::weakly_canonical(o.net).string()
+         << ":profile=" << p.name << ":vehicles=" << o.vehicles << ":seed=" << o.seed
+         << ":sigma=" << o.noise.sigma_m << ":period=" << o.noise.period_s
          << ":dropout=" << o.noise.dropout;
     std::ostringstream key;
     key << name.str() << ":" << graph::fingerprint(g) << ":" << json(p.features).dump()
