@@ -38,11 +38,6 @@ std::vector<maxent::Trip> to_trips(const graph::RoadGraph& g,
     trips.reserve(rows.size());
     for (const auto& r : rows) {
         auto edges = edge_indices(g, r.edges);
-        // A matched trip's first and last edge are its least certain part: a trace that starts
-        // at a junction fits the edge before it as well as the one after. Those guesses would
-        // read as odd turns at the ends; with more than three edges, learn from the inner part.
-        if (r.trace_id && edges.size() > 3)
-            edges = std::vector<std::uint32_t>(edges.begin() + 1, edges.end() - 1);
         // MaxEnt trips end on first arrival at their destination: one that reaches its last
         // edge earlier and loops back to it is cut at that first arrival.
         edges.erase(std::find(edges.begin(), edges.end(), edges.back()) + 1, edges.end());
