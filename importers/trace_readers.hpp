@@ -5,7 +5,8 @@
 //
 //  - CSV with a header: trace id, time (ISO 8601 such as 2013-07-01T00:00:58Z, with an
 //    optional fraction and Z or +hh:mm offset, or Unix seconds), lat, lon; other columns are
-//    ignored except optional speed and heading; CsvColumns maps other column names. Rows are grouped by id, then sorted by time.
+//    ignored except optional speed and heading; CsvColumns maps other column names. Rows are
+//    grouped by id, then sorted by time.
 //  - GPX 1.1: each trk is one trace, trkseg/trkpt with lat/lon attributes and <time> (ISO
 //    8601, or plain seconds as SUMO's traceExporter writes).
 //  - SUMO FCD (--fcd-output, plain or gzipped): one trace per vehicle, x/y as written (lon/lat

@@ -1,9 +1,9 @@
 #pragma once
 // Readers for trips given as edge sequences: text files (one trip per line, edge ids
-// separated by spaces or commas, '#' comments where a word starts: "e#4" is an edge id) and SUMO route files (<route edges="..."> inside
-// <vehicle>, plain or gzipped). Every trip is checked against the graph: unknown edges, moves
-// that are not transitions and trips that pass their destination before the end fail with
-// file and line.
+// separated by spaces or commas, '#' comments where a word starts: "e#4" is an edge id) and SUMO
+// route files (<route edges="..."> inside <vehicle>, plain or gzipped). Every trip is checked
+// against the graph: unknown edges, moves that are not transitions and trips that pass their
+// destination before the end fail with file and line.
 #include <string>
 #include <vector>
 
