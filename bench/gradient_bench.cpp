@@ -116,7 +116,7 @@ int main(int argc, char** argv) {
         {"seconds_1_thread", one},
         {"seconds_all_threads", all},
         {"same_result_any_threads", ev1.nll == ev2.nll && ev1.gradient == ev2.gradient},
-        {"scaled_destinations", ev1.scaled_destinations},
+        {"extended_blocks", ev1.extended_blocks},
         {"factor_nonzeros", ev1.factor_nonzeros},
         {"solve_blocks", ev1.solve_blocks},
         {"factor_gb_streamed", streamed / 1e9},

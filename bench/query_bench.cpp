@@ -32,8 +32,7 @@ int main(int argc, char** argv) {
     const predict::RouteModel model(
         g, f, (Eigen::VectorXd(6) << 0.1, 1.0, 0.8, 1.2, 0.4, 3.0).finished());
     predict::DestinationPredictor dest(
-        g, model.edge_cost(), model.transition_cost(),
-        predict::DestinationPrior::from_counts(std::vector<double>(g.num_edges(), 0.0)));
+        g, model.path_sums(), predict::DestinationPrior::from_counts(std::vector<double>(g.num_edges(), 0.0)));
     std::mt19937 rng(1);
     using Clock = std::chrono::steady_clock;
     std::vector<double> route_ms, dest_ms;

@@ -72,6 +72,7 @@ void costs(const FeatureMatrices& features, const Eigen::VectorXd& theta,
     for (std::size_t c = 0; c < features.transition_columns.size(); ++c)
         tt[c] = theta[features.transition_columns[c]];
     edge_cost = features.edge * te;
+    edge_cost.array() += features.move_cost;
     transition_cost = features.transition.cols()
                           ? Eigen::VectorXd(features.transition * tt)
                           : Eigen::VectorXd::Zero(features.transition.rows());

@@ -35,13 +35,18 @@ struct FeatureMatrices {
     std::vector<int> transition_columns;  // positions in `names` of the transition features
     FeatureMatrix edge;                   // num_edges x edge_columns.size()
     FeatureMatrix transition;             // num_transitions x transition_columns.size()
+    // A cost charged on every move, whatever the weights (added to the cost of the edge
+    // entered). 0 here; MaxEnt models set it so that no cycle is ever free
+    // (maxent/move_cost.hpp).
+    double move_cost = 0;
 
     std::size_t size() const { return names.size(); }
 };
 
 FeatureMatrices compute_features(const RoadGraph& graph, const std::vector<std::string>& names);
 
-// Per-edge and per-transition cost vectors for weights `theta` (ordered as features.names).
+// Per-edge and per-transition cost vectors for weights `theta` (ordered as features.names),
+// the move cost included in the edge costs.
 void costs(const FeatureMatrices& features, const Eigen::VectorXd& theta,
            Eigen::VectorXd& edge_cost, Eigen::VectorXd& transition_cost);
 

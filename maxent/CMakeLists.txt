@@ -1,6 +1,7 @@
 add_library(routepref_maxent
   likelihood.cpp
-  origin_solver.cpp
+  move_cost.cpp
+  path_sums.cpp
   sampler.cpp
   trainer.cpp)
 target_include_directories(routepref_maxent PRIVATE ${LBFGSPP_INCLUDE_DIR})

@@ -2,155 +2,16 @@
 
 #include <omp.h>
 
-#include <Eigen/Sparse>
-#include <Eigen/SparseLU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
 #include <memory>
-#include <queue>
 #include <stdexcept>
 
+#include "maxent/path_sums.hpp"
+
 namespace routepref::maxent {
-
-namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kOverflow = 1e250;
-}  // namespace
-
-DestinationSolver::DestinationSolver(const graph::RoadGraph& graph)
-    : m_graph(graph),
-      m_pot(graph.num_edges(), kInf),
-      m_w(graph.num_edges(), 0.0),
-      m_x(graph.num_edges(), 0.0),
-      m_seed(graph.num_edges(), 0.0),
-      m_policy(graph.num_transitions(), 0.0),
-      m_moves(graph.num_transitions(), 0.0),
-      m_move_cost(graph.num_transitions(), 0.0) {
-    m_order.reserve(graph.num_edges());
-}
-
-bool DestinationSolver::reaches(std::uint32_t k) const { return m_pot[k] < kInf; }
-
-double DestinationSolver::log_z(std::uint32_t k) const {
-    return reaches(k) ? std::log(m_w[k]) - m_pot[k] : -kInf;
-}
-
-PassStatus DestinationSolver::backward(const Eigen::VectorXd& edge_cost,
-                                       const Eigen::VectorXd& transition_cost,
-                                       std::uint32_t destination, const SolverOptions& options) {
-    const auto first_out = m_graph.first_out();
-    const auto targets = m_graph.transition_targets();
-    const auto first_in = m_graph.first_in();
-    const auto in_t = m_graph.in_transitions();
-    // Reset only what the previous destination touched.
-    for (std::uint32_t k : m_order) m_pot[k] = kInf, m_w[k] = 0, m_x[k] = 0;
-    for (std::uint32_t t : m_touched_transitions) m_policy[t] = 0, m_moves[t] = 0;
-    m_order.clear();
-    m_touched_transitions.clear();
-    m_destination = destination;
-
-    // 1. Reverse Dijkstra: pot[k] = cheapest cost of a path k -> d.
-    using Item = std::pair<double, std::uint32_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-    m_pot[destination] = 0;
-    queue.emplace(0.0, destination);
-    while (!queue.empty()) {
-        const auto [p, a] = queue.top();
-        queue.pop();
-        if (p > m_pot[a]) continue;
-        m_order.push_back(a);
-        for (auto i = first_in[a]; i < first_in[a + 1]; ++i) {
-            const auto t = in_t[i];
-            const auto k = m_graph.transition_source(graph::TransitionIndex(t)).value();
-            if (k == destination) continue;  // the destination absorbs: no moves out of it
-            const double c = transition_cost[t] + edge_cost[a];
-            m_move_cost[t] = c;
-            if (p + c < m_pot[k]) {
-                m_pot[k] = p + c;
-                queue.emplace(m_pot[k], k);
-            }
-        }
-    }
-    // 2. Scaled transition weights exp(-(c + pot[a] - pot[k])) <= 1, kept in m_policy.
-    for (std::uint32_t k : m_order) {
-        if (k == destination) continue;
-        for (auto t = first_out[k]; t < first_out[k + 1]; ++t) {
-            const auto a = targets[t];
-            if (m_pot[a] == kInf) continue;
-            m_policy[t] = std::exp(-(m_move_cost[t] + m_pot[a] - m_pot[k]));
-            m_touched_transitions.push_back(t);
-        }
-    }
-    // 3. Gauss-Seidel sweeps in settle order.
-    m_w[destination] = 1;
-    m_backward_sweeps = 0;
-    for (;;) {
-        ++m_backward_sweeps;
-        double change = 0;
-        for (std::size_t i = 1; i < m_order.size(); ++i) {  // m_order[0] is the destination
-            const auto k = m_order[i];
-            double s = 0;
-            for (auto t = first_out[k]; t < first_out[k + 1]; ++t)
-                s += m_policy[t] * m_w[targets[t]];
-            change = std::max(change, (s - m_w[k]) / s);
-            m_w[k] = s;
-        }
-        if (!(change <= options.tolerance)) {
-            if (m_backward_sweeps >= options.max_sweeps || !(change < kInf))
-                return PassStatus::diverged;
-            for (std::uint32_t k : m_order)
-                if (m_w[k] > kOverflow) return PassStatus::diverged;
-            continue;
-        }
-        break;
-    }
-    // Turn the scaled weights into the policy P(k -> a) = m[t] w[a] / w[k].
-    for (std::size_t i = 1; i < m_order.size(); ++i) {
-        const auto k = m_order[i];
-        for (auto t = first_out[k]; t < first_out[k + 1]; ++t)
-            m_policy[t] *= m_w[targets[t]] / m_w[k];
-    }
-    return PassStatus::converged;
-}
-
-PassStatus DestinationSolver::forward(std::span<const std::pair<std::uint32_t, double>> seeds,
-                                      const SolverOptions& options) {
-    const auto first_in = m_graph.first_in();
-    const auto in_t = m_graph.in_transitions();
-    const auto first_out = m_graph.first_out();
-    // x[a] = seed[a] + sum over moves k -> a of x[k] P(k -> a), in reverse settle order.
-    // Seeds on edges that cannot reach d would be lost; trips always reach their destination.
-    for (const auto& [e, n] : seeds) m_seed[e] += n;
-    std::vector<double>& seed_of = m_seed_in_order;
-    seed_of.resize(m_order.size());
-    for (std::size_t i = 0; i < m_order.size(); ++i) seed_of[i] = m_seed[m_order[i]];
-    for (const auto& [e, n] : seeds) m_seed[e] = 0;
-    m_forward_sweeps = 0;
-    for (;;) {
-        ++m_forward_sweeps;
-        double change = 0;
-        for (std::size_t i = m_order.size(); i-- > 0;) {
-            const auto a = m_order[i];
-            double s = seed_of[i];
-            for (auto j = first_in[a]; j < first_in[a + 1]; ++j) {
-                const auto t = in_t[j];
-                const auto k = m_graph.transition_source(graph::TransitionIndex(t)).value();
-                s += m_x[k] * m_policy[t];  // policy is 0 out of d and into unreachable edges
-            }
-            if (s > 0) change = std::max(change, (s - m_x[a]) / s);
-            m_x[a] = s;
-        }
-        if (change <= options.tolerance) break;
-        if (m_forward_sweeps >= options.max_sweeps || !(change < kInf)) return PassStatus::diverged;
-    }
-    for (std::size_t i = 1; i < m_order.size(); ++i) {
-        const auto k = m_order[i];
-        for (auto t = first_out[k]; t < first_out[k + 1]; ++t) m_moves[t] = m_x[k] * m_policy[t];
-    }
-    return PassStatus::converged;
-}
 
 Eigen::VectorXd path_features(const graph::RoadGraph& graph, const graph::FeatureMatrices& f,
                               std::span<const std::uint32_t> edges) {
@@ -198,6 +59,7 @@ Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatric
         auto& dest = by_destination[d];
         if (dest.trips == 0) dest.edge = d, dest.observed = Eigen::VectorXd::Zero(k);
         dest.observed += counts;
+        dest.moves += static_cast<double>(edges.size() - 1);
         m_observed_total += counts;
         ++dest.trips;
         ++m_num_trips;
@@ -213,176 +75,157 @@ Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatric
 
 namespace {
 
-// One sparse LU of A = I - M (M = exp(-move cost) over every transition) serves every
-// destination. With G = A^-1, the destination-absorbing partition function is
+// With G = (I - M)^-1 (path_sums.hpp), the destination-absorbing partition function is
 //   z^d = G e_d / G_dd                                   (first-passage decomposition)
 // and the forward pass y = (I - M_d)^-T r, r = p0 / z^d, follows from Sherman-Morrison
 // (M_d drops d's outgoing moves, and z^d . r = N_d):
 //   y = G^T (r - N_d e_d) + N_d e_d,  N_d = trips to d,
-// so each destination costs one solve with A and one with A^T (factorised separately:
-// a plain solve is twice as fast as Eigen's transposed one). Expected move counts are
-// n(k,a) = y_k m(k,a) z_a for k != d. Destinations are solved in fixed blocks of
-// kBlock right-hand sides, so the arithmetic does not depend on the thread count.
-constexpr Eigen::Index kBlock = 8;
-// Below this, z at an origin is too close to the underflow limit for the unscaled
-// factorisation; that destination is solved by the scaled passes instead.
-constexpr double kSmallestSafeZ = 1e-280;
+// so each destination costs one solve with G and one with G^T, on the same factors.
+// Expected move counts are n(k,a) = y_k m(k,a) z_a for k != d. Destinations are solved in
+// fixed blocks of kBlock right-hand sides and the blocks' sums added in block order, so the
+// arithmetic does not depend on the thread count.
+//
+// Precision. A block is solved in doubles first. Entries below e^-708 are then lost, which
+// is harmless while every origin's Z is above kSafeZ: a lost z_a < e^-708 could only matter
+// in n(k,a) = y_k m z_a if y_k > e^700 relative to the origin's 1/z_o, i.e. if some z_o were
+// below e^-700. Where an origin's Z is below kSafeZ (long or costly trips) the block is
+// solved again in long double, exact down to e^-11355.
+constexpr std::size_t kBlock = 8;
+constexpr double kSafeZ = 1e-250;
 
-using SparseLU = Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>>;
-
-void factorise(SparseLU& lu, const Eigen::SparseMatrix<double>& a) {
-    lu.setPivotThreshold(0.0);  // I - M is an M-matrix: diagonal pivots are stable
-    lu.isSymmetric(true);       // road graphs are structurally near-symmetric
-    lu.compute(a);
-}
+struct BlockResult {
+    bool in_range = true;    // every origin's Z is above the scalar type's safe limit
+    double nll = 0;
+    Eigen::VectorXd counts;  // observed - expected feature counts of the block's trips
+};
 
 }  // namespace
 
-Evaluation Likelihood::evaluate(const Eigen::VectorXd& theta, int threads,
-                                const SolverOptions& options) const {
+template <typename S>
+struct Likelihood::BlockSolver {
+    const Likelihood& lik;
+    const PathSums& sums;
+    const Eigen::VectorXd& theta;
+    const std::vector<std::uint32_t>& sources;
+    std::vector<S> weights;  // move weights in S
+    BasicBlock<S> z, y;
+    std::vector<double> moves;
+
+    BlockSolver(const Likelihood& l, const PathSums& s, const Eigen::VectorXd& t,
+                const std::vector<std::uint32_t>& src)
+        : lik(l),
+          sums(s),
+          theta(t),
+          sources(src),
+          weights(s.move_weights().begin(), s.move_weights().end()),
+          moves(src.size()) {}
+
+    // Solves destinations [first, last); in_range false if S cannot represent them safely.
+    BlockResult run(std::size_t first, std::size_t last, S safe_z) {
+        const std::size_t n = lik.m_graph.num_edges(), nt = sources.size();
+        const auto targets = lik.m_graph.transition_targets();
+        const std::size_t cols = last - first;
+        BlockResult r;
+        z.reset(n, cols);
+        for (std::size_t i = first; i < last; ++i) z(lik.m_destinations[i].edge, i - first) = 1;
+        sums.solve(z);
+        y.reset(n, cols);
+        for (std::size_t i = first; i < last; ++i) {
+            const std::size_t c = i - first;
+            const Destination& dest = lik.m_destinations[i];
+            const S gdd = z(dest.edge, c);
+            if (!(gdd >= 1) || !std::isfinite(gdd)) return {false, 0, {}};
+            for (std::size_t e = 0; e < n; ++e) z(e, c) /= gdd;
+            r.nll += theta.dot(dest.observed) + lik.m_features.move_cost * dest.moves;
+            for (const auto& [o, count] : dest.origins) {
+                const S zo = z(o, c);
+                if (!(zo > safe_z) || !std::isfinite(zo)) return {false, 0, {}};
+                y(o, c) += static_cast<S>(count) / zo;
+                r.nll += count * static_cast<double>(std::log(zo));
+            }
+            y(dest.edge, c) -= static_cast<S>(dest.trips);
+        }
+        sums.solve_transposed(y);
+        for (std::size_t i = first; i < last; ++i)
+            y(lik.m_destinations[i].edge, i - first) += static_cast<S>(lik.m_destinations[i].trips);
+        for (std::size_t t = 0; t < nt; ++t) {
+            const S* ys = y.row(sources[t]);
+            const S* za = z.row(targets[t]);
+            S sum = 0;
+            for (std::size_t i = first; i < last; ++i)
+                if (sources[t] != lik.m_destinations[i].edge) sum += ys[i - first] * za[i - first];
+            moves[t] = static_cast<double>(sum * weights[t]);
+        }
+        const auto& f = lik.m_features;
+        const auto k = static_cast<Eigen::Index>(f.size());
+        Eigen::VectorXd expected = Eigen::VectorXd::Zero(k);
+        r.counts = Eigen::VectorXd::Zero(k);
+        for (std::size_t t = 0; t < nt; ++t) {
+            const double c = moves[t];
+            if (c == 0) continue;
+            for (std::size_t j = 0; j < f.edge_columns.size(); ++j)
+                expected[f.edge_columns[j]] += c * f.edge(targets[t], static_cast<Eigen::Index>(j));
+            for (std::size_t j = 0; j < f.transition_columns.size(); ++j)
+                expected[f.transition_columns[j]] += c * f.transition(t, static_cast<Eigen::Index>(j));
+        }
+        for (std::size_t i = first; i < last; ++i) r.counts += lik.m_destinations[i].observed;
+        r.counts -= expected;
+        return r;
+    }
+};
+
+Evaluation Likelihood::evaluate(const Eigen::VectorXd& theta, int threads) const {
     const auto k = static_cast<Eigen::Index>(m_features.size());
     if (theta.size() != k) throw std::invalid_argument("theta has the wrong size");
     Eigen::VectorXd edge_cost, transition_cost;
     graph::costs(m_features, theta, edge_cost, transition_cost);
-    if ((edge_cost.array() < 0).any() || (transition_cost.array() < 0).any())
-        throw std::invalid_argument("negative costs: weights must keep every cost >= 0");
-
-    const auto n = static_cast<Eigen::Index>(m_graph.num_edges());
-    const std::size_t nt = m_graph.num_transitions();
-    const auto targets = m_graph.transition_targets();
-    std::vector<std::uint32_t> sources(nt);
-    std::vector<double> m(nt);
-    std::vector<Eigen::Triplet<double>> entries;
-    entries.reserve(static_cast<std::size_t>(n) + nt);
-    for (Eigen::Index e = 0; e < n; ++e) entries.emplace_back(e, e, 1.0);
-    for (std::size_t t = 0; t < nt; ++t) {
-        sources[t] =
-            m_graph.transition_source(graph::TransitionIndex(static_cast<std::uint32_t>(t)))
-                .value();
-        m[t] = std::exp(-(transition_cost[t] + edge_cost[targets[t]]));
-        entries.emplace_back(sources[t], targets[t], -m[t]);
-    }
-    Eigen::SparseMatrix<double> a(n, n);
-    a.setFromTriplets(entries.begin(), entries.end());
-    SparseLU lu, lu_t;
-    if (options.shared_factorisation) {
-        factorise(lu, a);
-        factorise(lu_t, Eigen::SparseMatrix<double>(a.transpose()));
-    }
-    const bool factorised = options.shared_factorisation && lu.info() == Eigen::Success &&
-                            lu_t.info() == Eigen::Success;
-
-    const std::size_t nd = m_destinations.size();
-    std::vector<double> nll(nd, 0.0);
-    Eigen::MatrixXd grad(k, static_cast<Eigen::Index>(nd));  // one column per destination
-    std::vector<char> diverged(nd, 0);
-    std::vector<char> scaled(nd, 0);  // solved by the scaled passes
-    const int n_threads = threads > 0 ? threads : omp_get_max_threads();
-    const auto& fe = m_features.edge;
-    const auto& ft = m_features.transition;
-    const std::size_t n_blocks = (nd + kBlock - 1) / kBlock;
-
-    // Expected feature counts from expected move counts n(t) (a callable t -> n).
-    auto accumulate = [&](auto&& moves, Eigen::VectorXd& expected) {
-        expected.setZero();
-        for (std::size_t t = 0; t < nt; ++t) {
-            const double c = moves(t);
-            if (c == 0) continue;
-            for (std::size_t j = 0; j < m_features.edge_columns.size(); ++j)
-                expected[m_features.edge_columns[j]] +=
-                    c * fe(targets[t], static_cast<Eigen::Index>(j));
-            for (std::size_t j = 0; j < m_features.transition_columns.size(); ++j)
-                expected[m_features.transition_columns[j]] +=
-                    c * ft(t, static_cast<Eigen::Index>(j));
-        }
-    };
-
-#pragma omp parallel num_threads(n_threads)
-    {
-        std::unique_ptr<DestinationSolver> solver;  // made on first need
-        Eigen::VectorXd expected(k);
-        Eigen::MatrixXd rhs, z_block, y_block;
-#pragma omp for schedule(dynamic, 1)
-        for (std::size_t b = 0; b < n_blocks; ++b) {
-            const std::size_t first = b * kBlock, last = std::min(nd, first + kBlock);
-            const auto cols = static_cast<Eigen::Index>(last - first);
-            if (factorised) {
-                rhs.setZero(n, cols);
-                for (std::size_t i = first; i < last; ++i)
-                    rhs(m_destinations[i].edge, static_cast<Eigen::Index>(i - first)) = 1;
-                z_block = lu.solve(rhs);
-                rhs.setZero();
-                for (std::size_t i = first; i < last; ++i) {
-                    const auto c = static_cast<Eigen::Index>(i - first);
-                    const Destination& dest = m_destinations[i];
-                    const double gdd = z_block(dest.edge, c);
-                    bool ok = std::isfinite(gdd) && gdd >= 1 - 1e-9;
-                    for (const auto& [o, count] : dest.origins) {
-                        const double z = z_block(o, c) / gdd;
-                        ok = ok && std::isfinite(z) && z >= kSmallestSafeZ;
-                        if (ok) rhs(o, c) += count / z;
-                    }
-                    if (!ok) {
-                        scaled[i] = 1;
-                        rhs.col(c).setZero();
-                        continue;
-                    }
-                    z_block.col(c) /= gdd;
-                    rhs(dest.edge, c) -= static_cast<double>(dest.trips);
-                }
-                y_block = lu_t.solve(rhs);
-            } else {
-                for (std::size_t i = first; i < last; ++i) scaled[i] = 1;
-            }
-            for (std::size_t i = first; i < last; ++i) {
-                const Destination& dest = m_destinations[i];
-                const auto c = static_cast<Eigen::Index>(i - first);
-                double value = theta.dot(dest.observed);
-                if (!scaled[i]) {
-                    const auto z = z_block.col(c);
-                    const auto y = y_block.col(c);
-                    for (const auto& [o, count] : dest.origins) value += count * std::log(z[o]);
-                    accumulate(
-                        [&](std::size_t t) {
-                            const auto from = sources[t];
-                            return from == dest.edge ? 0.0 : y[from] * m[t] * z[targets[t]];
-                        },
-                        expected);
-                } else {
-                    if (!solver) solver = std::make_unique<DestinationSolver>(m_graph);
-                    if (solver->backward(edge_cost, transition_cost, dest.edge, options) !=
-                            PassStatus::converged ||
-                        solver->forward(dest.origins, options) != PassStatus::converged) {
-                        diverged[i] = 1;
-                        continue;
-                    }
-                    for (const auto& [o, count] : dest.origins) value += count * solver->log_z(o);
-                    const auto& moves = solver->expected_moves();
-                    accumulate([&](std::size_t t) { return moves[t]; }, expected);
-                }
-                nll[i] = value;
-                grad.col(static_cast<Eigen::Index>(i)) = dest.observed - expected;
-            }
-        }
-    }
     Evaluation result;
     result.trips = m_num_trips;
     result.gradient = Eigen::VectorXd::Zero(k);
-    if (factorised) {
-        result.factor_nonzeros =
-            static_cast<std::size_t>(lu.nnzL() + lu.nnzU() + lu_t.nnzL() + lu_t.nnzU());
-        result.solve_blocks = n_blocks;
+    const PathSums sums(m_graph, edge_cost, transition_cost);  // throws on negative costs
+    if (!sums.convergent()) {
+        result.diverged = true;
+        result.nll = std::numeric_limits<double>::infinity();
+        return result;
     }
-    for (std::size_t i = 0; i < nd; ++i) {  // fixed order: same sums for any thread count
-        result.scaled_destinations += scaled[i];
-        if (diverged[i]) {
-            result.diverged = true;
+    const std::size_t nt = m_graph.num_transitions();
+    std::vector<std::uint32_t> sources(nt);
+    for (std::size_t t = 0; t < nt; ++t)
+        sources[t] =
+            m_graph.transition_source(graph::TransitionIndex(static_cast<std::uint32_t>(t)))
+                .value();
+
+    const std::size_t nd = m_destinations.size();
+    const std::size_t n_blocks = (nd + kBlock - 1) / kBlock;
+    std::vector<BlockResult> blocks(n_blocks);
+    std::vector<char> extended(n_blocks, 0);
+    const int n_threads = threads > 0 ? threads : omp_get_max_threads();
+#pragma omp parallel num_threads(n_threads)
+    {
+        BlockSolver<double> fast(*this, sums, theta, sources);
+        std::unique_ptr<BlockSolver<long double>> wide;  // made on first need
+#pragma omp for schedule(dynamic, 1)
+        for (std::size_t b = 0; b < n_blocks; ++b) {
+            const std::size_t first = b * kBlock, last = std::min(nd, first + kBlock);
+            blocks[b] = fast.run(first, last, kSafeZ);
+            if (blocks[b].in_range) continue;
+            extended[b] = 1;
+            if (!wide) wide = std::make_unique<BlockSolver<long double>>(*this, sums, theta, sources);
+            blocks[b] = wide->run(first, last, std::numeric_limits<long double>::min());
+        }
+    }
+    result.factor_nonzeros = sums.factor_nonzeros();
+    result.solve_blocks = n_blocks;
+    for (std::size_t b = 0; b < n_blocks; ++b) {  // fixed order: same sums for any thread count
+        result.extended_blocks += extended[b];
+        if (!blocks[b].in_range) {
+            ++result.out_of_range;
             continue;
         }
-        result.nll += nll[i];
-        result.gradient += grad.col(static_cast<Eigen::Index>(i));
+        result.nll += blocks[b].nll;
+        result.gradient += blocks[b].counts;
     }
-    if (result.diverged) result.nll = kInf;
+    if (result.out_of_range) result.nll = std::numeric_limits<double>::infinity();
     return result;
 }
 

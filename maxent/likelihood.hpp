@@ -10,31 +10,11 @@
 // not charged. NLL = sum over trips of [cost(trip) + log Z(e0, eT)]; its gradient is the
 // observed minus the expected feature counts.
 //
-// Two algorithms, one result. The fast one (Likelihood::evaluate, see likelihood.cpp)
-// factorises I - M once and solves every destination with two triangular solves; it is used
-// wherever Z at the origins stays far above the underflow limit. The scaled passes below are
-// exact for any trip length and take over for the remaining destinations (and when the
-// factorisation fails because the weights leave the convergent region).
-//
-// Scaled passes, per destination d (one workspace per thread):
-//  1. Dijkstra on the reversed graph gives pot[k] = cheapest cost k -> d and a settle order.
-//  2. Scaled backward pass: Z(k, d) = exp(-pot[k]) w[k] with
-//       w[k] = sum_a exp(-(c(k,a) + pot[a] - pot[k])) w[a],  w[d] = 1.
-//     Every scaled weight is <= 1 and w >= 1, so nothing underflows however long the trip
-//     (log Z = log w - pot). The fixed point is found by Gauss-Seidel sweeps in settle
-//     order: the cheapest successor of each edge is updated before the edge, so one sweep
-//     already carries every shortest path and later sweeps only add the mass of detours;
-//     they converge geometrically at the rate at which detours lose weight.
-//  3. Forward pass for all trips to d at once: expected visits x = x0 + P^T x with the
-//     policy P(k,a) = exp(-(c + pot[a] - pot[k])) w[a] / w[k], by Gauss-Seidel sweeps in
-//     reverse settle order (flow runs towards d), then expected move counts x[k] P(k,a).
-//  Cost per destination: one Dijkstra plus O(transitions) per sweep, independent of the
-//  number of trips; memory O(edges + transitions) per thread.
-//
-// Divergence. Z is finite only while every cycle costs enough (spectral radius of
-// M = exp(-c) below 1). A pass that does not converge within `max_sweeps`, or whose weights
-// exceed 1e250, reports `diverged`; the likelihood is then +inf. The trainer keeps its line
-// search inside the convergent region (see trainer.hpp).
+// All of it comes from one sparse LU of I - M per evaluation (maxent/path_sums.hpp): two
+// triangular solves per destination, exact for every trip with -log Z below about 11,000,
+// with no per-destination pass and no iteration. The same factorisation tests convergence:
+// where the weights make cycles too cheap (spectral radius of M >= 1) a pivot is not
+// positive and the evaluation reports divergence at the cost of that one factorisation.
 #include <Eigen/Core>
 #include <cstdint>
 #include <span>
@@ -49,58 +29,16 @@ struct Trip {
     std::vector<std::uint32_t> edges;  // edge indices, origin first, destination last
 };
 
-struct SolverOptions {
-    double tolerance = 1e-14;  // largest relative change of a sweep at convergence
-    int max_sweeps = 5000;
-    // Solve destinations through one shared sparse LU where that is numerically safe;
-    // false forces the scaled per-destination passes everywhere (for tests).
-    bool shared_factorisation = true;
-};
-
-enum class PassStatus { converged, diverged };
-
-// Backward and forward passes for one destination. Reusable: buffers are sized once.
-class DestinationSolver {
-  public:
-    explicit DestinationSolver(const graph::RoadGraph& graph);
-
-    // Move costs: transition_cost[t] + edge_cost[target(t)]. Must be >= 0.
-    PassStatus backward(const Eigen::VectorXd& edge_cost, const Eigen::VectorXd& transition_cost,
-                        std::uint32_t destination, const SolverOptions& options = {});
-    // log Z(k, d) of the last backward pass; -inf where d cannot be reached from k.
-    double log_z(std::uint32_t k) const;
-    bool reaches(std::uint32_t k) const;
-    // P(take transition t | at its source edge) under the last backward pass.
-    double policy(std::uint32_t t) const { return m_policy[t]; }
-
-    // Expected visits from `seeds` (edge, number of trips starting there) after backward().
-    // Fills expected_moves()[t] = expected number of times transition t is taken.
-    PassStatus forward(std::span<const std::pair<std::uint32_t, double>> seeds,
-                       const SolverOptions& options = {});
-    const std::vector<double>& expected_moves() const { return m_moves; }
-    // Sweeps used by the last backward and forward passes (for benchmarks).
-    int backward_sweeps() const { return m_backward_sweeps; }
-    int forward_sweeps() const { return m_forward_sweeps; }
-    // Edges that can reach the destination, in increasing potential.
-    const std::vector<std::uint32_t>& order() const { return m_order; }
-
-  private:
-    const graph::RoadGraph& m_graph;
-    std::uint32_t m_destination = 0;
-    std::vector<double> m_pot, m_w, m_x, m_seed, m_policy, m_moves, m_move_cost;
-    std::vector<std::uint32_t> m_order;
-    std::vector<double> m_seed_in_order;
-    std::vector<std::uint32_t> m_touched_transitions;
-    int m_backward_sweeps = 0, m_forward_sweeps = 0;
-};
-
 struct Evaluation {
     double nll = 0;            // sum over trips; +inf when diverged
     Eigen::VectorXd gradient;  // d nll / d theta
-    bool diverged = false;
+    bool diverged = false;     // spectral radius of M >= 1: Z is infinite
+    // Blocks of destinations with an origin whose Z is below long double's range (-log Z
+    // above about 11,000); the evaluation then reports +inf as well, never a wrong number.
+    std::size_t out_of_range = 0;
+    std::size_t extended_blocks = 0;  // blocks solved again in long double (long trips)
     std::size_t trips = 0;
-    std::size_t scaled_destinations = 0;  // solved by the scaled passes (see evaluate())
-    std::size_t factor_nonzeros = 0;  // nonzeros of the L and U factors of I - M and its transpose
+    std::size_t factor_nonzeros = 0;  // nonzeros of the L and U factors of I - M
     std::size_t solve_blocks = 0;     // blocks of right-hand sides solved with them
 };
 
@@ -114,8 +52,7 @@ class Likelihood {
 
     // Negative log-likelihood and gradient at theta; threads <= 0 means all cores. The result
     // is bit-for-bit the same for any thread count.
-    Evaluation evaluate(const Eigen::VectorXd& theta, int threads = 0,
-                        const SolverOptions& options = {}) const;
+    Evaluation evaluate(const Eigen::VectorXd& theta, int threads = 0) const;
 
     std::size_t num_destinations() const { return m_destinations.size(); }
     std::size_t num_trips() const { return m_num_trips; }
@@ -123,10 +60,13 @@ class Likelihood {
     const Eigen::VectorXd& observed_total() const { return m_observed_total; }
 
   private:
+    template <typename Scalar>
+    struct BlockSolver;
     struct Destination {
         std::uint32_t edge;
         std::vector<std::pair<std::uint32_t, double>> origins;  // (origin, trips)
         Eigen::VectorXd observed;  // summed feature counts of its trips
+        double moves = 0;          // summed moves of its trips (each pays the move cost)
         std::size_t trips = 0;
     };
     const graph::RoadGraph& m_graph;

@@ -1,13 +1,14 @@
 #pragma once
-// Exact sampling of trips from the MaxEnt route distribution of known weights: the
-// destination's backward pass gives the policy P(k -> a) = exp(-c) Z(a, d) / Z(k, d), and
-// a walk that follows it from the origin until it first reaches d draws a path with
-// probability exactly exp(-cost) / Z(o, d).
+// Exact sampling of trips from the MaxEnt route distribution of known weights: with
+// z = Z(., d) (a column of G, path_sums.hpp), the policy P(k -> a) = m(k, a) z(a) / z(k) walked
+// from the origin until it first reaches d draws a path with probability exactly
+// exp(-cost) / Z(o, d).
 #include <cstdint>
 #include <random>
 #include <vector>
 
 #include "maxent/likelihood.hpp"
+#include "maxent/path_sums.hpp"
 
 namespace routepref::maxent {
 
@@ -25,12 +26,13 @@ struct SampleOptions {
     int threads = 0;
 };
 
-// One path drawn from the policy of `solver`'s last backward pass, from `origin` until the
-// pass's destination is reached; empty if it has not arrived after `max_edges` edges.
-std::vector<std::uint32_t> sample_path(const graph::RoadGraph& graph,
-                                       const DestinationSolver& solver, std::uint32_t origin,
-                                       std::uint32_t destination, std::mt19937_64& rng,
-                                       std::size_t max_edges);
+// One path drawn from the policy towards `destination`, whose path sums to it are column
+// `column` of `to_destination` (G e_d, any positive scale), from `origin` until the
+// destination is reached; empty if it has not arrived after `max_edges` edges.
+std::vector<std::uint32_t> sample_path(const graph::RoadGraph& graph, const PathSums& sums,
+                                       const LongBlock& to_destination, std::size_t column,
+                                       std::uint32_t origin, std::uint32_t destination,
+                                       std::mt19937_64& rng, std::size_t max_edges);
 
 // Throws std::runtime_error if theta makes the passes diverge. Trip i depends only on
 // (seed, i), so the result is the same for any thread count.

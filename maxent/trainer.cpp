@@ -52,7 +52,7 @@ class Objective {
         const Eigen::VectorXd theta = u.cwiseQuotient(m_scale);
         const Evaluation ev = m_lik.evaluate(theta, m_options.threads);
         const double n = std::max<double>(1, static_cast<double>(ev.trips));
-        if (ev.diverged) {
+        if (!std::isfinite(ev.nll)) {  // outside the convergent region (or out of range)
             grad.setZero();
             return std::numeric_limits<double>::infinity();
         }
@@ -148,6 +148,7 @@ TrainResult train(const Likelihood& likelihood, const TrainOptions& options) {
     // Start where every feature adds about one unit of cost per trip; scale up until the
     // passes converge there.
     Eigen::VectorXd u = Eigen::VectorXd::Ones(k), grad(k);
+    if (options.start.size() == k) u = options.start.cwiseProduct(scale);
     double fx = objective(u, grad);
     for (int i = 0; !std::isfinite(fx) && i < 30; ++i) {
         u *= 2;
@@ -205,11 +206,14 @@ TrainResult train(const Likelihood& likelihood, const TrainOptions& options) {
 L2Selection select_l2(const Likelihood& train_set, const Likelihood& validation,
                       const std::vector<double>& grid, const TrainOptions& options) {
     L2Selection best;
+    Eigen::VectorXd last;
     double best_nll = std::numeric_limits<double>::infinity();
     for (double l2 : grid) {
         TrainOptions o = options;
         o.l2 = l2;
+        if (!best.grid.empty()) o.start = last;
         TrainResult r = train(train_set, o);
+        last = r.theta;
         const Evaluation ev = validation.evaluate(r.theta, options.threads);
         const double nll = ev.nll / std::max<double>(1, static_cast<double>(ev.trips));
         best.grid.emplace_back(l2, nll);

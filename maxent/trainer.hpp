@@ -29,6 +29,9 @@ struct TrainOptions {
     double epsilon = 1e-6;  // projected gradient norm (of the per-trip loss, in u) at convergence
     int threads = 0;
     std::ostream* progress = nullptr;  // iteration, loss, gradient norm, seconds
+    // Where to start (theta, e.g. the optimum of a neighbouring l2); empty: every feature
+    // adds about one unit of cost per trip.
+    Eigen::VectorXd start;
 };
 
 struct TrainResult {
@@ -50,7 +53,8 @@ struct L2Selection {
     TrainResult result;
     std::vector<std::pair<double, double>> grid;  // (l2, validation NLL per trip)
 };
-// Trains once per l2 in `grid` and keeps the best by validation NLL per trip.
+// Trains once per l2 in `grid`, each run starting from the previous one's optimum, and keeps
+// the best by validation NLL per trip.
 L2Selection select_l2(const Likelihood& train_set, const Likelihood& validation,
                       const std::vector<double>& grid, const TrainOptions& options);
 

@@ -27,15 +27,8 @@ DestinationPrior DestinationPrior::from_counts(const std::vector<double>& counts
 }
 
 DestinationPredictor::DestinationPredictor(const graph::RoadGraph& graph,
-                                           const Eigen::VectorXd& edge_cost,
-                                           const Eigen::VectorXd& transition_cost,
-                                           DestinationPrior prior)
-    : m_graph(graph),
-      m_edge_cost(edge_cost),
-      m_transition_cost(transition_cost),
-      m_prior(std::move(prior)),
-      m_from_a(graph),
-      m_from_b(graph) {
+                                           const maxent::PathSums& sums, DestinationPrior prior)
+    : m_graph(graph), m_sums(sums), m_prior(std::move(prior)) {
     if (m_prior.log_prior.size() != graph.num_edges())
         throw std::invalid_argument("the prior does not match the network");
     for (std::size_t e = 0; e < graph.num_edges(); ++e) {
@@ -53,25 +46,20 @@ DestinationPredictor::DestinationPredictor(const graph::RoadGraph& graph,
     }
 }
 
-std::vector<double> DestinationPredictor::posterior(const std::vector<EdgeIndex>& partial) {
+std::vector<double> DestinationPredictor::posterior(const std::vector<EdgeIndex>& partial) const {
     if (partial.empty()) throw std::invalid_argument("a partial trip needs at least one edge");
     const auto a = partial.front(), b = partial.back();
-    if (m_from_a.solve(m_edge_cost, m_transition_cost, a.value()) != maxent::PassStatus::converged)
-        throw std::runtime_error("the model's partition function diverges");
-    const std::vector<double>* log_b = &m_from_a.log_paths();
-    if (b != a) {
-        if (m_from_b.solve(m_edge_cost, m_transition_cost, b.value()) !=
-            maxent::PassStatus::converged)
-            throw std::runtime_error("the model's partition function diverges");
-        log_b = &m_from_b.log_paths();
-    }
-    const auto& log_a = m_from_a.log_paths();
     const std::size_t n = m_graph.num_edges();
+    maxent::LongBlock rows(n, 2);  // column 0: G(A, .), column 1: G(B, .)
+    rows(a.value(), 0) = 1;
+    rows(b.value(), 1) = 1;
+    m_sums.solve_transposed(rows);
     std::vector<double> logp(n, kNegInf);
     double top = kNegInf;
     for (std::size_t d = 0; d < n; ++d) {
-        if ((*log_b)[d] == kNegInf || log_a[d] == kNegInf) continue;
-        logp[d] = m_prior.log_prior[d] + (*log_b)[d] - log_a[d];
+        const long double from_a = rows(d, 0), from_b = rows(d, 1);
+        if (!(from_a > 0) || !(from_b > 0)) continue;
+        logp[d] = m_prior.log_prior[d] + static_cast<double>(std::log(from_b) - std::log(from_a));
         top = std::max(top, logp[d]);
     }
     std::vector<double> p(n, 0.0);

@@ -1,15 +1,15 @@
 #pragma once
 // Destination prediction (PROCAB, Ziebart et al. 2008): for a partial trip A -> ... -> B,
 //   P(d | trip so far) ∝ P(d) · Z(B, d) / Z(A, d) = P(d) · G(B, d) / G(A, d)
-// (the returns to d cancel, see maxent/origin_solver.hpp), computed in log space from one
-// pass from A and one from B. With the origin alone (A = B) the posterior is the prior
+// (the returns to d cancel: Z(k, d) = G(k, d) / G(d, d), see maxent/path_sums.hpp): rows A
+// and B of G come from one transposed solve of width two with the model's factorisation. With the origin alone (A = B) the posterior is the prior
 // restricted to the destinations reachable from A. The prior counts the destinations of the
 // trip log with additive smoothing, so unseen edges keep some mass.
 #include <Eigen/Core>
 #include <vector>
 
 #include "graph/road_graph.hpp"
-#include "maxent/origin_solver.hpp"
+#include "maxent/path_sums.hpp"
 
 namespace routepref::predict {
 
@@ -27,12 +27,12 @@ struct Area {
 
 class DestinationPredictor {
   public:
-    DestinationPredictor(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_cost,
-                         const Eigen::VectorXd& transition_cost, DestinationPrior prior);
+    // `sums` (the model's factorisation, RouteModel::path_sums) must outlive the predictor.
+    DestinationPredictor(const graph::RoadGraph& graph, const maxent::PathSums& sums,
+                         DestinationPrior prior);
 
     // Posterior over destination edges given the trip so far (at least its first edge).
-    // Throws if the passes diverge.
-    std::vector<double> posterior(const std::vector<graph::EdgeIndex>& partial);
+    std::vector<double> posterior(const std::vector<graph::EdgeIndex>& partial) const;
 
     // The k most probable destination edges of a posterior.
     static std::vector<std::pair<graph::EdgeIndex, double>> top_k(const std::vector<double>& p,
@@ -45,10 +45,8 @@ class DestinationPredictor {
 
   private:
     const graph::RoadGraph& m_graph;
-    const Eigen::VectorXd& m_edge_cost;
-    const Eigen::VectorXd& m_transition_cost;
+    const maxent::PathSums& m_sums;
     DestinationPrior m_prior;
-    maxent::OriginSolver m_from_a, m_from_b;
     std::vector<graph::XY> m_mid_xy;
     std::vector<graph::LonLat> m_mid_lonlat;
 };

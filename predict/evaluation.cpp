@@ -72,7 +72,7 @@ std::vector<EdgeIndex> observed_prefix(const graph::RoadGraph& g, const maxent::
 }
 
 std::vector<DestinationMetrics> evaluate_destinations(const graph::RoadGraph& g,
-                                                      DestinationPredictor& predictor,
+                                                      const DestinationPredictor& predictor,
                                                       const DestinationPrior& prior,
                                                       const std::vector<maxent::Trip>& test,
                                                       const std::vector<double>& fractions) {

@@ -58,7 +58,7 @@ std::vector<graph::EdgeIndex> observed_prefix(const graph::RoadGraph& g, const m
 
 // method "model" uses the predictor's posterior, "prior" the prior alone.
 std::vector<DestinationMetrics> evaluate_destinations(const graph::RoadGraph& g,
-                                                      DestinationPredictor& predictor,
+                                                      const DestinationPredictor& predictor,
                                                       const DestinationPrior& prior,
                                                       const std::vector<maxent::Trip>& test,
                                                       const std::vector<double>& fractions);

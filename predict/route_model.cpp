@@ -54,12 +54,28 @@ std::optional<graph::Path> RouteModel::most_likely(EdgeIndex from, EdgeIndex to)
                                 m_cost_per_metre > 0 ? heuristic(to) : graph::Heuristic{});
 }
 
+const maxent::PathSums& RouteModel::path_sums() const {
+    std::call_once(m_sums_once, [&] {
+        m_sums = std::make_unique<maxent::PathSums>(m_graph, m_edge_cost, m_transition_cost);
+    });
+    if (!m_sums->convergent())
+        throw std::runtime_error(
+            "the model's partition function diverges: its weights make cycles too cheap");
+    return *m_sums;
+}
+
+maxent::LongBlock RouteModel::towards(EdgeIndex to) const {
+    maxent::LongBlock z(m_graph.num_edges(), 1);
+    z(to.value(), 0) = 1;
+    path_sums().solve(z);
+    return z;
+}
+
 double RouteModel::log_partition(EdgeIndex from, EdgeIndex to) const {
-    maxent::DestinationSolver solver(m_graph);
-    if (solver.backward(m_edge_cost, m_transition_cost, to.value()) !=
-        maxent::PassStatus::converged)
-        throw std::runtime_error("the model's partition function diverges");
-    return solver.log_z(from.value());
+    const auto z = towards(to);
+    const long double g = z(from.value(), 0);
+    if (!(g > 0)) return -std::numeric_limits<double>::infinity();
+    return static_cast<double>(std::log(g) - std::log(z(to.value(), 0)));
 }
 
 double RouteModel::cost(const std::vector<EdgeIndex>& edges) const {
@@ -86,11 +102,9 @@ std::vector<ScoredRoute> RouteModel::alternatives(EdgeIndex from, EdgeIndex to, 
     std::vector<ScoredRoute> out;
     const auto best = most_likely(from, to);
     if (!best || k <= 0) return out;
-    maxent::DestinationSolver solver(m_graph);
-    if (solver.backward(m_edge_cost, m_transition_cost, to.value()) !=
-        maxent::PassStatus::converged)
-        throw std::runtime_error("the model's partition function diverges");
-    const double log_z = solver.log_z(from.value());
+    const auto z = towards(to);
+    const double log_z =
+        static_cast<double>(std::log(z(from.value(), 0)) - std::log(z(to.value(), 0)));
     auto score = [&](std::vector<EdgeIndex> edges) {
         ScoredRoute r;
         r.cost = cost(edges);
@@ -105,8 +119,8 @@ std::vector<ScoredRoute> RouteModel::alternatives(EdgeIndex from, EdgeIndex to, 
     // alternatives are drawn early and often, so the ranking is stable.
     const int budget = std::max(200, 50 * k);
     for (int draws = 0; k > 1 && draws < budget; ++draws) {
-        const auto drawn = maxent::sample_path(m_graph, solver, from.value(), to.value(), rng,
-                                               20 * m_graph.num_edges());
+        const auto drawn = maxent::sample_path(m_graph, path_sums(), z, 0, from.value(),
+                                               to.value(), rng, 20 * m_graph.num_edges());
         if (drawn.empty()) continue;
         std::vector<EdgeIndex> path;
         for (auto e : drawn) path.push_back(EdgeIndex(e));
@@ -121,14 +135,20 @@ std::vector<ScoredRoute> RouteModel::alternatives(EdgeIndex from, EdgeIndex to, 
 
 std::vector<std::pair<EdgeIndex, double>> RouteModel::next_edge_probabilities(EdgeIndex at,
                                                                               EdgeIndex to) const {
-    maxent::DestinationSolver solver(m_graph);
-    if (solver.backward(m_edge_cost, m_transition_cost, to.value()) !=
-        maxent::PassStatus::converged)
-        throw std::runtime_error("the model's partition function diverges");
+    const auto z = towards(to);
+    const auto& m = path_sums().move_weights();
     std::vector<std::pair<EdgeIndex, double>> out;
     const auto first_out = m_graph.first_out();
+    const auto targets = m_graph.transition_targets();
+    // P(k -> a) = m(k, a) z(a) / z(k), with z(k) the sum over k's moves (none out of `to`)
+    long double total = 0;
     for (auto t = first_out[at.value()]; t < first_out[at.value() + 1]; ++t)
-        out.emplace_back(m_graph.transition_target(graph::TransitionIndex(t)), solver.policy(t));
+        total += m[t] * z(targets[t], 0);
+    for (auto t = first_out[at.value()]; t < first_out[at.value() + 1]; ++t)
+        out.emplace_back(EdgeIndex(targets[t]),
+                         at == to || !(total > 0)
+                             ? 0.0
+                             : static_cast<double>(m[t] * z(targets[t], 0) / total));
     return out;
 }
 

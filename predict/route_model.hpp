@@ -10,6 +10,8 @@
 // meaningful probability.
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <vector>
 
@@ -17,6 +19,7 @@
 #include "graph/road_graph.hpp"
 #include "graph/shortest_path.hpp"
 #include "maxent/likelihood.hpp"
+#include "maxent/path_sums.hpp"
 
 namespace routepref::predict {
 
@@ -52,14 +55,21 @@ class RouteModel {
         graph::EdgeIndex at, graph::EdgeIndex to) const;
     // Lower bound on the cost per metre of straight-line distance (for A*).
     double cost_per_metre_bound() const { return m_cost_per_metre; }
+    // The factorisation of I - M under the model's costs, made on first use (one sparse LU;
+    // the shortest-path questions never need it). Throws if the model's Z diverges.
+    const maxent::PathSums& path_sums() const;
 
   private:
     graph::Heuristic heuristic(graph::EdgeIndex to) const;
+    // Path sums G(., to) in column 0 of a block.
+    maxent::LongBlock towards(graph::EdgeIndex to) const;
 
     const graph::RoadGraph& m_graph;
     Eigen::VectorXd m_edge_cost, m_transition_cost;
     std::vector<double> m_max_gap;  // largest jump from an edge's end to a successor's start
     double m_cost_per_metre = 0;
+    mutable std::once_flag m_sums_once;
+    mutable std::unique_ptr<maxent::PathSums> m_sums;
 };
 
 }  // namespace routepref::predict

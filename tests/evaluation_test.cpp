@@ -53,7 +53,7 @@ TEST(Evaluation, DrtLearnedRoutesAndDestinations) {
     std::vector<double> counts(g.num_edges(), 0.0);
     for (const auto& t : train) counts[t.edges.back()] += 1;
     const auto prior = DestinationPrior::from_counts(counts);
-    DestinationPredictor predictor(g, learned.edge_cost(), learned.transition_cost(), prior);
+    DestinationPredictor predictor(g, learned.path_sums(), prior);
     const auto dest = evaluate_destinations(g, predictor, prior, test, {0.2, 0.4, 0.6, 0.8});
     for (std::size_t i = 0; i < dest.size(); i += 2) {
         const auto &model = dest[i], &base = dest[i + 1];

@@ -1,6 +1,7 @@
 // Trips of 300+ edges on a netgenerate 100x100 grid: Z at the origin is far below what a
-// double can hold (cost ~ 4000), so the loss and gradient must come from the scaled passes,
-// and must still be finite and consistent with the shortest path.
+// double can hold (-log Z of about 1,000 and 10,000), so the loss and gradient must come
+// from the long double solves, and must equal an independent reference (scaled passes,
+// tests/reference_passes.hpp) to 1e-9.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +10,7 @@
 #include "graph/shortest_path.hpp"
 #include "importers/sumo_net.hpp"
 #include "maxent/likelihood.hpp"
+#include "tests/reference_passes.hpp"
 
 namespace routepref::maxent {
 namespace {
@@ -42,7 +44,9 @@ Trip snake(const graph::RoadGraph& g, std::uint32_t start, std::size_t min_edges
     return trip;
 }
 
-TEST(LongTrips, GridTripsOfThreeHundredEdgesGiveFiniteLossAndGradient) {
+class LongTrips : public ::testing::TestWithParam<double> {};
+
+TEST_P(LongTrips, EqualTheScaledReferenceFarBelowTheDoubleRange) {
     const auto dir = std::filesystem::temp_directory_path() / "routepref_long_trips";
     std::filesystem::create_directories(dir);
     const auto net = (dir / "grid100.net.xml").string();
@@ -66,36 +70,54 @@ TEST(LongTrips, GridTripsOfThreeHundredEdgesGiveFiniteLossAndGradient) {
         if (s.front().y < best_y - 1 || (s.front().y < best_y + 1 && s.front().x < best_x))
             best_y = s.front().y, best_x = s.front().x, start = e;
     }
+    // a snake of 320 edges and its first 200 (another destination, the same origin)
     std::vector<Trip> trips = {snake(g, start, 320)};
     ASSERT_GE(trips[0].edges.size(), 300u);
+    trips.push_back({{trips[0].edges.begin(), trips[0].edges.begin() + 200}});
 
     const std::vector<std::string> names = {"travel_time", "length", "turn_left", "turn_right",
                                             "turn_uturn"};
     const auto f = graph::compute_features(g, names);
     Eigen::VectorXd theta(5);
-    theta << 1.0, 0.01, 2.0, 1.0, 5.0;  // ~16 per edge: Z(origin) ~ exp(-1400)
+    theta << 1.0, 0.01, 2.0, 1.0, 5.0;  // about 16 per edge
+    theta *= GetParam();
     const Likelihood lik(g, f, trips);
     const Evaluation ev = lik.evaluate(theta);
     ASSERT_FALSE(ev.diverged);
-    EXPECT_TRUE(std::isfinite(ev.nll));
-    EXPECT_TRUE(ev.gradient.allFinite());
-    EXPECT_EQ(ev.scaled_destinations, 1u);  // the shared LU would underflow here
+    EXPECT_EQ(ev.extended_blocks, 1u);  // doubles would underflow here
 
-    // Oracle: -log Z(o, d) lies between the shortest path cost minus a little mass and
-    // the shortest path cost itself.
-    Eigen::VectorXd ec, tc;
-    graph::costs(f, theta, ec, tc);
-    const auto sp = graph::shortest_path(g, ec, tc, graph::EdgeIndex(trips[0].edges.front()),
-                                         graph::EdgeIndex(trips[0].edges.back()));
-    ASSERT_TRUE(sp);
-    EXPECT_GT(sp->cost, 745.0);  // exp(-cost) is below the smallest double
-    const Eigen::VectorXd obs = path_features(g, f, trips[0].edges);
-    const double neg_log_z = theta.dot(obs) - ev.nll;
-    EXPECT_LE(neg_log_z, sp->cost + 1e-9);
-    EXPECT_GE(neg_log_z, sp->cost - 50);
-    // the observed snake is far costlier than the shortest route: NLL is large and positive
-    EXPECT_GT(ev.nll, 100);
+    double nll = 0, min_log_z = 0;
+    Eigen::VectorXd grad = Eigen::VectorXd::Zero(theta.size());
+    for (const auto& trip : trips) {
+        const auto ref =
+            testing::reference_passes(g, f, theta, {trip.edges.front()}, trip.edges.back());
+        const double log_z = ref.log_z[trip.edges.front()];
+        min_log_z = std::min(min_log_z, log_z);
+        // the trip's features, counted here: every edge entered and every move taken
+        Eigen::VectorXd obs = Eigen::VectorXd::Zero(theta.size());
+        for (std::size_t i = 1; i < trip.edges.size(); ++i) {
+            obs[0] += g.travel_time_s(graph::EdgeIndex(trip.edges[i]));
+            obs[1] += g.length_m(graph::EdgeIndex(trip.edges[i]));
+            const auto t = g.find_transition(graph::EdgeIndex(trip.edges[i - 1]),
+                                             graph::EdgeIndex(trip.edges[i]));
+            ASSERT_TRUE(t);
+            const auto turn = g.turn(*t);
+            obs[2] += turn == TurnClass::left, obs[3] += turn == TurnClass::right;
+            obs[4] += turn == TurnClass::uturn;
+        }
+        nll += theta.dot(obs) + log_z;
+        grad += obs - ref.expected;
+    }
+    // -log Z of about 1,000 (theta x 0.7) and 10,000 (x 7): far beyond e^-745
+    EXPECT_GT(-min_log_z, 700 * GetParam());
+    EXPECT_NEAR(ev.nll, nll, 1e-9 * std::abs(nll));
+    for (Eigen::Index j = 0; j < grad.size(); ++j)
+        EXPECT_NEAR(ev.gradient[j], grad[j], 1e-9 * grad.cwiseAbs().maxCoeff()) << names[j];
 }
+
+INSTANTIATE_TEST_SUITE_P(Grid100, LongTrips, ::testing::Values(0.7, 7.0), [](const auto& info) {
+    return info.param < 1 ? "MinusLogZAbout1000" : "MinusLogZAbout10000";
+});
 
 }  // namespace
 }  // namespace routepref::maxent

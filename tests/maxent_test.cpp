@@ -4,6 +4,7 @@
 #include <functional>
 #include <random>
 
+#include "graph/shortest_path.hpp"
 #include "maxent/likelihood.hpp"
 #include "tests/test_graphs.hpp"
 
@@ -92,65 +93,65 @@ Case make_case(unsigned seed) {
     return c;
 }
 
-class BothAlgorithms : public ::testing::TestWithParam<bool> {
-  protected:
-    SolverOptions options() const {
-        SolverOptions o;
-        o.shared_factorisation = GetParam();
-        return o;
+// The features of a trip counted here, not by path_features: every move charges its
+// transition's features and those of the edge it enters.
+Eigen::VectorXd counted_features(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
+                                 const std::vector<std::uint32_t>& edges) {
+    Eigen::VectorXd counts = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(f.size()));
+    for (std::size_t i = 1; i < edges.size(); ++i) {
+        std::size_t t = g.first_out()[edges[i - 1]];
+        while (g.transition_targets()[t] != edges[i]) ++t;
+        for (std::size_t c = 0; c < f.edge_columns.size(); ++c)
+            counts[f.edge_columns[c]] += f.edge(edges[i], c);
+        for (std::size_t c = 0; c < f.transition_columns.size(); ++c)
+            counts[f.transition_columns[c]] += f.transition(t, c);
     }
-};
+    return counts;
+}
 
-TEST_P(BothAlgorithms, EqualBruteForceEnumeration) {
+TEST(Likelihood, EqualsBruteForceEnumeration) {
     for (unsigned seed : {1u, 2u, 3u}) {
         Case c = make_case(seed);
         ASSERT_GE(c.trips.size(), 5u);
         Likelihood lik(c.graph, c.features, c.trips);
-        const Evaluation ev = lik.evaluate(c.theta, 1, options());
+        const Evaluation ev = lik.evaluate(c.theta, 1);
         ASSERT_FALSE(ev.diverged);
-        // the algorithm asked for is the one that ran
-        EXPECT_EQ(ev.scaled_destinations, GetParam() ? 0u : lik.num_destinations());
 
         double nll = 0;
         Eigen::VectorXd grad = Eigen::VectorXd::Zero(c.theta.size());
         Eigen::VectorXd ec, tc;
         graph::costs(c.features, c.theta, ec, tc);
-        DestinationSolver solver(c.graph);
         for (const auto& trip : c.trips) {
-            solver.backward(ec, tc, trip.edges.back());
-            const double shortest = -solver.log_z(trip.edges.front()) - 1.0;  // a lower bound
+            const auto best = graph::shortest_path(c.graph, ec, tc, graph::EdgeIndex(trip.edges.front()),
+                                                   graph::EdgeIndex(trip.edges.back()));
+            ASSERT_TRUE(best);
             const Enumerated en = enumerate(c.graph, c.features, c.theta, trip.edges.front(),
-                                            trip.edges.back(), shortest);
-            const Eigen::VectorXd obs = path_features(c.graph, c.features, trip.edges);
+                                            trip.edges.back(), best->cost);
+            const Eigen::VectorXd obs = counted_features(c.graph, c.features, trip.edges);
             nll += c.theta.dot(obs) + en.log_z;
             grad += obs - en.expected;
-            EXPECT_NEAR(solver.log_z(trip.edges.front()), en.log_z, 1e-9 * std::abs(en.log_z));
             EXPECT_GT(en.paths, 1000u);  // cycles: far more paths than simple ones
         }
-        EXPECT_NEAR(ev.nll, nll, 1e-8 * std::abs(nll));
+        EXPECT_NEAR(ev.nll, nll, 1e-9 * std::abs(nll));
         for (Eigen::Index j = 0; j < grad.size(); ++j)
-            EXPECT_NEAR(ev.gradient[j], grad[j], 1e-8 * std::max(1.0, grad.cwiseAbs().maxCoeff()))
+            EXPECT_NEAR(ev.gradient[j], grad[j], 1e-9 * std::max(1.0, grad.cwiseAbs().maxCoeff()))
                 << kFeatures[j];
     }
 }
 
-TEST_P(BothAlgorithms, GradientEqualsFiniteDifferences) {
+TEST(Likelihood, GradientEqualsFiniteDifferences) {
     Case c = make_case(4);
     Likelihood lik(c.graph, c.features, c.trips);
-    const Evaluation ev = lik.evaluate(c.theta, 1, options());
+    const Evaluation ev = lik.evaluate(c.theta, 1);
     for (Eigen::Index j = 0; j < c.theta.size(); ++j) {
         const double h = 1e-5 * std::max(1.0, std::abs(c.theta[j]));
         Eigen::VectorXd up = c.theta, down = c.theta;
         up[j] += h;
         down[j] -= h;
-        const double fd =
-            (lik.evaluate(up, 1, options()).nll - lik.evaluate(down, 1, options()).nll) / (2 * h);
+        const double fd = (lik.evaluate(up, 1).nll - lik.evaluate(down, 1).nll) / (2 * h);
         EXPECT_NEAR(ev.gradient[j], fd, 1e-6 * std::max(1.0, std::abs(fd))) << kFeatures[j];
     }
 }
-
-INSTANTIATE_TEST_SUITE_P(Likelihood, BothAlgorithms, ::testing::Bool(),
-                         [](const auto& info) { return info.param ? "SharedLU" : "ScaledPasses"; });
 
 TEST(Likelihood, SameBitsForAnyThreadCount) {
     const graph::RoadGraph g = testing::grid_graph(6, 6, 9);

@@ -8,6 +8,7 @@
 #include "maxent/likelihood.hpp"
 #include "predict/destination.hpp"
 #include "predict/route_model.hpp"
+#include "tests/reference_passes.hpp"
 #include "tests/test_graphs.hpp"
 
 namespace routepref::predict {
@@ -122,19 +123,18 @@ TEST(Destinations, PosteriorEqualsPriorTimesPartitionRatio) {
     std::vector<double> counts(n, 0.0);
     counts[5] = 3, counts[9] = 1;
     const auto prior = DestinationPrior::from_counts(counts, 0.5);
-    DestinationPredictor pred(fx.g, fx.model.edge_cost(), fx.model.transition_cost(), prior);
+    DestinationPredictor pred(fx.g, fx.model.path_sums(), prior);
     // a partial trip A -> ... -> B
     const std::vector<EdgeIndex> partial = {
         EdgeIndex(0), EdgeIndex(fx.g.transition_targets()[fx.g.first_out()[0]])};
     const auto p = pred.posterior(partial);
-    // oracle: the absorbing partition functions Z(B, d) / Z(A, d) from the backward pass
+    // oracle: the absorbing partition functions Z(B, d) / Z(A, d) of independent passes
     std::vector<double> expected(n, 0.0);
     double sum = 0;
-    maxent::DestinationSolver solver(fx.g);
     for (std::uint32_t d = 0; d < n; ++d) {
-        solver.backward(fx.model.edge_cost(), fx.model.transition_cost(), d);
-        expected[d] = std::exp(prior.log_prior[d] + solver.log_z(partial.back().value()) -
-                               solver.log_z(partial.front().value()));
+        const auto ref = testing::reference_passes(fx.g, fx.f, fx.theta, {0}, d);
+        expected[d] = std::exp(prior.log_prior[d] + ref.log_z[partial.back().value()] -
+                               ref.log_z[partial.front().value()]);
         sum += expected[d];
     }
     double total = 0;

@@ -12,6 +12,7 @@
 #include "graph/fingerprint.hpp"
 #include "graph/shortest_path.hpp"
 #include "importers/network.hpp"
+#include "maxent/move_cost.hpp"
 #include "store/database.hpp"
 
 namespace routepref::tools {
@@ -154,8 +155,15 @@ UsableModel load_model(const std::string& db, const std::string& name, const gra
         throw std::runtime_error("model '" + name + "' was trained on network " +
                                  m->network_fingerprint + " (" + m->network_path + "), not on " +
                                  net_path + " (" + fp + "); train it on this network first");
-    return {m->features, Eigen::Map<const Eigen::VectorXd>(
-                             m->weights.data(), static_cast<Eigen::Index>(m->weights.size()))};
+    const json metrics = json::parse(m->metrics_json.empty() ? "{}" : m->metrics_json);
+    return {m->features,
+            Eigen::Map<const Eigen::VectorXd>(m->weights.data(),
+                                              static_cast<Eigen::Index>(m->weights.size())),
+            metrics.value("move_cost", 0.0)};
+}
+
+graph::FeatureMatrices UsableModel::features_on(const graph::RoadGraph& g) const {
+    return maxent::model_features(g, features, move_cost);
 }
 
 }  // namespace routepref::tools

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "graph/features.hpp"
 #include "graph/road_graph.hpp"
 
 namespace routepref::tools {
@@ -48,6 +49,9 @@ std::vector<std::uint32_t> edge_indices(const graph::RoadGraph& g,
 struct UsableModel {
     std::vector<std::string> features;
     Eigen::VectorXd theta;
+    double move_cost = 0;  // charged on every move (maxent/move_cost.hpp); 0 in older models
+    // The model's features on `g`, its move cost included.
+    graph::FeatureMatrices features_on(const graph::RoadGraph& g) const;
 };
 // The network a stored model was trained on (its path as given at training time).
 std::string model_network_path(const std::string& db, const std::string& name);

@@ -121,7 +121,7 @@ int model(const ModelOptions& o) {
     if (o.action == "export" && o.format == "sumo-weights") {
         const graph::RoadGraph g = load_graph(m->network_path, "passenger");
         const UsableModel um = load_model(o.db, o.name, g, m->network_path);
-        const predict::RouteModel model(g, graph::compute_features(g, um.features), um.theta);
+        const predict::RouteModel model(g, um.features_on(g), um.theta);
         if (model.transition_cost().size() && model.transition_cost().maxCoeff() > 0)
             std::cerr
                 << "warning: SUMO weights are per edge; the model's turn costs are left out\n";

@@ -113,19 +113,16 @@ int route(const RouteOptions& o) {
     const Endpoint from = resolve_endpoint(g, o.from, "--from");
     const Endpoint to = resolve_endpoint(g, o.to, "--to");
     // One route engine for both: a learned model, or a one-feature model of time or length.
-    std::vector<std::string> features = {o.cost == "time" ? "travel_time" : "length"};
-    Eigen::VectorXd theta = Eigen::VectorXd::Ones(1);
+    UsableModel m{{o.cost == "time" ? "travel_time" : "length"}, Eigen::VectorXd::Ones(1)};
     std::string cost_type = o.cost;
     if (!o.model.empty()) {
-        UsableModel m = load_model(o.db, o.model, g, net);
-        features = m.features;
-        theta = m.theta;
+        m = load_model(o.db, o.model, g, net);
         cost_type = "model:" + o.model;
     } else if (o.k != 1) {
         throw std::runtime_error(
             "-k needs --model: alternatives come from a model's route distribution");
     }
-    const predict::RouteModel model(g, graph::compute_features(g, features), theta);
+    const predict::RouteModel model(g, m.features_on(g), m.theta);
     std::vector<predict::ScoredRoute> routes;
     if (!o.model.empty()) {
         routes = model.alternatives(from.edge, to.edge, o.k);

@@ -6,6 +6,7 @@
 
 #include "graph/features.hpp"
 #include "graph/fingerprint.hpp"
+#include "maxent/move_cost.hpp"
 #include "maxent/sampler.hpp"
 #include "maxent/trainer.hpp"
 
@@ -49,7 +50,7 @@ std::vector<maxent::Trip> to_trips(const graph::RoadGraph& g,
 SampleSummary sample_into(store::Database& db, const graph::RoadGraph& g, const std::string& net,
                           const Profile& p, std::size_t n, std::uint64_t seed,
                           double min_distance) {
-    const auto f = graph::compute_features(g, p.features);
+    const auto f = maxent::model_features(g, p.features, maxent::convergent_move_cost(g));
     maxent::SampleOptions so;
     so.trips = n;
     so.seed = seed;
@@ -86,7 +87,8 @@ SampleSummary sample_into(store::Database& db, const graph::RoadGraph& g, const 
 store::ModelRow train_into(store::Database& db, const graph::RoadGraph& g, const std::string& net,
                            const std::string& name, const std::vector<std::string>& names,
                            std::optional<double> l2_given, int max_iterations, int threads) {
-    const auto f = graph::compute_features(g, names);
+    const double move_cost = maxent::convergent_move_cost(g);
+    const auto f = maxent::model_features(g, names, move_cost);
     const std::string fp = graph::fingerprint(g);
     const auto train_trips = to_trips(g, db.trips(fp, "train"));
     const auto validation_trips = to_trips(g, db.trips(fp, "validation"));
@@ -132,6 +134,7 @@ store::ModelRow train_into(store::Database& db, const graph::RoadGraph& g, const
                     {"validation_nll_per_trip",
                      v.trips ? json(v.nll / static_cast<double>(v.trips)) : json(nullptr)},
                     {"projected_gradient_norm", result.projected_gradient_norm},
+                    {"move_cost", move_cost},
                     {"l2_grid", grid}};
     store::ModelRow m;
     m.name = name;

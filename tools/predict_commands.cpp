@@ -65,8 +65,8 @@ int destination(const DestinationOptions& o) {
     const std::string net = o.net.empty() ? model_network_path(o.db, o.model) : o.net;
     const graph::RoadGraph g = load_graph(net, "passenger");
     const UsableModel m = load_model(o.db, o.model, g, net);
-    const predict::RouteModel model(g, graph::compute_features(g, m.features), m.theta);
-    predict::DestinationPredictor predictor(g, model.edge_cost(), model.transition_cost(),
+    const predict::RouteModel model(g, m.features_on(g), m.theta);
+    predict::DestinationPredictor predictor(g, model.path_sums(),
                                             prior_from_log(store::Database(o.db), g));
     const auto observed = observed_edges(g, o);
     const auto p = predictor.posterior(observed);
@@ -118,7 +118,7 @@ int eval(const EvalOptions& o) {
     std::cerr << "evaluating '" << o.model << "' on " << test.size() << " " << o.trips
               << " trips ...\n";
 
-    const predict::RouteModel model(g, graph::compute_features(g, m.features), m.theta);
+    const predict::RouteModel model(g, m.features_on(g), m.theta);
     const predict::RouteModel fastest(g, graph::compute_features(g, {"travel_time"}),
                                       Eigen::VectorXd::Ones(1));
     const predict::RouteModel shortest(g, graph::compute_features(g, {"length"}),
@@ -129,7 +129,7 @@ int eval(const EvalOptions& o) {
         predict::evaluate_routes(g, "shortest_distance", predict::most_likely_routes(shortest),
                                  test)};
     const auto prior = prior_from_log(store::Database(o.db), g);
-    predict::DestinationPredictor predictor(g, model.edge_cost(), model.transition_cost(), prior);
+    predict::DestinationPredictor predictor(g, model.path_sums(), prior);
     const auto dests =
         predict::evaluate_destinations(g, predictor, prior, test, {0.2, 0.4, 0.6, 0.8});
 

@@ -15,6 +15,7 @@
 #include "graph/features.hpp"
 #include "graph/fingerprint.hpp"
 #include "maxent/likelihood.hpp"
+#include "maxent/move_cost.hpp"
 #include "maxent/sampler.hpp"
 #include "predict/evaluation.hpp"
 #include "predict/route_model.hpp"
@@ -83,7 +84,9 @@ Simulated simulate_into(store::Database& db, const graph::RoadGraph& g, const Pr
     std::cerr << "sampling " << o.vehicles << " loop-free routes from profile '" << p.name
               << "' ...\n";
     const auto routes =
-        maxent::sample_trips(g, graph::compute_features(g, p.features), weights_of(p), so);
+        maxent::sample_trips(
+            g, maxent::model_features(g, p.features, maxent::convergent_move_cost(g)),
+            weights_of(p), so);
     std::vector<sim::VehiclePlan> plans;
     for (std::size_t i = 0; i < routes.size(); ++i)
         plans.push_back({"veh" + std::to_string(i), edge_ids(g, routes[i].edges),
@@ -219,7 +222,7 @@ ValidationRun run_validation(store::Database& db, const graph::RoadGraph& g, con
 
     if (test.empty()) throw std::runtime_error("no test trips: simulate more vehicles");
     std::cerr << "evaluating on the true routes of " << test.size() << " test trips ...\n";
-    const auto f = graph::compute_features(g, p.features);
+    const auto f = maxent::model_features(g, p.features, maxent::convergent_move_cost(g));
     const predict::RouteModel learned_model(g, f, learned);
     const predict::RouteModel true_model(g, f, truth);
     const predict::RouteModel fastest(g, graph::compute_features(g, {"travel_time"}),
@@ -244,8 +247,7 @@ ValidationRun run_validation(store::Database& db, const graph::RoadGraph& g, con
     const auto prior = prior_from_log(db, g);
     report["destinations"] = json::array();
     try {
-        predict::DestinationPredictor predictor(g, learned_model.edge_cost(),
-                                                learned_model.transition_cost(), prior);
+        predict::DestinationPredictor predictor(g, learned_model.path_sums(), prior);
         for (const auto& d : predict::evaluate_destinations(g, predictor, prior, test, {0.5}))
             report["destinations"].push_back(
                 {{"method", d.method == "model" ? "learned" : d.method},

@@ -1,0 +1,110 @@
+#pragma once
+// G = (I - M)^-1 for the move weights M[k, a] = exp(-cost of the move k -> a): G(k, a) is the
+// summed weight exp(-cost) of every path from edge k to edge a (paths may pass a and come
+// back). One sparse LU of I - M answers every MaxEnt question by triangular solves:
+//   Z(k, d)  = G(k, d) / G(d, d)        (the destination absorbs; column of G, one solve)
+//   G(o, .)  = row o of G               (destination posteriors; one transposed solve)
+// and the forward pass of the likelihood (likelihood.cpp) is one transposed solve too.
+//
+// Why long double. Z(o, d) is exp(-(cost of the o -> d trip)) times a factor >= 1, so a trip
+// whose cost exceeds about 708 underflows a double; real trips on a city network cost that
+// much at ordinary weights. x87 long double has a 15-bit exponent: values down to e^-11355
+// stay normal, so every trip with -log Z below about 11,000 is exact with no rescaling, no
+// per-destination pass and no iteration. The factors are computed in long double as well:
+// a fill entry of the LU is itself a sum over paths and may be far below e^-708.
+//
+// Why this is stable. I - M is a Z-matrix (off-diagonal entries <= 0). It is a nonsingular
+// M-matrix, i.e. the spectral radius of M is below 1 and every Z is finite, exactly when its
+// LU without pivoting (under any symmetric reordering) has only positive pivots (Fiedler and
+// Ptak 1962: all leading principal minors positive). So one factorisation with diagonal
+// pivots both tests convergence and gives factors whose off-diagonal entries are <= 0: the
+// triangular solves of a non-negative right-hand side only ever add non-negative terms, with
+// no cancellation, and every entry of G e_d is accurate to a few units in the last place.
+//
+// Factorisation: Eigen's SparseLU with a COLAMD ordering and diagonal pivots (Porto, 40k
+// edges: 0.2 s, 7 factor entries per edge); the factors are copied out into plain compressed
+// columns because Eigen's supernodal solve is slow on factors this sparse and cannot solve
+// with the transpose of the same factors (see docs/model.md for the measurements).
+#include <Eigen/Core>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "graph/road_graph.hpp"
+
+namespace routepref::maxent {
+
+// Columns of right-hand sides or solutions: rows x width, stored row by row so that one
+// factor entry updates every column at once. Blocks of doubles are the fast path; blocks of
+// long doubles (LongBlock) reach down to e^-11355 (see above and solve()).
+template <typename Scalar>
+class BasicBlock {
+  public:
+    BasicBlock() = default;
+    BasicBlock(std::size_t rows, std::size_t width) { reset(rows, width); }
+    void reset(std::size_t rows, std::size_t width) {  // all zeros
+        m_rows = rows, m_width = width;
+        m_values.assign(rows * width, Scalar(0));
+    }
+    std::size_t rows() const { return m_rows; }
+    std::size_t width() const { return m_width; }
+    Scalar& operator()(std::size_t row, std::size_t col) { return m_values[row * m_width + col]; }
+    Scalar operator()(std::size_t row, std::size_t col) const {
+        return m_values[row * m_width + col];
+    }
+    Scalar* row(std::size_t r) { return m_values.data() + r * m_width; }
+    const Scalar* row(std::size_t r) const { return m_values.data() + r * m_width; }
+
+  private:
+    std::size_t m_rows = 0, m_width = 0;
+    std::vector<Scalar> m_values;
+};
+using Block = BasicBlock<double>;
+using LongBlock = BasicBlock<long double>;
+
+class PathSums {
+  public:
+    // Move costs are transition_cost[t] + edge_cost[target(t)], all >= 0 (throws otherwise).
+    PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_cost,
+             const Eigen::VectorXd& transition_cost);
+
+    // Spectral radius of M below 1 (every pivot positive): G exists and every Z is finite.
+    // When false, nothing else may be called.
+    bool convergent() const { return m_convergent; }
+    // Smallest pivot of the LU, relative to 1 (how close the weights are to divergence).
+    double smallest_pivot() const { return m_smallest_pivot; }
+    std::size_t factor_nonzeros() const {
+        return m_l_row.size() + m_u_row.size() + m_position.size();
+    }
+
+    // x <- G x, i.e. solves (I - M) X = B for every column of x; and x <- G^T x. In doubles
+    // every value below about e^-708 (and every factor entry) is lost to underflow: exact for
+    // the entries that matter as long as the values asked for stay far above that (a trip's
+    // Z above e^-600, see likelihood.cpp); long doubles lose nothing above e^-11355.
+    template <typename Scalar>
+    void solve(BasicBlock<Scalar>& x) const;
+    template <typename Scalar>
+    void solve_transposed(BasicBlock<Scalar>& x) const;
+    // Move weights exp(-cost) per transition.
+    const std::vector<long double>& move_weights() const { return m_weight; }
+
+  private:
+    bool m_convergent = false;
+    double m_smallest_pivot = 0;
+    std::vector<long double> m_weight;
+    // Elimination position of each edge (the fill-reducing symmetric ordering).
+    std::vector<std::uint32_t> m_position;
+    // L (unit lower, strictly lower part) and U (strictly upper part), compressed columns
+    // in elimination positions; U's diagonal apart.
+    std::vector<std::uint32_t> m_l_start, m_l_row, m_u_start, m_u_row;
+    template <typename Scalar>
+    struct Values {
+        std::vector<Scalar> l, u, diag;
+    };
+    Values<long double> m_long;
+    Values<double> m_double;  // the same, rounded
+    template <typename Scalar>
+    const Values<Scalar>& values() const;
+};
+
+}  // namespace routepref::maxent
