@@ -8,7 +8,8 @@
 #include <random>
 
 #include "graph/shortest_path.hpp"
-#include "importers/sumo_net.hpp"
+#include "importers/network.hpp"
+#include "maxent/move_cost.hpp"
 #include "predict/destination.hpp"
 #include "predict/route_model.hpp"
 
@@ -21,14 +22,14 @@ int main(int argc, char** argv) {
     }
     const int queries = argc > 2 ? std::atoi(argv[2]) : 1000;
     importers::Diagnostics diag;
-    const auto g = importers::read_sumo_net(argv[1], {}, diag);
+    const auto g = importers::load_network(argv[1], {"passenger"}, diag);
     const auto comp = graph::strong_components(g);
     std::vector<std::uint32_t> pool;
     for (std::uint32_t e = 0; e < g.num_edges(); ++e)
         if (comp.component[e] == 0) pool.push_back(e);
     const std::vector<std::string> names = {"travel_time", "traffic_light", "class_residential",
                                             "turn_left",   "turn_right",    "turn_uturn"};
-    const auto f = graph::compute_features(g, names);
+    const auto f = maxent::model_features(g, names, maxent::convergent_move_cost(g));
     const predict::RouteModel model(
         g, f, (Eigen::VectorXd(6) << 0.1, 1.0, 0.8, 1.2, 0.4, 3.0).finished());
     predict::DestinationPredictor dest(

@@ -71,6 +71,35 @@ Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatric
             it->second += 1;
     }
     for (auto& [d, dest] : by_destination) m_destinations.push_back(std::move(dest));
+
+    // forward search from every origin, backward from every destination
+    const std::size_t n = graph.num_edges();
+    std::vector<char> from_origin(n, 0), to_destination(n, 0);
+    std::vector<std::uint32_t> stack;
+    for (const auto& dest : m_destinations)
+        for (const auto& [o, count] : dest.origins)
+            if (!from_origin[o]) from_origin[o] = 1, stack.push_back(o);
+    while (!stack.empty()) {
+        const auto k = stack.back();
+        stack.pop_back();
+        for (auto t = graph.first_out()[k]; t < graph.first_out()[k + 1]; ++t) {
+            const auto a = graph.transition_targets()[t];
+            if (!from_origin[a]) from_origin[a] = 1, stack.push_back(a);
+        }
+    }
+    for (const auto& dest : m_destinations)
+        if (!to_destination[dest.edge]) to_destination[dest.edge] = 1, stack.push_back(dest.edge);
+    while (!stack.empty()) {
+        const auto a = stack.back();
+        stack.pop_back();
+        for (auto i = graph.first_in()[a]; i < graph.first_in()[a + 1]; ++i) {
+            const auto k =
+                graph.transition_source(graph::TransitionIndex(graph.in_transitions()[i])).value();
+            if (!to_destination[k]) to_destination[k] = 1, stack.push_back(k);
+        }
+    }
+    m_active.resize(n);
+    for (std::size_t e = 0; e < n; ++e) m_active[e] = from_origin[e] && to_destination[e];
 }
 
 namespace {
@@ -146,14 +175,13 @@ struct Likelihood::BlockSolver {
             y(dest.edge, c) -= static_cast<S>(dest.trips);
         }
         sums.solve_transposed(y);
-        for (std::size_t i = first; i < last; ++i)
-            y(lik.m_destinations[i].edge, i - first) += static_cast<S>(lik.m_destinations[i].trips);
+        // y_d itself would be y_d + N_d, but no move leaves d: n(d, a) = 0
+        for (std::size_t i = first; i < last; ++i) y(lik.m_destinations[i].edge, i - first) = 0;
         for (std::size_t t = 0; t < nt; ++t) {
             const S* ys = y.row(sources[t]);
             const S* za = z.row(targets[t]);
             S sum = 0;
-            for (std::size_t i = first; i < last; ++i)
-                if (sources[t] != lik.m_destinations[i].edge) sum += ys[i - first] * za[i - first];
+            for (std::size_t c = 0; c < cols; ++c) sum += ys[c] * za[c];
             moves[t] = static_cast<double>(sum * weights[t]);
         }
         const auto& f = lik.m_features;
@@ -182,7 +210,7 @@ Evaluation Likelihood::evaluate(const Eigen::VectorXd& theta, int threads) const
     Evaluation result;
     result.trips = m_num_trips;
     result.gradient = Eigen::VectorXd::Zero(k);
-    const PathSums sums(m_graph, edge_cost, transition_cost);  // throws on negative costs
+    const PathSums sums(m_graph, edge_cost, transition_cost, &m_active);  // throws if < 0
     if (!sums.convergent()) {
         result.diverged = true;
         result.nll = std::numeric_limits<double>::infinity();

@@ -15,6 +15,8 @@
 // with no per-destination pass and no iteration. The same factorisation tests convergence:
 // where the weights make cycles too cheap (spectral radius of M >= 1) a pivot is not
 // positive and the evaluation reports divergence at the cost of that one factorisation.
+// Only edges that lie between some origin and some destination take part: a cheap loop in a
+// corner no trip can reach and leave (a clipped extract's exits) does not count.
 #include <Eigen/Core>
 #include <cstdint>
 #include <span>
@@ -74,6 +76,9 @@ class Likelihood {
     std::vector<Destination> m_destinations;
     Eigen::VectorXd m_observed_total;
     std::size_t m_num_trips = 0;
+    // Edges reachable from some trip's origin that can reach some trip's destination: every
+    // path of every trip's Z stays in them (see PathSums' `active`).
+    std::vector<char> m_active;
 };
 
 // Feature counts of one path (edge features of every edge after the first, transition

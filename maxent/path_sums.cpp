@@ -9,7 +9,7 @@
 namespace routepref::maxent {
 
 PathSums::PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_cost,
-                   const Eigen::VectorXd& transition_cost) {
+                   const Eigen::VectorXd& transition_cost, const std::vector<char>* active) {
     if ((edge_cost.array() < 0).any() || (transition_cost.array() < 0).any())
         throw std::invalid_argument("negative costs: weights must keep every cost >= 0");
     const auto n = static_cast<Eigen::Index>(graph.num_edges());
@@ -20,10 +20,11 @@ PathSums::PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_co
     std::vector<Eigen::Triplet<Real>> entries;
     entries.reserve(static_cast<std::size_t>(n) + nt);
     for (Eigen::Index e = 0; e < n; ++e) entries.emplace_back(e, e, Real(1));
-    m_weight.resize(nt);
+    m_weight.assign(nt, Real(0));
     for (std::size_t t = 0; t < nt; ++t) {
         const auto k =
             graph.transition_source(graph::TransitionIndex(static_cast<std::uint32_t>(t))).value();
+        if (active && !((*active)[k] && (*active)[targets[t]])) continue;  // weight 0
         m_weight[t] = std::exp(-(static_cast<Real>(transition_cost[t]) +
                                  static_cast<Real>(edge_cost[targets[t]])));
         entries.emplace_back(k, targets[t], -m_weight[t]);
@@ -169,12 +170,17 @@ void solve_lt(const Index& start, const Index& row, const std::vector<S>& value,
     }
 }
 
-// Rows of `x` in elimination order, padded to W columns.
+// Rows of `x` in elimination order, padded to W columns, in a buffer reused by the thread.
 template <std::size_t W, typename S>
-std::vector<S> gather(const Index& position, const BasicBlock<S>& x) {
-    std::vector<S> out(x.rows() * W, S(0));
-    for (std::size_t i = 0; i < x.rows(); ++i)
-        std::copy(x.row(i), x.row(i) + x.width(), out.data() + std::size_t{position[i]} * W);
+std::vector<S>& gather(const Index& position, const BasicBlock<S>& x) {
+    thread_local std::vector<S> out;
+    out.resize(x.rows() * W);
+    const std::size_t w = x.width();
+    for (std::size_t i = 0; i < x.rows(); ++i) {
+        S* to = out.data() + std::size_t{position[i]} * W;
+        std::copy(x.row(i), x.row(i) + w, to);
+        std::fill(to + w, to + W, S(0));
+    }
     return out;
 }
 
@@ -191,7 +197,7 @@ template <typename S, typename Solve>
 void by_width(BasicBlock<S>& x, const Index& position, Solve&& solve) {
     const std::size_t n = x.rows();
     auto run = [&]<std::size_t W>(std::integral_constant<std::size_t, W>) {
-        auto work = gather<W>(position, x);
+        auto& work = gather<W>(position, x);
         solve(std::integral_constant<std::size_t, W>{}, work.data(), n);
         scatter<W>(position, work, x);
     };

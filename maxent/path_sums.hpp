@@ -65,8 +65,11 @@ using LongBlock = BasicBlock<long double>;
 class PathSums {
   public:
     // Move costs are transition_cost[t] + edge_cost[target(t)], all >= 0 (throws otherwise).
+    // With `active` (one flag per edge), only moves between active edges count: G is then
+    // that of the active part, exact for every origin and destination whose paths stay in
+    // it, and cycles elsewhere (a loop the paths can never reach) cannot make it diverge.
     PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_cost,
-             const Eigen::VectorXd& transition_cost);
+             const Eigen::VectorXd& transition_cost, const std::vector<char>* active = nullptr);
 
     // Spectral radius of M below 1 (every pivot positive): G exists and every Z is finite.
     // When false, nothing else may be called.

@@ -44,6 +44,9 @@ set_tests_properties(cli.malformed_net_message PROPERTIES
 routepref_test(maxent_test maxent_test.cpp)
 target_link_libraries(maxent_test PRIVATE routepref_maxent)
 
+routepref_test(path_sums_test path_sums_test.cpp)
+target_link_libraries(path_sums_test PRIVATE routepref_maxent)
+
 routepref_test(recovery_test recovery_test.cpp)
 target_link_libraries(recovery_test PRIVATE routepref_maxent routepref_importers)
 

@@ -1,0 +1,133 @@
+// PathSums against dense linear algebra: G = (I - M)^-1 from Eigen's dense LU, and the
+// convergence test (every pivot positive) against the spectral radius from Eigen's
+// eigenvalue solver; the move cost against the spectral radius of the transition matrix.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+
+#include "maxent/move_cost.hpp"
+#include "maxent/path_sums.hpp"
+#include "tests/test_graphs.hpp"
+
+namespace routepref::maxent {
+namespace {
+
+const std::vector<std::string> kFeatures = {"travel_time", "length", "turn_left", "turn_right",
+                                            "turn_uturn"};
+
+Eigen::MatrixXd dense_m(const graph::RoadGraph& g, const Eigen::VectorXd& ec,
+                        const Eigen::VectorXd& tc) {
+    const auto n = static_cast<Eigen::Index>(g.num_edges());
+    Eigen::MatrixXd m = Eigen::MatrixXd::Zero(n, n);
+    for (std::uint32_t k = 0; k < g.num_edges(); ++k)
+        for (auto t = g.first_out()[k]; t < g.first_out()[k + 1]; ++t) {
+            const auto a = g.transition_targets()[t];
+            m(k, a) += std::exp(-(tc[t] + ec[a]));
+        }
+    return m;
+}
+
+double spectral_radius(const Eigen::MatrixXd& m) {
+    return Eigen::EigenSolver<Eigen::MatrixXd>(m, false).eigenvalues().cwiseAbs().maxCoeff();
+}
+
+template <typename Scalar>
+void expect_equals_dense_inverse(std::size_t width) {
+    const auto g = testing::grid_graph(3, 4, 11);
+    const auto f = graph::compute_features(g, kFeatures);
+    const Eigen::VectorXd theta = (Eigen::VectorXd(5) << 0.2, 0.003, 0.8, 0.4, 1.5).finished();
+    Eigen::VectorXd ec, tc;
+    graph::costs(f, theta, ec, tc);
+    const PathSums sums(g, ec, tc);
+    ASSERT_TRUE(sums.convergent());
+    const auto n = static_cast<Eigen::Index>(g.num_edges());
+    const Eigen::MatrixXd inverse =
+        (Eigen::MatrixXd::Identity(n, n) - dense_m(g, ec, tc)).partialPivLu().inverse();
+    BasicBlock<Scalar> col(g.num_edges(), width), row(g.num_edges(), width);
+    const std::size_t nn = g.num_edges();
+    auto col_of = [&](std::size_t c) { return (3 * c + 1) % nn; };
+    auto row_of = [&](std::size_t c) { return (5 * c + 2) % nn; };
+    for (std::size_t c = 0; c < width; ++c) {
+        col(col_of(c), c) = 1;
+        row(row_of(c), c) = 1;
+    }
+    sums.solve(col);
+    sums.solve_transposed(row);
+    for (std::size_t c = 0; c < width; ++c)
+        for (Eigen::Index k = 0; k < n; ++k) {
+            const double g_col = inverse(k, static_cast<Eigen::Index>(col_of(c)));
+            const double g_row = inverse(static_cast<Eigen::Index>(row_of(c)), k);
+            // relative, but doubles may lose what is below the smallest normal double
+            EXPECT_NEAR(static_cast<double>(col(k, c)), g_col, 1e-12 * std::abs(g_col) + 1e-300);
+            EXPECT_NEAR(static_cast<double>(row(k, c)), g_row, 1e-12 * std::abs(g_row) + 1e-300);
+        }
+}
+
+TEST(PathSums, SolvesEqualTheDenseInverseForEveryBlockWidth) {
+    for (std::size_t width : {1u, 2u, 3u, 8u}) {
+        expect_equals_dense_inverse<double>(width);
+        expect_equals_dense_inverse<long double>(width);
+    }
+}
+
+TEST(PathSums, ConvergentExactlyWhenTheSpectralRadiusIsBelowOne) {
+    // every movement of the grid allowed (U-turns too): small weights make cycles free
+    const auto g = testing::grid_graph(3, 3, 5);
+    const auto f = graph::compute_features(g, kFeatures);
+    const Eigen::VectorXd base = (Eigen::VectorXd(5) << 0.05, 0.001, 0.3, 0.2, 0.5).finished();
+    int below = 0, above = 0;
+    for (double s = 0.02; s < 3; s *= 1.15) {
+        Eigen::VectorXd ec, tc;
+        graph::costs(f, base * s, ec, tc);
+        const double rho = spectral_radius(dense_m(g, ec, tc));
+        if (std::abs(rho - 1) < 1e-6) continue;  // too close to call in floating point
+        const PathSums sums(g, ec, tc);
+        EXPECT_EQ(sums.convergent(), rho < 1) << "scale " << s << " rho " << rho;
+        (rho < 1 ? below : above) += 1;
+    }
+    EXPECT_GT(below, 3);  // the sweep crosses the boundary
+    EXPECT_GT(above, 3);
+}
+
+TEST(PathSums, EdgesOutsideTheActivePartCannotMakeItDiverge) {
+    const auto g = testing::grid_graph(2, 3, 7);
+    const auto f = graph::compute_features(g, kFeatures);
+    Eigen::VectorXd ec, tc;
+    graph::costs(f, Eigen::VectorXd::Constant(5, 1e-4), ec, tc);  // every cycle almost free
+    EXPECT_FALSE(PathSums(g, ec, tc).convergent());
+    // keep one edge and its reverse: their loop a -> b -> a costs 2e-4 per lap, unless the
+    // U-turns are dropped with the other edges; a single edge has no cycle at all
+    std::vector<char> active(g.num_edges(), 0);
+    active[0] = 1;
+    const PathSums one(g, ec, tc, &active);
+    EXPECT_TRUE(one.convergent());
+    LongBlock x(g.num_edges(), 1);
+    x(0, 0) = 1;
+    one.solve(x);
+    EXPECT_EQ(x(0, 0), 1.0L);  // G(0, 0) = 1: no path leaves edge 0 and comes back
+}
+
+TEST(MoveCost, BoundsTheSpectralRadiusForEveryWeight) {
+    for (unsigned seed : {1u, 2u}) {
+        const auto g = testing::grid_graph(3, 4, seed);
+        auto f = maxent::model_features(g, kFeatures, maxent::convergent_move_cost(g));
+        // rho of the 0/1 transition matrix, from the eigenvalues
+        Eigen::VectorXd zero_e = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(g.num_edges()));
+        Eigen::VectorXd zero_t =
+            Eigen::VectorXd::Zero(static_cast<Eigen::Index>(g.num_transitions()));
+        const double rho_a = spectral_radius(dense_m(g, zero_e, zero_t));
+        ASSERT_GT(rho_a, 1);
+        EXPECT_GE(f.move_cost, std::log(rho_a) + 0.1 - 1e-9);
+        EXPECT_LE(f.move_cost, std::log(rho_a) + 0.1 + 0.01);  // and not much more
+        // theta = 0, the worst case: rho(M) = exp(-move cost) rho(A) <= exp(-0.1)
+        Eigen::VectorXd ec, tc;
+        graph::costs(f, Eigen::VectorXd::Zero(5), ec, tc);
+        EXPECT_LE(spectral_radius(dense_m(g, ec, tc)), std::exp(-0.1) + 1e-9);
+        EXPECT_TRUE(PathSums(g, ec, tc).convergent());
+    }
+}
+
+}  // namespace
+}  // namespace routepref::maxent
