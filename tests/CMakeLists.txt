@@ -121,6 +121,11 @@ add_test(NAME cli.trace_pipeline COMMAND ${PROJECT_SOURCE_DIR}/tests/trace_pipel
   ${PROJECT_SOURCE_DIR}/tests/fixtures)
 set_tests_properties(cli.trace_pipeline PROPERTIES PASS_REGULAR_EXPRESSION "trace pipeline ok")
 
+add_test(NAME cli.porto_real_trips COMMAND ${PROJECT_SOURCE_DIR}/tests/porto_real_trips.sh ${RP}
+  ${PROJECT_SOURCE_DIR}/../shared)
+set_tests_properties(cli.porto_real_trips PROPERTIES
+  PASS_REGULAR_EXPRESSION "porto real trips (ok|skipped)")
+
 # the only test binary that links libsumo (through routepref_sim)
 routepref_test(sim_harness_test sim_harness_test.cpp)
 target_link_libraries(sim_harness_test PRIVATE routepref_sim pugixml::pugixml)

@@ -6,6 +6,8 @@
 #include <iomanip>
 #include <iostream>
 
+#include "importers/network.hpp"
+#include "maxent/move_cost.hpp"
 #include "maxent/sampler.hpp"
 #include "maxent/trainer.hpp"
 #include "tests/drt_profile.hpp"
@@ -42,6 +44,46 @@ TEST(Recovery, DrtNetworkTwoThousandTrips) {
     std::cerr << "held-out NLL per trip: learned " << learned_nll << ", truth " << truth_nll
               << "\n";
     EXPECT_LE(learned_nll, truth_nll * 1.01);
+}
+
+// The profile of issue 12: time and left turns only. On real networks its cycles of
+// sub-metre edges cost almost nothing, so without the move cost Z is infinite; with it the
+// profile samples and is learned back.
+void expect_cheap_cycle_profile_recovered(const graph::RoadGraph& g, std::size_t n_trips) {
+    const std::vector<std::string> names = {"travel_time", "turn_left"};
+    const Eigen::VectorXd truth = (Eigen::VectorXd(2) << 0.1, 1.0).finished();
+    SampleOptions so;
+    so.trips = n_trips;
+    so.seed = 3;
+    so.min_distance_m = 300;
+    EXPECT_THROW(sample_trips(g, graph::compute_features(g, names), truth, so),
+                 std::runtime_error);
+    const auto f = model_features(g, names, convergent_move_cost(g));
+    const auto trips = sample_trips(g, f, truth, so);
+    const std::size_t n_train = n_trips * 4 / 5;
+    const Likelihood lik(g, f, {trips.begin(), trips.begin() + static_cast<long>(n_train)});
+    TrainOptions to;
+    const TrainResult r = train(lik, to);
+    EXPECT_EQ(r.status, TrainStatus::converged) << r.message;
+    const double cosine = r.theta.dot(truth) / (r.theta.norm() * truth.norm());
+    std::cerr << "move cost " << f.move_cost << ", learned " << r.theta.transpose()
+              << ", cosine " << cosine << "\n";
+    EXPECT_GE(cosine, 0.99);
+}
+
+TEST(Recovery, TimeAndLeftTurnsOnDrtThanksToTheMoveCost) {
+    ASSERT_TRUE(std::filesystem::exists(testing::kDrtNet)) << "run scripts/setup.sh";
+    expect_cheap_cycle_profile_recovered(testing::drt_graph(), 2000);
+}
+
+TEST(Recovery, TimeAndLeftTurnsOnPortoThanksToTheMoveCost) {
+    const std::string net = std::string(ROUTEPREF_SHARED_DIR) + "/data/porto/porto_drive.osm.pbf";
+    if (!std::filesystem::exists(net)) {
+        if (std::getenv("CI")) FAIL() << net << " is missing (CI always has ../shared)";
+        GTEST_SKIP() << net << " not found";
+    }
+    importers::Diagnostics diag;
+    expect_cheap_cycle_profile_recovered(importers::load_network(net, {"passenger"}, diag), 1000);
 }
 
 }  // namespace

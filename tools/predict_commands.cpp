@@ -144,13 +144,15 @@ int eval(const EvalOptions& o) {
              {"distance_match", r.distance_match},
              {"share_90", r.share_90},
              {"exact", r.exact},
-             {"nll_per_trip", r.nll_per_trip ? json(*r.nll_per_trip) : json(nullptr)}});
+             {"nll_per_trip", r.nll_per_trip ? json(*r.nll_per_trip) : json(nullptr)},
+             {"trips", r.trips}});
     for (const auto& d : dests)
         out["destinations"].push_back({{"method", d.method},
                                        {"fraction", d.fraction},
                                        {"top1", d.top1},
                                        {"top5", d.top5},
-                                       {"mean_error_m", d.mean_error_m}});
+                                       {"mean_error_m", d.mean_error_m},
+                                       {"trips", d.trips}});
     if (!o.out.empty()) {
         std::ofstream file(o.out);
         file << out.dump(2) << "\n";
