@@ -3,8 +3,7 @@
 # GPS every 1 s with 5 m noise: DRT (Berlin-Adlershof, 2000 trips), Braunschweig (SUMO's bs3d
 # game network, signal program rebuilt, 1000 trips) and SUMO's netconvert of the Porto OSM
 # extract (1000 trips, origin and destination at most 1.2 km apart, l2 fixed at 0, at most 100
-# iterations: longer trips push Z(o, d) below 1e-280, where the slow scaled passes take over;
-# needs ../shared/data).
+# iterations, as in the runs reported before the move cost; needs ../shared/data).
 # Reports in build/bench-out/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
