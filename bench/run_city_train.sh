@@ -14,7 +14,7 @@ R=$(realpath build/release/tools/routepref)
 D=../shared/data/porto
 timed() {  # LABEL COMMAND...
   local label=$1; shift
-  /usr/bin/time -f "$label: %e s, %M KB peak" "$@" 2> >(grep -E "^$label:|warning" >&2)
+  /usr/bin/time -f "$label: %e s, %M KB peak" "$@" 2> >(grep -F -e "$label:" -e warning >&2)
 }
 db=$out/city_porto_osm.db; rm -f "$db"*
 $R traces import "$D/trips_dev.csv" --db "$db" > /dev/null 2>&1

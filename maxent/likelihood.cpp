@@ -114,13 +114,17 @@ namespace {
 // fixed blocks of kBlock right-hand sides and the blocks' sums added in block order, so the
 // arithmetic does not depend on the thread count.
 //
-// Precision. A block is solved in doubles first. Entries below e^-708 are then lost, which
-// is harmless while every origin's Z is above kSafeZ: a lost z_a < e^-708 could only matter
-// in n(k,a) = y_k m z_a if y_k > e^700 relative to the origin's 1/z_o, i.e. if some z_o were
-// below e^-700. Where an origin's Z is below kSafeZ (long or costly trips) the block is
-// solved again in long double, exact down to e^-11355.
+// Precision. A block is solved in doubles first, for s z with s = 2^797 (about 1e240): the
+// right-hand side is s e_d and the forward one p0 / (s z) - (N_d / s) e_d, so n(k, a) and the
+// NLL are unchanged. Values of s z below 1e-308 are then lost, which is harmless while every
+// origin's s z is above kSafeZ (z_o above about 1e-490): a lost s z_a could only matter in
+// n(k,a) = y_k m z_a if y_k exceeded 1e308 relative to 1/(s z_o). (With s, a factor entry
+// lost to underflow would no longer be negligible, so s = 1 unless the double copy of the
+// factors is complete.) Where an origin's Z is smaller (long or costly trips) the block is
+// solved again in long double with s = 1, exact down to e^-11355.
 constexpr std::size_t kBlock = 8;
 constexpr double kSafeZ = 1e-250;
+constexpr double kDoubleShift = 0x1p797;
 
 struct BlockResult {
     bool in_range = true;    // every origin's Z is above the scalar type's safe limit
@@ -149,30 +153,34 @@ struct Likelihood::BlockSolver {
           weights(s.move_weights().begin(), s.move_weights().end()),
           moves(src.size()) {}
 
-    // Solves destinations [first, last); in_range false if S cannot represent them safely.
-    BlockResult run(std::size_t first, std::size_t last, S safe_z) {
+    // Solves destinations [first, last) for `shift` z; in_range false if S cannot represent
+    // them safely (an origin's shift z at or below safe_z).
+    BlockResult run(std::size_t first, std::size_t last, S shift, S safe_z) {
         const std::size_t n = lik.m_graph.num_edges(), nt = sources.size();
         const auto targets = lik.m_graph.transition_targets();
         const std::size_t cols = last - first;
         BlockResult r;
         z.reset(n, cols);
-        for (std::size_t i = first; i < last; ++i) z(lik.m_destinations[i].edge, i - first) = 1;
+        for (std::size_t i = first; i < last; ++i)
+            z(lik.m_destinations[i].edge, i - first) = shift;
         sums.solve(z);
+        const double log_shift = static_cast<double>(std::log(shift));
         y.reset(n, cols);
         for (std::size_t i = first; i < last; ++i) {
             const std::size_t c = i - first;
             const Destination& dest = lik.m_destinations[i];
-            const S gdd = z(dest.edge, c);
+            const S gdd = z(dest.edge, c) / shift;  // G_dd >= 1
             if (!(gdd >= 1) || !std::isfinite(gdd)) return {false, 0, {}};
-            for (std::size_t e = 0; e < n; ++e) z(e, c) /= gdd;
+            const S to_z = 1 / gdd;
+            for (std::size_t e = 0; e < n; ++e) z(e, c) *= to_z;  // now shift * Z(e, d)
             r.nll += theta.dot(dest.observed) + lik.m_features.move_cost * dest.moves;
             for (const auto& [o, count] : dest.origins) {
                 const S zo = z(o, c);
                 if (!(zo > safe_z) || !std::isfinite(zo)) return {false, 0, {}};
                 y(o, c) += static_cast<S>(count) / zo;
-                r.nll += count * static_cast<double>(std::log(zo));
+                r.nll += count * (static_cast<double>(std::log(zo)) - log_shift);
             }
-            y(dest.edge, c) -= static_cast<S>(dest.trips);
+            y(dest.edge, c) -= static_cast<S>(dest.trips) / shift;
         }
         sums.solve_transposed(y);
         // y_d itself would be y_d + N_d, but no move leaves d: n(d, a) = 0
@@ -198,6 +206,8 @@ struct Likelihood::BlockSolver {
         }
         for (std::size_t i = first; i < last; ++i) r.counts += lik.m_destinations[i].observed;
         r.counts -= expected;
+        // near the edge of the convergent region G itself is huge and y may overflow
+        if (!r.counts.allFinite() || !std::isfinite(r.nll)) return {false, 0, {}};
         return r;
     }
 };
@@ -235,11 +245,12 @@ Evaluation Likelihood::evaluate(const Eigen::VectorXd& theta, int threads) const
 #pragma omp for schedule(dynamic, 1)
         for (std::size_t b = 0; b < n_blocks; ++b) {
             const std::size_t first = b * kBlock, last = std::min(nd, first + kBlock);
-            blocks[b] = fast.run(first, last, kSafeZ);
+            blocks[b] = fast.run(first, last, sums.double_factors_complete() ? kDoubleShift : 1.0,
+                                 kSafeZ);
             if (blocks[b].in_range) continue;
             extended[b] = 1;
             if (!wide) wide = std::make_unique<BlockSolver<long double>>(*this, sums, theta, sources);
-            blocks[b] = wide->run(first, last, std::numeric_limits<long double>::min());
+            blocks[b] = wide->run(first, last, 1.0L, std::numeric_limits<long double>::min());
         }
     }
     result.factor_nonzeros = sums.factor_nonzeros();

@@ -51,8 +51,7 @@ PathSums::PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_co
     const auto& u_store = lu.matrixU().m_mapU;
     using LIterator = std::decay_t<decltype(l_store)>::InnerIterator;
     using UIterator = std::decay_t<decltype(u_store)>::InnerIterator;
-    auto& diag = m_long.diag;
-    diag.assign(static_cast<std::size_t>(n), Real(0));
+    std::vector<Real> diag(static_cast<std::size_t>(n), Real(0));
     m_l_start.assign(1, 0);
     m_u_start.assign(1, 0);
     Real smallest = Real(1);
@@ -83,9 +82,15 @@ PathSums::PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_co
     }
     m_smallest_pivot = static_cast<double>(smallest);
     m_convergent = positive;
+    auto complete = [](const std::vector<Real>& v) {
+        return std::all_of(v.begin(), v.end(), [](Real x) { return x == 0 || std::abs(x) >= 1e-300L; });
+    };
+    m_double_complete = complete(m_long.l) && complete(m_long.u);
     m_double.l.assign(m_long.l.begin(), m_long.l.end());
     m_double.u.assign(m_long.u.begin(), m_long.u.end());
-    m_double.diag.assign(diag.begin(), diag.end());
+    m_long.inverse_diag.resize(diag.size());
+    for (std::size_t j = 0; j < diag.size(); ++j) m_long.inverse_diag[j] = 1 / diag[j];
+    m_double.inverse_diag.assign(m_long.inverse_diag.begin(), m_long.inverse_diag.end());
 }
 
 template <>
@@ -123,12 +128,12 @@ void solve_l(const Index& start, const Index& row, const std::vector<S>& value, 
 
 template <std::size_t W, typename S>
 void solve_u(const Index& start, const Index& row, const std::vector<S>& value,
-             const std::vector<S>& diag, S* x, std::size_t n) {
+             const std::vector<S>& inverse_diag, S* x, std::size_t n) {
     for (std::size_t j = n; j-- > 0;) {
         S xj[W];
         bool zero = true;
         for (std::size_t c = 0; c < W; ++c)
-            x[j * W + c] = xj[c] = x[j * W + c] / diag[j], zero = zero && xj[c] == 0;
+            x[j * W + c] = xj[c] = x[j * W + c] * inverse_diag[j], zero = zero && xj[c] == 0;
         if (zero) continue;
         for (auto p = start[j]; p < start[j + 1]; ++p) {
             S* xi = x + std::size_t{row[p]} * W;
@@ -141,7 +146,7 @@ void solve_u(const Index& start, const Index& row, const std::vector<S>& value,
 // U^T x = b: U^T is lower; row j of U^T is column j of U.
 template <std::size_t W, typename S>
 void solve_ut(const Index& start, const Index& row, const std::vector<S>& value,
-              const std::vector<S>& diag, S* x, std::size_t n) {
+              const std::vector<S>& inverse_diag, S* x, std::size_t n) {
     for (std::size_t j = 0; j < n; ++j) {
         S acc[W];
         for (std::size_t c = 0; c < W; ++c) acc[c] = x[j * W + c];
@@ -150,7 +155,7 @@ void solve_ut(const Index& start, const Index& row, const std::vector<S>& value,
             const S v = value[p];
             for (std::size_t c = 0; c < W; ++c) acc[c] -= v * xi[c];
         }
-        for (std::size_t c = 0; c < W; ++c) x[j * W + c] = acc[c] / diag[j];
+        for (std::size_t c = 0; c < W; ++c) x[j * W + c] = acc[c] * inverse_diag[j];
     }
 }
 
@@ -220,7 +225,7 @@ void PathSums::solve(BasicBlock<S>& x) const {
     by_width(x, m_position, [&]<std::size_t W>(std::integral_constant<std::size_t, W>, S* work,
                                                 std::size_t n) {
         solve_l<W>(m_l_start, m_l_row, v.l, work, n);
-        solve_u<W>(m_u_start, m_u_row, v.u, v.diag, work, n);
+        solve_u<W>(m_u_start, m_u_row, v.u, v.inverse_diag, work, n);
     });
 }
 
@@ -229,7 +234,7 @@ void PathSums::solve_transposed(BasicBlock<S>& x) const {
     const auto& v = values<S>();
     by_width(x, m_position, [&]<std::size_t W>(std::integral_constant<std::size_t, W>, S* work,
                                                 std::size_t n) {
-        solve_ut<W>(m_u_start, m_u_row, v.u, v.diag, work, n);
+        solve_ut<W>(m_u_start, m_u_row, v.u, v.inverse_diag, work, n);
         solve_lt<W>(m_l_start, m_l_row, v.l, work, n);
     });
 }

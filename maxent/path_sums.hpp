@@ -76,6 +76,9 @@ class PathSums {
     bool convergent() const { return m_convergent; }
     // Smallest pivot of the LU, relative to 1 (how close the weights are to divergence).
     double smallest_pivot() const { return m_smallest_pivot; }
+    // Every factor entry is far above the double underflow limit (1e-300), so the double
+    // copy lost nothing: solves in doubles lose only values of the solution below e^-708.
+    bool double_factors_complete() const { return m_double_complete; }
     std::size_t factor_nonzeros() const {
         return m_l_row.size() + m_u_row.size() + m_position.size();
     }
@@ -93,6 +96,7 @@ class PathSums {
 
   private:
     bool m_convergent = false;
+    bool m_double_complete = false;
     double m_smallest_pivot = 0;
     std::vector<long double> m_weight;
     // Elimination position of each edge (the fill-reducing symmetric ordering).
@@ -102,7 +106,7 @@ class PathSums {
     std::vector<std::uint32_t> m_l_start, m_l_row, m_u_start, m_u_row;
     template <typename Scalar>
     struct Values {
-        std::vector<Scalar> l, u, diag;
+        std::vector<Scalar> l, u, inverse_diag;  // U's diagonal inverted: x87 divides slowly
     };
     Values<long double> m_long;
     Values<double> m_double;  // the same, rounded
