@@ -7,6 +7,7 @@
 #include <iomanip>
 #include <limits>
 #include <ostream>
+#include <sstream>
 
 namespace routepref::maxent {
 
@@ -163,7 +164,8 @@ TrainResult train(const Likelihood& likelihood, const TrainOptions& options) {
     LBFGSpp::LBFGSBParam<double> param;
     param.epsilon = options.epsilon;
     param.epsilon_rel = 0;
-    param.past = 0;  // no objective-change exit: "converged" means a small projected gradient
+    param.past = options.relative_decrease > 0 ? 1 : 0;
+    param.delta = options.relative_decrease;
     param.max_iterations = options.max_iterations;
     param.max_linesearch = 40;
     LBFGSpp::LBFGSBSolver<double, GuardedLineSearch> solver(param);
@@ -180,6 +182,13 @@ TrainResult train(const Likelihood& likelihood, const TrainOptions& options) {
             result.message = "the objective is not finite at the end";
         } else if (result.projected_gradient_norm <= options.epsilon) {
             result.status = TrainStatus::converged;
+        } else if (result.iterations < options.max_iterations) {
+            result.status = TrainStatus::converged;
+            std::ostringstream m;
+            m << "the loss fell by less than " << options.relative_decrease
+              << " (relative) in the last iteration; projected gradient "
+              << result.projected_gradient_norm;
+            result.message = m.str();
         } else {
             result.status = TrainStatus::iteration_limit;
             result.message = "stopped after " + std::to_string(result.iterations) +

@@ -27,6 +27,10 @@ struct TrainOptions {
     double l2 = 0;  // lambda, in theta units, on the summed NLL
     int max_iterations = 200;
     double epsilon = 1e-6;  // projected gradient norm (of the per-trip loss, in u) at convergence
+    // or: the loss fell by less than this, relative, in one iteration (L-BFGS-B's usual
+    // "factr" test; scipy's default is 2.2e-9). Near the optimum of a flat valley the
+    // gradient test alone spends its last dozen iterations on digits nobody reads.
+    double relative_decrease = 1e-10;
     int threads = 0;
     std::ostream* progress = nullptr;  // iteration, loss, gradient norm, seconds
     // Where to start (theta, e.g. the optimum of a neighbouring l2); empty: every feature
