@@ -104,19 +104,27 @@ const PathSums::Values<double>& PathSums::values<double>() const {
 
 namespace {
 
-// The four triangular solves on compressed columns, in place on a block of W columns (row-major).
+// The triangular solves on compressed columns, in place on a block of W columns (row-major).
 // L is unit lower, U upper with its diagonal apart; both in elimination positions. Each kernel
 // copies the row it is working on into locals first: rows of the same block may alias, and
 // through memory every update would wait for the last store.
 using Index = std::vector<std::uint32_t>;
 
-template <std::size_t W, typename S>
-void solve_l(const Index& start, const Index& row, const std::vector<S>& value, S* x,
-             std::size_t n) {
-    for (std::size_t j = 0; j < n; ++j) {
+// Column-oriented ("axpy") substitution: L x = b going forward (unit diagonal: no pivots
+// given), U x = b going backward (each x_j scaled by U's inverted pivot when it is final).
+// Direction and scaling are template arguments, so the inner loops carry no branch.
+template <std::size_t W, bool Forward, bool Scaled, typename S>
+void substitute_columns(const Index& start, const Index& row, const std::vector<S>& value,
+                        const std::vector<S>& inverse_diag, S* x, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t j = Forward ? i : n - 1 - i;
         S xj[W];
-        bool zero = true;  // right-hand sides are sparse: most early columns stay zero
-        for (std::size_t c = 0; c < W; ++c) xj[c] = x[j * W + c], zero = zero && xj[c] == 0;
+        bool zero = true;  // right-hand sides are sparse: many columns stay zero
+        for (std::size_t c = 0; c < W; ++c) {
+            if constexpr (Scaled) x[j * W + c] *= inverse_diag[j];
+            xj[c] = x[j * W + c];
+            zero = zero && xj[c] == 0;
+        }
         if (zero) continue;
         for (auto p = start[j]; p < start[j + 1]; ++p) {
             S* xi = x + std::size_t{row[p]} * W;
@@ -126,28 +134,14 @@ void solve_l(const Index& start, const Index& row, const std::vector<S>& value, 
     }
 }
 
-template <std::size_t W, typename S>
-void solve_u(const Index& start, const Index& row, const std::vector<S>& value,
-             const std::vector<S>& inverse_diag, S* x, std::size_t n) {
-    for (std::size_t j = n; j-- > 0;) {
-        S xj[W];
-        bool zero = true;
-        for (std::size_t c = 0; c < W; ++c)
-            x[j * W + c] = xj[c] = x[j * W + c] * inverse_diag[j], zero = zero && xj[c] == 0;
-        if (zero) continue;
-        for (auto p = start[j]; p < start[j + 1]; ++p) {
-            S* xi = x + std::size_t{row[p]} * W;
-            const S v = value[p];
-            for (std::size_t c = 0; c < W; ++c) xi[c] -= v * xj[c];
-        }
-    }
-}
-
-// U^T x = b: U^T is lower; row j of U^T is column j of U.
-template <std::size_t W, typename S>
-void solve_ut(const Index& start, const Index& row, const std::vector<S>& value,
-              const std::vector<S>& inverse_diag, S* x, std::size_t n) {
-    for (std::size_t j = 0; j < n; ++j) {
+// Row-oriented ("dot") substitution with the transposed factors: column j of U is row j of
+// U^T (U^T x = b going forward, then scaled by the inverted pivot), column j of L is row j of
+// L^T (L^T x = b going backward, unit diagonal).
+template <std::size_t W, bool Forward, bool Scaled, typename S>
+void substitute_rows(const Index& start, const Index& row, const std::vector<S>& value,
+                     const std::vector<S>& inverse_diag, S* x, std::size_t n) {
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t j = Forward ? i : n - 1 - i;
         S acc[W];
         for (std::size_t c = 0; c < W; ++c) acc[c] = x[j * W + c];
         for (auto p = start[j]; p < start[j + 1]; ++p) {
@@ -155,23 +149,10 @@ void solve_ut(const Index& start, const Index& row, const std::vector<S>& value,
             const S v = value[p];
             for (std::size_t c = 0; c < W; ++c) acc[c] -= v * xi[c];
         }
-        for (std::size_t c = 0; c < W; ++c) x[j * W + c] = acc[c] * inverse_diag[j];
-    }
-}
-
-// L^T x = b: unit upper; row j of L^T is column j of L.
-template <std::size_t W, typename S>
-void solve_lt(const Index& start, const Index& row, const std::vector<S>& value, S* x,
-              std::size_t n) {
-    for (std::size_t j = n; j-- > 0;) {
-        S acc[W];
-        for (std::size_t c = 0; c < W; ++c) acc[c] = x[j * W + c];
-        for (auto p = start[j]; p < start[j + 1]; ++p) {
-            const S* xi = x + std::size_t{row[p]} * W;
-            const S v = value[p];
-            for (std::size_t c = 0; c < W; ++c) acc[c] -= v * xi[c];
+        for (std::size_t c = 0; c < W; ++c) {
+            if constexpr (Scaled) acc[c] *= inverse_diag[j];
+            x[j * W + c] = acc[c];
         }
-        for (std::size_t c = 0; c < W; ++c) x[j * W + c] = acc[c];
     }
 }
 
@@ -224,8 +205,8 @@ void PathSums::solve(BasicBlock<S>& x) const {
     const auto& v = values<S>();
     by_width(x, m_position, [&]<std::size_t W>(std::integral_constant<std::size_t, W>, S* work,
                                                 std::size_t n) {
-        solve_l<W>(m_l_start, m_l_row, v.l, work, n);
-        solve_u<W>(m_u_start, m_u_row, v.u, v.inverse_diag, work, n);
+        substitute_columns<W, true, false>(m_l_start, m_l_row, v.l, v.inverse_diag, work, n);
+        substitute_columns<W, false, true>(m_u_start, m_u_row, v.u, v.inverse_diag, work, n);
     });
 }
 
@@ -234,8 +215,8 @@ void PathSums::solve_transposed(BasicBlock<S>& x) const {
     const auto& v = values<S>();
     by_width(x, m_position, [&]<std::size_t W>(std::integral_constant<std::size_t, W>, S* work,
                                                 std::size_t n) {
-        solve_ut<W>(m_u_start, m_u_row, v.u, v.inverse_diag, work, n);
-        solve_lt<W>(m_l_start, m_l_row, v.l, work, n);
+        substitute_rows<W, true, true>(m_u_start, m_u_row, v.u, v.inverse_diag, work, n);
+        substitute_rows<W, false, false>(m_l_start, m_l_row, v.l, v.inverse_diag, work, n);
     });
 }
 
