@@ -25,8 +25,7 @@ std::uint64_t content_hash(std::string_view bytes);
 
 std::vector<std::string> edge_ids(const graph::RoadGraph& g,
                                   const std::vector<std::uint32_t>& edges);
-// Stored trips as MaxEnt trips: a matched trip of more than three edges without its first and
-// last (the ambiguous ends); one that reaches its last edge before the end is cut there.
+// Stored trips as MaxEnt trips: one that reaches its last edge before the end is cut there.
 std::vector<maxent::Trip> to_trips(const graph::RoadGraph& g,
                                    const std::vector<store::TripRow>& rows);
 // The destinations of the train split, counted per edge and smoothed.
