@@ -3,8 +3,9 @@
 // and its gradient.
 //
 // Model. A trip is an edge sequence e0..eT from its origin e0 to its destination eT. Taking
-// the move k -> a costs c(k,a) = theta . g(k,a) + theta . f(a) (transition features, then
-// the features of the edge entered). P(trip | e0, eT) = exp(-sum of move costs) / Z(e0, eT)
+// the move k -> a costs c(k,a) = theta . g(k,a) + theta . f(a) + kappa (transition
+// features, the features of the edge entered, and the features' fixed move cost, see
+// move_cost.hpp). P(trip | e0, eT) = exp(-sum of move costs) / Z(e0, eT)
 // where Z sums over all paths from e0 that end the first time they reach eT (the
 // destination absorbs). The origin edge's own features are the same for every path and are
 // not charged. NLL = sum over trips of [cost(trip) + log Z(e0, eT)]; its gradient is the
