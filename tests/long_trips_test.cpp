@@ -5,7 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <unistd.h>
+
 #include <filesystem>
+#include <stdexcept>
 
 #include "graph/shortest_path.hpp"
 #include "importers/sumo_net.hpp"
@@ -44,21 +47,30 @@ Trip snake(const graph::RoadGraph& g, std::uint32_t start, std::size_t min_edges
     return trip;
 }
 
-class LongTrips : public ::testing::TestWithParam<double> {};
-
-TEST_P(LongTrips, EqualTheScaledReferenceFarBelowTheDoubleRange) {
+// netgenerate's 100 x 100 grid, made once per machine; each process writes its own file and
+// renames it into place, so tests running side by side never read half a network.
+graph::RoadGraph grid100() {
     const auto dir = std::filesystem::temp_directory_path() / "routepref_long_trips";
     std::filesystem::create_directories(dir);
-    const auto net = (dir / "grid100.net.xml").string();
+    const auto net = dir / "grid100.net.xml";
     if (!std::filesystem::exists(net)) {
+        const auto part = dir / ("grid100." + std::to_string(::getpid()) + ".net.xml");
         const std::string cmd =
             "SUMO_HOME=/usr/share/sumo netgenerate --grid --grid.number 100 "
             "--grid.length 200 --default.lanenumber 1 --no-internal-links -o " +
-            net + " > /dev/null 2>&1";
-        ASSERT_EQ(std::system(cmd.c_str()), 0) << "netgenerate failed (run scripts/setup.sh)";
+            part.string() + " > /dev/null 2>&1";
+        if (std::system(cmd.c_str()) != 0)
+            throw std::runtime_error("netgenerate failed (run scripts/setup.sh)");
+        std::filesystem::rename(part, net);
     }
     importers::Diagnostics diag;
-    const auto g = importers::read_sumo_net(net, {}, diag);
+    return importers::read_sumo_net(net.string(), {}, diag);
+}
+
+class LongTrips : public ::testing::TestWithParam<double> {};
+
+TEST_P(LongTrips, EqualTheScaledReferenceFarBelowTheDoubleRange) {
+    const auto g = grid100();
     ASSERT_EQ(g.num_edges(), 39600u);
 
     // start at the south-west corner on an edge that runs east along the border
@@ -114,6 +126,34 @@ TEST_P(LongTrips, EqualTheScaledReferenceFarBelowTheDoubleRange) {
     EXPECT_NEAR(ev.nll, nll, 1e-9 * std::abs(nll));
     for (Eigen::Index j = 0; j < grad.size(); ++j)
         EXPECT_NEAR(ev.gradient[j], grad[j], 1e-9 * grad.cwiseAbs().maxCoeff()) << names[j];
+}
+
+// Beyond long double's range (-log Z above about 11,355) the evaluation must say so and
+// report +inf, never a number.
+TEST(LongTripsBeyondRange, ReportedAsOutOfRangeNotAsANumber) {
+    const auto g = grid100();
+    const std::vector<std::string> names = {"travel_time"};
+    const auto f = graph::compute_features(g, names);
+    // corner to corner: about 200 edges of 14.4 s; 5 per second makes -log Z about 14,000
+    std::uint32_t a = 0, b = 0;
+    double lo = 1e300, hi = -1e300;
+    for (std::uint32_t e = 0; e < g.num_edges(); ++e) {
+        const auto p = g.shape_xy(graph::EdgeIndex(e)).front();
+        if (p.x + p.y < lo) lo = p.x + p.y, a = e;
+        if (p.x + p.y > hi) hi = p.x + p.y, b = e;
+    }
+    Eigen::VectorXd ec, tc;
+    const Eigen::VectorXd theta = Eigen::VectorXd::Constant(1, 5.0);
+    graph::costs(f, theta, ec, tc);
+    const auto path = graph::shortest_path(g, ec, tc, graph::EdgeIndex(a), graph::EdgeIndex(b));
+    ASSERT_TRUE(path);
+    ASSERT_GT(path->cost, 12000);
+    std::vector<Trip> trips = {{}};
+    for (auto e : path->edges) trips[0].edges.push_back(e.value());
+    const Evaluation ev = Likelihood(g, f, trips).evaluate(theta);
+    EXPECT_FALSE(ev.diverged);
+    EXPECT_EQ(ev.out_of_range, 1u);
+    EXPECT_TRUE(std::isinf(ev.nll));
 }
 
 INSTANTIATE_TEST_SUITE_P(Grid100, LongTrips, ::testing::Values(0.7, 7.0), [](const auto& info) {
