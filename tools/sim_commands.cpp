@@ -231,8 +231,7 @@ ValidationRun run_validation(store::Database& db, const graph::RoadGraph& g, con
         predict::evaluate_routes(g, "learned", predict::most_likely_routes(learned_model), test),
         predict::evaluate_routes(g, "true_profile", predict::most_likely_routes(true_model), test),
         predict::evaluate_routes(g, "shortest_time", predict::most_likely_routes(fastest), test)};
-    // NLL through the likelihood's shared factorisation: the per-trip passes of RouteModel
-    // can need more sweeps than allowed where learned weights leave short loops nearly free.
+    // NLL through the likelihood: one factorisation for all test trips.
     const maxent::Likelihood test_likelihood(g, f, test);
     const double n_test = static_cast<double>(test.size());
     const double nll[] = {test_likelihood.evaluate(learned).nll / n_test,
@@ -255,7 +254,7 @@ ValidationRun run_validation(store::Database& db, const graph::RoadGraph& g, con
                  {"top1", d.top1},
                  {"top5", d.top5},
                  {"mean_error_m", d.mean_error_m}});
-    } catch (const std::runtime_error& e) {  // its passes did not converge within the sweeps
+    } catch (const std::runtime_error& e) {  // a model whose Z diverges (no move cost)
         report["destinations_error"] = e.what();
         std::cerr << "destinations not evaluated: " << e.what() << "\n";
     }
