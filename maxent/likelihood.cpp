@@ -127,7 +127,7 @@ constexpr double kSafeZ = 1e-250;
 constexpr double kDoubleShift = 0x1p797;
 
 struct BlockResult {
-    bool in_range = true;    // every origin's Z is above the scalar type's safe limit
+    bool in_range = true;  // every origin's Z is above the scalar type's safe limit
     double nll = 0;
     Eigen::VectorXd counts;  // observed - expected feature counts of the block's trips
 };
@@ -161,8 +161,7 @@ struct Likelihood::BlockSolver {
         const std::size_t cols = last - first;
         BlockResult r;
         z.reset(n, cols);
-        for (std::size_t i = first; i < last; ++i)
-            z(lik.m_destinations[i].edge, i - first) = shift;
+        for (std::size_t i = first; i < last; ++i) z(lik.m_destinations[i].edge, i - first) = shift;
         sums.solve(z);
         const double log_shift = static_cast<double>(std::log(shift));
         y.reset(n, cols);
@@ -202,7 +201,8 @@ struct Likelihood::BlockSolver {
             for (std::size_t j = 0; j < f.edge_columns.size(); ++j)
                 expected[f.edge_columns[j]] += c * f.edge(targets[t], static_cast<Eigen::Index>(j));
             for (std::size_t j = 0; j < f.transition_columns.size(); ++j)
-                expected[f.transition_columns[j]] += c * f.transition(t, static_cast<Eigen::Index>(j));
+                expected[f.transition_columns[j]] +=
+                    c * f.transition(t, static_cast<Eigen::Index>(j));
         }
         for (std::size_t i = first; i < last; ++i) r.counts += lik.m_destinations[i].observed;
         r.counts -= expected;
@@ -245,11 +245,12 @@ Evaluation Likelihood::evaluate(const Eigen::VectorXd& theta, int threads) const
 #pragma omp for schedule(dynamic, 1)
         for (std::size_t b = 0; b < n_blocks; ++b) {
             const std::size_t first = b * kBlock, last = std::min(nd, first + kBlock);
-            blocks[b] = fast.run(first, last, sums.double_factors_complete() ? kDoubleShift : 1.0,
-                                 kSafeZ);
+            blocks[b] =
+                fast.run(first, last, sums.double_factors_complete() ? kDoubleShift : 1.0, kSafeZ);
             if (blocks[b].in_range) continue;
             extended[b] = 1;
-            if (!wide) wide = std::make_unique<BlockSolver<long double>>(*this, sums, theta, sources);
+            if (!wide)
+                wide = std::make_unique<BlockSolver<long double>>(*this, sums, theta, sources);
             blocks[b] = wide->run(first, last, 1.0L, std::numeric_limits<long double>::min());
         }
     }

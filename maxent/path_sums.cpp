@@ -25,8 +25,8 @@ PathSums::PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_co
         const auto k =
             graph.transition_source(graph::TransitionIndex(static_cast<std::uint32_t>(t))).value();
         if (active && !((*active)[k] && (*active)[targets[t]])) continue;  // weight 0
-        m_weight[t] = std::exp(-(static_cast<Real>(transition_cost[t]) +
-                                 static_cast<Real>(edge_cost[targets[t]])));
+        m_weight[t] = std::exp(
+            -(static_cast<Real>(transition_cost[t]) + static_cast<Real>(edge_cost[targets[t]])));
         entries.emplace_back(k, targets[t], -m_weight[t]);
     }
     Matrix a(n, n);
@@ -83,7 +83,8 @@ PathSums::PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_co
     m_smallest_pivot = static_cast<double>(smallest);
     m_convergent = positive;
     auto complete = [](const std::vector<Real>& v) {
-        return std::all_of(v.begin(), v.end(), [](Real x) { return x == 0 || std::abs(x) >= 1e-300L; });
+        return std::all_of(v.begin(), v.end(),
+                           [](Real x) { return x == 0 || std::abs(x) >= 1e-300L; });
     };
     m_double_complete = complete(m_long.l) && complete(m_long.u);
     m_double.l.assign(m_long.l.begin(), m_long.l.end());
@@ -203,21 +204,22 @@ void by_width(BasicBlock<S>& x, const Index& position, Solve&& solve) {
 template <typename S>
 void PathSums::solve(BasicBlock<S>& x) const {
     const auto& v = values<S>();
-    by_width(x, m_position, [&]<std::size_t W>(std::integral_constant<std::size_t, W>, S* work,
-                                                std::size_t n) {
-        substitute_columns<W, true, false>(m_l_start, m_l_row, v.l, v.inverse_diag, work, n);
-        substitute_columns<W, false, true>(m_u_start, m_u_row, v.u, v.inverse_diag, work, n);
-    });
+    by_width(
+        x, m_position,
+        [&]<std::size_t W>(std::integral_constant<std::size_t, W>, S* work, std::size_t n) {
+            substitute_columns<W, true, false>(m_l_start, m_l_row, v.l, v.inverse_diag, work, n);
+            substitute_columns<W, false, true>(m_u_start, m_u_row, v.u, v.inverse_diag, work, n);
+        });
 }
 
 template <typename S>
 void PathSums::solve_transposed(BasicBlock<S>& x) const {
     const auto& v = values<S>();
-    by_width(x, m_position, [&]<std::size_t W>(std::integral_constant<std::size_t, W>, S* work,
-                                                std::size_t n) {
-        substitute_rows<W, true, true>(m_u_start, m_u_row, v.u, v.inverse_diag, work, n);
-        substitute_rows<W, false, false>(m_l_start, m_l_row, v.l, v.inverse_diag, work, n);
-    });
+    by_width(x, m_position,
+             [&]<std::size_t W>(std::integral_constant<std::size_t, W>, S* work, std::size_t n) {
+                 substitute_rows<W, true, true>(m_u_start, m_u_row, v.u, v.inverse_diag, work, n);
+                 substitute_rows<W, false, false>(m_l_start, m_l_row, v.l, v.inverse_diag, work, n);
+             });
 }
 
 template void PathSums::solve(BasicBlock<double>&) const;

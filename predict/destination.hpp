@@ -2,9 +2,10 @@
 // Destination prediction (PROCAB, Ziebart et al. 2008): for a partial trip A -> ... -> B,
 //   P(d | trip so far) ∝ P(d) · Z(B, d) / Z(A, d) = P(d) · G(B, d) / G(A, d)
 // (the returns to d cancel: Z(k, d) = G(k, d) / G(d, d), see maxent/path_sums.hpp): rows A
-// and B of G come from one transposed solve of width two with the model's factorisation. With the origin alone (A = B) the posterior is the prior
-// restricted to the destinations reachable from A. The prior counts the destinations of the
-// trip log with additive smoothing, so unseen edges keep some mass.
+// and B of G come from one transposed solve of width two with the model's factorisation. With the
+// origin alone (A = B) the posterior is the prior restricted to the destinations reachable from A.
+// The prior counts the destinations of the trip log with additive smoothing, so unseen edges keep
+// some mass.
 #include <Eigen/Core>
 #include <vector>
 

@@ -119,8 +119,8 @@ std::vector<ScoredRoute> RouteModel::alternatives(EdgeIndex from, EdgeIndex to, 
     // alternatives are drawn early and often, so the ranking is stable.
     const int budget = std::max(200, 50 * k);
     for (int draws = 0; k > 1 && draws < budget; ++draws) {
-        const auto drawn = maxent::sample_path(m_graph, path_sums(), z, 0, from.value(),
-                                               to.value(), rng, 20 * m_graph.num_edges());
+        const auto drawn = maxent::sample_path(m_graph, path_sums(), z, 0, from.value(), to.value(),
+                                               rng, 20 * m_graph.num_edges());
         if (drawn.empty()) continue;
         std::vector<EdgeIndex> path;
         for (auto e : drawn) path.push_back(EdgeIndex(e));
@@ -145,10 +145,9 @@ std::vector<std::pair<EdgeIndex, double>> RouteModel::next_edge_probabilities(Ed
     for (auto t = first_out[at.value()]; t < first_out[at.value() + 1]; ++t)
         total += m[t] * z(targets[t], 0);
     for (auto t = first_out[at.value()]; t < first_out[at.value() + 1]; ++t)
-        out.emplace_back(EdgeIndex(targets[t]),
-                         at == to || !(total > 0)
-                             ? 0.0
-                             : static_cast<double>(m[t] * z(targets[t], 0) / total));
+        out.emplace_back(
+            EdgeIndex(targets[t]),
+            at == to || !(total > 0) ? 0.0 : static_cast<double>(m[t] * z(targets[t], 0) / total));
     return out;
 }
 

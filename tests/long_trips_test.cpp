@@ -3,10 +3,9 @@
 // from the long double solves, and must equal an independent reference (scaled passes,
 // tests/reference_passes.hpp) to 1e-9.
 #include <gtest/gtest.h>
-
-#include <cmath>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <stdexcept>
 
@@ -120,7 +119,8 @@ TEST_P(LongTrips, EqualTheScaledReferenceFarBelowTheDoubleRange) {
         nll += theta.dot(obs) + log_z;
         grad += obs - ref.expected;
     }
-    std::cerr << "-log Z down to " << -min_log_z << ", blocks in long double: " << ev.extended_blocks << "\n";
+    std::cerr << "-log Z down to " << -min_log_z
+              << ", blocks in long double: " << ev.extended_blocks << "\n";
     // -log Z of about 1,000 (theta x 0.7) and 10,000 (x 7): far beyond e^-745
     EXPECT_GT(-min_log_z, 700 * GetParam());
     EXPECT_NEAR(ev.nll, nll, 1e-9 * std::abs(nll));

@@ -122,8 +122,9 @@ TEST(Likelihood, EqualsBruteForceEnumeration) {
         Eigen::VectorXd ec, tc;
         graph::costs(c.features, c.theta, ec, tc);
         for (const auto& trip : c.trips) {
-            const auto best = graph::shortest_path(c.graph, ec, tc, graph::EdgeIndex(trip.edges.front()),
-                                                   graph::EdgeIndex(trip.edges.back()));
+            const auto best =
+                graph::shortest_path(c.graph, ec, tc, graph::EdgeIndex(trip.edges.front()),
+                                     graph::EdgeIndex(trip.edges.back()));
             ASSERT_TRUE(best);
             const Enumerated en = enumerate(c.graph, c.features, c.theta, trip.edges.front(),
                                             trip.edges.back(), best->cost);

@@ -1,6 +1,8 @@
 // PathSums against dense linear algebra: G = (I - M)^-1 from Eigen's dense LU, and the
 // convergence test (every pivot positive) against the spectral radius from Eigen's
 // eigenvalue solver; the move cost against the spectral radius of the transition matrix.
+#include "maxent/path_sums.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -8,7 +10,6 @@
 #include <cmath>
 
 #include "maxent/move_cost.hpp"
-#include "maxent/path_sums.hpp"
 #include "tests/test_graphs.hpp"
 
 namespace routepref::maxent {

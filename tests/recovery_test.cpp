@@ -56,8 +56,7 @@ void expect_cheap_cycle_profile_recovered(const graph::RoadGraph& g, std::size_t
     so.trips = n_trips;
     so.seed = 3;
     so.min_distance_m = 300;
-    EXPECT_THROW(sample_trips(g, graph::compute_features(g, names), truth, so),
-                 std::runtime_error);
+    EXPECT_THROW(sample_trips(g, graph::compute_features(g, names), truth, so), std::runtime_error);
     const auto f = model_features(g, names, convergent_move_cost(g));
     const auto trips = sample_trips(g, f, truth, so);
     const std::size_t n_train = n_trips * 4 / 5;
@@ -66,8 +65,8 @@ void expect_cheap_cycle_profile_recovered(const graph::RoadGraph& g, std::size_t
     const TrainResult r = train(lik, to);
     EXPECT_EQ(r.status, TrainStatus::converged) << r.message;
     const double cosine = r.theta.dot(truth) / (r.theta.norm() * truth.norm());
-    std::cerr << "move cost " << f.move_cost << ", learned " << r.theta.transpose()
-              << ", cosine " << cosine << "\n";
+    std::cerr << "move cost " << f.move_cost << ", learned " << r.theta.transpose() << ", cosine "
+              << cosine << "\n";
     EXPECT_GE(cosine, 0.99);
 }
 

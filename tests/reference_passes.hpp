@@ -24,8 +24,7 @@ struct ReferencePasses {
     Eigen::VectorXd expected;   // expected feature counts of the trips from `origins` to d
 };
 
-inline ReferencePasses reference_passes(const graph::RoadGraph& g,
-                                        const graph::FeatureMatrices& f,
+inline ReferencePasses reference_passes(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
                                         const Eigen::VectorXd& theta,
                                         const std::vector<std::uint32_t>& origins,
                                         std::uint32_t d) {

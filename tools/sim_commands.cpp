@@ -83,10 +83,9 @@ Simulated simulate_into(store::Database& db, const graph::RoadGraph& g, const Pr
     so.loop_free = true;  // simulated drivers do not circle a block
     std::cerr << "sampling " << o.vehicles << " loop-free routes from profile '" << p.name
               << "' ...\n";
-    const auto routes =
-        maxent::sample_trips(
-            g, maxent::model_features(g, p.features, maxent::convergent_move_cost(g)),
-            weights_of(p), so);
+    const auto routes = maxent::sample_trips(
+        g, maxent::model_features(g, p.features, maxent::convergent_move_cost(g)), weights_of(p),
+        so);
     std::vector<sim::VehiclePlan> plans;
     for (std::size_t i = 0; i < routes.size(); ++i)
         plans.push_back({"veh" + std::to_string(i), edge_ids(g, routes[i].edges),
