@@ -58,6 +58,7 @@ class RoadGraph {
     // Transitions: outgoing ones of edge e are [first_out(e), first_out(e+1)).
     std::span<const std::uint32_t> first_out() const { return m_first_out; }
     std::span<const std::uint32_t> transition_targets() const { return m_transition_target; }
+    std::span<const std::uint32_t> transition_sources() const { return m_transition_source; }
     // Incoming transitions of edge e: in_transitions()[first_in(e) .. first_in(e+1)) are
     // transition indices.
     std::span<const std::uint32_t> first_in() const { return m_first_in; }

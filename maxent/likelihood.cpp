@@ -75,29 +75,26 @@ Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatric
     // forward search from every origin, backward from every destination
     const std::size_t n = graph.num_edges();
     std::vector<char> from_origin(n, 0), to_destination(n, 0);
-    std::vector<std::uint32_t> stack;
-    for (const auto& dest : m_destinations)
-        for (const auto& [o, count] : dest.origins)
-            if (!from_origin[o]) from_origin[o] = 1, stack.push_back(o);
-    while (!stack.empty()) {
-        const auto k = stack.back();
-        stack.pop_back();
-        for (auto t = graph.first_out()[k]; t < graph.first_out()[k + 1]; ++t) {
-            const auto a = graph.transition_targets()[t];
-            if (!from_origin[a]) from_origin[a] = 1, stack.push_back(a);
+    auto search = [&](std::vector<char>& seen, std::vector<std::uint32_t> stack, bool forward) {
+        for (auto e : stack) seen[e] = 1;
+        while (!stack.empty()) {
+            const auto e = stack.back();
+            stack.pop_back();
+            const auto first = forward ? graph.first_out() : graph.first_in();
+            for (auto i = first[e]; i < first[e + 1]; ++i) {
+                const auto next = forward ? graph.transition_targets()[i]
+                                          : graph.transition_sources()[graph.in_transitions()[i]];
+                if (!seen[next]) seen[next] = 1, stack.push_back(next);
+            }
         }
+    };
+    std::vector<std::uint32_t> origins, destinations;
+    for (const auto& dest : m_destinations) {
+        destinations.push_back(dest.edge);
+        for (const auto& [o, count] : dest.origins) origins.push_back(o);
     }
-    for (const auto& dest : m_destinations)
-        if (!to_destination[dest.edge]) to_destination[dest.edge] = 1, stack.push_back(dest.edge);
-    while (!stack.empty()) {
-        const auto a = stack.back();
-        stack.pop_back();
-        for (auto i = graph.first_in()[a]; i < graph.first_in()[a + 1]; ++i) {
-            const auto k =
-                graph.transition_source(graph::TransitionIndex(graph.in_transitions()[i])).value();
-            if (!to_destination[k]) to_destination[k] = 1, stack.push_back(k);
-        }
-    }
+    search(from_origin, origins, true);
+    search(to_destination, destinations, false);
     m_active.resize(n);
     for (std::size_t e = 0; e < n; ++e) m_active[e] = from_origin[e] && to_destination[e];
 }
@@ -139,19 +136,18 @@ struct Likelihood::BlockSolver {
     const Likelihood& lik;
     const PathSums& sums;
     const Eigen::VectorXd& theta;
-    const std::vector<std::uint32_t>& sources;
+    std::span<const std::uint32_t> sources;
     std::vector<S> weights;  // move weights in S
     BasicBlock<S> z, y;
     std::vector<double> moves;
 
-    BlockSolver(const Likelihood& l, const PathSums& s, const Eigen::VectorXd& t,
-                const std::vector<std::uint32_t>& src)
+    BlockSolver(const Likelihood& l, const PathSums& s, const Eigen::VectorXd& t)
         : lik(l),
           sums(s),
           theta(t),
-          sources(src),
+          sources(l.m_graph.transition_sources()),
           weights(s.move_weights().begin(), s.move_weights().end()),
-          moves(src.size()) {}
+          moves(sources.size()) {}
 
     // Solves destinations [first, last) for `shift` z; in_range false if S cannot represent
     // them safely (an origin's shift z at or below safe_z).
@@ -226,13 +222,6 @@ Evaluation Likelihood::evaluate(const Eigen::VectorXd& theta, int threads) const
         result.nll = std::numeric_limits<double>::infinity();
         return result;
     }
-    const std::size_t nt = m_graph.num_transitions();
-    std::vector<std::uint32_t> sources(nt);
-    for (std::size_t t = 0; t < nt; ++t)
-        sources[t] =
-            m_graph.transition_source(graph::TransitionIndex(static_cast<std::uint32_t>(t)))
-                .value();
-
     const std::size_t nd = m_destinations.size();
     const std::size_t n_blocks = (nd + kBlock - 1) / kBlock;
     std::vector<BlockResult> blocks(n_blocks);
@@ -240,7 +229,7 @@ Evaluation Likelihood::evaluate(const Eigen::VectorXd& theta, int threads) const
     const int n_threads = threads > 0 ? threads : omp_get_max_threads();
 #pragma omp parallel num_threads(n_threads)
     {
-        BlockSolver<double> fast(*this, sums, theta, sources);
+        BlockSolver<double> fast(*this, sums, theta);
         std::unique_ptr<BlockSolver<long double>> wide;  // made on first need
 #pragma omp for schedule(dynamic, 1)
         for (std::size_t b = 0; b < n_blocks; ++b) {
@@ -249,8 +238,7 @@ Evaluation Likelihood::evaluate(const Eigen::VectorXd& theta, int threads) const
                 fast.run(first, last, sums.double_factors_complete() ? kDoubleShift : 1.0, kSafeZ);
             if (blocks[b].in_range) continue;
             extended[b] = 1;
-            if (!wide)
-                wide = std::make_unique<BlockSolver<long double>>(*this, sums, theta, sources);
+            if (!wide) wide = std::make_unique<BlockSolver<long double>>(*this, sums, theta);
             blocks[b] = wide->run(first, last, 1.0L, std::numeric_limits<long double>::min());
         }
     }

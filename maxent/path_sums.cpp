@@ -22,8 +22,7 @@ PathSums::PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_co
     for (Eigen::Index e = 0; e < n; ++e) entries.emplace_back(e, e, Real(1));
     m_weight.assign(nt, Real(0));
     for (std::size_t t = 0; t < nt; ++t) {
-        const auto k =
-            graph.transition_source(graph::TransitionIndex(static_cast<std::uint32_t>(t))).value();
+        const auto k = graph.transition_sources()[t];
         if (active && !((*active)[k] && (*active)[targets[t]])) continue;  // weight 0
         m_weight[t] = std::exp(
             -(static_cast<Real>(transition_cost[t]) + static_cast<Real>(edge_cost[targets[t]])));
@@ -54,7 +53,6 @@ PathSums::PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_co
     std::vector<Real> diag(static_cast<std::size_t>(n), Real(0));
     m_l_start.assign(1, 0);
     m_u_start.assign(1, 0);
-    Real smallest = Real(1);
     bool positive = true;
     for (Eigen::Index j = 0; j < n; ++j) {
         for (LIterator it(l_store, j); it; ++it) {
@@ -78,9 +76,7 @@ PathSums::PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_co
         m_u_start.push_back(static_cast<std::uint32_t>(m_u_row.size()));
         const Real d = diag[static_cast<std::size_t>(j)];
         positive = positive && d > 0 && std::isfinite(d);
-        smallest = std::min(smallest, d);
     }
-    m_smallest_pivot = static_cast<double>(smallest);
     m_convergent = positive;
     auto complete = [](const std::vector<Real>& v) {
         return std::all_of(v.begin(), v.end(),

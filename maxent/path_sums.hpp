@@ -74,8 +74,6 @@ class PathSums {
     // Spectral radius of M below 1 (every pivot positive): G exists and every Z is finite.
     // When false, nothing else may be called.
     bool convergent() const { return m_convergent; }
-    // Smallest pivot of the LU, relative to 1 (how close the weights are to divergence).
-    double smallest_pivot() const { return m_smallest_pivot; }
     // Every factor entry is far above the double underflow limit (1e-300), so the double
     // copy lost nothing: solves in doubles lose only values of the solution below e^-708.
     bool double_factors_complete() const { return m_double_complete; }
@@ -97,7 +95,6 @@ class PathSums {
   private:
     bool m_convergent = false;
     bool m_double_complete = false;
-    double m_smallest_pivot = 0;
     std::vector<long double> m_weight;
     // Elimination position of each edge (the fill-reducing symmetric ordering).
     std::vector<std::uint32_t> m_position;

@@ -71,11 +71,17 @@ maxent::LongBlock RouteModel::towards(EdgeIndex to) const {
     return z;
 }
 
-double RouteModel::log_partition(EdgeIndex from, EdgeIndex to) const {
-    const auto z = towards(to);
-    const long double g = z(from.value(), 0);
+namespace {
+// log Z(from, to) = log G(from, to) - log G(to, to), from the column G(., to).
+double log_z(const maxent::LongBlock& towards_to, EdgeIndex from, EdgeIndex to) {
+    const long double g = towards_to(from.value(), 0);
     if (!(g > 0)) return -std::numeric_limits<double>::infinity();
-    return static_cast<double>(std::log(g) - std::log(z(to.value(), 0)));
+    return static_cast<double>(std::log(g) - std::log(towards_to(to.value(), 0)));
+}
+}  // namespace
+
+double RouteModel::log_partition(EdgeIndex from, EdgeIndex to) const {
+    return log_z(towards(to), from, to);
 }
 
 double RouteModel::cost(const std::vector<EdgeIndex>& edges) const {
@@ -103,12 +109,11 @@ std::vector<ScoredRoute> RouteModel::alternatives(EdgeIndex from, EdgeIndex to, 
     const auto best = most_likely(from, to);
     if (!best || k <= 0) return out;
     const auto z = towards(to);
-    const double log_z =
-        static_cast<double>(std::log(z(from.value(), 0)) - std::log(z(to.value(), 0)));
+    const double log_partition = log_z(z, from, to);
     auto score = [&](std::vector<EdgeIndex> edges) {
         ScoredRoute r;
         r.cost = cost(edges);
-        r.probability = std::exp(-r.cost - log_z);
+        r.probability = std::exp(-r.cost - log_partition);
         r.edges = std::move(edges);
         return r;
     };
