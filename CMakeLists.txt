@@ -42,6 +42,7 @@ add_subdirectory(importers)
 add_subdirectory(maxent)
 add_subdirectory(predict)
 add_subdirectory(store)
+add_subdirectory(pipeline)
 add_subdirectory(sim)
 add_subdirectory(tools)
 

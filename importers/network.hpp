@@ -1,10 +1,13 @@
 #pragma once
-// The one entry point for "a network file": picks the reader by file name.
+// The entry points for "a network file" and "a GPS trace file": each picks the reader by the
+// file's name (and for CSV traces by their header).
 #include <string>
+#include <vector>
 
 #include "graph/road_graph.hpp"
 #include "importers/diagnostics.hpp"
 #include "importers/sumo_net.hpp"
+#include "importers/trace_readers.hpp"
 
 namespace routepref::importers {
 
@@ -16,5 +19,14 @@ struct NetworkOptions {
 // Throws ParseError for unknown formats.
 graph::RoadGraph load_network(const std::string& path, const NetworkOptions& options,
                               Diagnostics& diagnostics);
+
+// The trace reader for a file: .gpx -> gpx, .xml[.gz] -> fcd, .csv -> porto when the header
+// has POLYLINE (the Porto taxi format), else csv. Throws ParseError when the name says nothing.
+std::string detect_trace_format(const std::string& path);
+
+// Reads a GPS trace file with the named reader (csv | gpx | fcd | porto). FCD must be in
+// lon/lat (SUMO's --fcd-output.geo); network x/y coordinates are refused.
+std::vector<Trace> read_traces(const std::string& path, const std::string& format,
+                               const CsvColumns& columns, std::vector<ParseError>* skipped);
 
 }  // namespace routepref::importers

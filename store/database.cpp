@@ -145,6 +145,9 @@ const char* const kMigrations[] = {
        ALTER TABLE trips ADD COLUMN last_point INTEGER;
        ALTER TABLE trips ADD COLUMN exit_times TEXT;  -- JSON array (s), matched trips only
        ALTER TABLE trips ADD COLUMN confidence REAL;)",
+    // 3: the vehicle class a model was trained for: its edge set, and so its network, depends
+    // on it. Models stored before were all trained for passenger cars.
+    R"(ALTER TABLE models ADD COLUMN vclass TEXT NOT NULL DEFAULT 'passenger';)",
 };
 static_assert(std::size(kMigrations) == Database::kSchemaVersion);
 
@@ -440,12 +443,12 @@ void Database::save_model(const ModelRow& m) {
         del.bind(1, m.name);
         del.step();
         Statement add(m_db,
-                      "INSERT INTO models (name, network_fingerprint, network_path, features, "
-                      "weights, l2, metrics) VALUES (?, ?, ?, ?, ?, ?, ?)");
+                      "INSERT INTO models (name, network_fingerprint, network_path, vclass, "
+                      "features, weights, l2, metrics) VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
         add.bind(1, m.name).bind(2, m.network_fingerprint).bind(3, m.network_path);
-        add.bind(4, nlohmann::json(m.features).dump());
-        add.bind_blob(5, m.weights.data(), m.weights.size() * sizeof(double));
-        add.bind(6, m.l2).bind(7, m.metrics_json);
+        add.bind(4, m.vclass).bind(5, nlohmann::json(m.features).dump());
+        add.bind_blob(6, m.weights.data(), m.weights.size() * sizeof(double));
+        add.bind(7, m.l2).bind(8, m.metrics_json);
         add.step();
     });
 }
@@ -456,16 +459,17 @@ ModelRow read_model(const Statement& q) {
     m.name = q.text(0);
     m.network_fingerprint = q.text(1);
     m.network_path = q.text(2);
-    m.features = nlohmann::json::parse(q.text(3)).get<std::vector<std::string>>();
-    m.weights = q.doubles(4);
-    m.l2 = q.real(5);
-    m.metrics_json = q.text(6);
-    m.created = q.text(7);
+    m.vclass = q.text(3);
+    m.features = nlohmann::json::parse(q.text(4)).get<std::vector<std::string>>();
+    m.weights = q.doubles(5);
+    m.l2 = q.real(6);
+    m.metrics_json = q.text(7);
+    m.created = q.text(8);
     return m;
 }
 constexpr const char* kModelColumns =
-    "SELECT name, network_fingerprint, network_path, features, weights, l2, metrics, created "
-    "FROM models";
+    "SELECT name, network_fingerprint, network_path, vclass, features, weights, l2, metrics, "
+    "created FROM models";
 }  // namespace
 
 std::optional<ModelRow> Database::model(const std::string& name) const {

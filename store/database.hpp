@@ -3,7 +3,7 @@
 // trips (edge id sequences, optional times, source, split), the GPS trip log (trace files
 // with provenance, traces, points, matches of traces onto networks; matched trips are trips
 // that point back to their trace) and models (features, weights, l2, metrics, network
-// fingerprint). The schema is versioned with PRAGMA user_version and
+// fingerprint and vehicle class). The schema is versioned with PRAGMA user_version and
 // migrated in code; every write runs in one transaction, so a failed or interrupted write
 // leaves the database as it was. The store knows trips and models, not algorithms.
 #include <cstdint>
@@ -72,6 +72,7 @@ struct ModelRow {
     std::string name;
     std::string network_fingerprint;
     std::string network_path;
+    std::string vclass = "passenger";  // the vehicle class whose edges the network was loaded with
     std::vector<std::string> features;
     std::vector<double> weights;  // stored as raw IEEE doubles: bit-for-bit round trip
     double l2 = 0;
@@ -84,7 +85,7 @@ std::string split_for(const std::string& key);
 
 class Database {
   public:
-    static constexpr int kSchemaVersion = 2;
+    static constexpr int kSchemaVersion = 3;
 
     // Opens (creating if needed) and migrates to kSchemaVersion. Refuses a newer schema.
     explicit Database(const std::string& path);
@@ -124,6 +125,7 @@ class Database {
     std::vector<ModelRow> models() const;
 
     int schema_version() const;
+    const std::string& path() const { return m_path; }
     sqlite3* handle() const { return m_db; }
 
   private:

@@ -72,7 +72,7 @@ set_tests_properties(cli.interrupted_training PROPERTIES
 add_test(NAME cli.model_other_network_refused COMMAND sh -c
   "D=$<TARGET_FILE_DIR:routepref>/cli_refuse.db; rm -f $D*; ${RP} sample --net ${A10KW} --profile ${PROFILE} --trips 100 --db $D && ${RP} train --net ${A10KW} --model x --l2 0 --db $D && ${RP} route --net ${DRT} --model x --db $D --from 13.52,52.43 --to 13.54,52.435")
 set_tests_properties(cli.model_other_network_refused PROPERTIES
-  PASS_REGULAR_EXPRESSION "model 'x' was trained on network [0-9a-f]+ \\(.*A10KW/osm.net.xml\\), not on")
+  PASS_REGULAR_EXPRESSION "model 'x' was trained on network [0-9a-f]+ \\(.*A10KW/osm.net.xml\\) for vClass passenger, not on")
 
 routepref_test(long_trips_test long_trips_test.cpp)
 target_link_libraries(long_trips_test PRIVATE routepref_maxent routepref_importers)

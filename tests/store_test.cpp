@@ -46,6 +46,7 @@ TEST(Store, ModelRoundTripIsBitForBit) {
     m.name = "m";
     m.network_fingerprint = "abc";
     m.network_path = "net.net.xml";
+    m.vclass = "bus";
     m.features = {"travel_time", "turn_left", "turn_uturn", "lanes", "length"};
     m.weights = {0.1 + 0.2, 1.0 / 3.0, std::numeric_limits<double>::denorm_min(),
                  std::nextafter(1.0, 2.0), 123456789.123456789};
@@ -61,6 +62,7 @@ TEST(Store, ModelRoundTripIsBitForBit) {
     EXPECT_EQ(back->l2, m.l2);
     EXPECT_EQ(back->metrics_json, m.metrics_json);
     EXPECT_EQ(back->network_fingerprint, "abc");
+    EXPECT_EQ(back->vclass, "bus");
     EXPECT_FALSE(back->created.empty());
     // saving again under the same name replaces it
     m.weights[0] = 5;
@@ -107,7 +109,7 @@ TEST(Store, MigratesAVersionOneDatabaseKeepingItsData) {
     ASSERT_EQ(sqlite3_exec(raw, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
     sqlite3_close(raw);
     Database db(path);
-    EXPECT_EQ(db.schema_version(), 2);
+    EXPECT_EQ(db.schema_version(), Database::kSchemaVersion);
     const auto trips = db.trips("fp1");
     ASSERT_EQ(trips.size(), 1u);
     EXPECT_EQ(trips[0].edges, (std::vector<std::string>{"e1", "e2"}));
@@ -115,6 +117,7 @@ TEST(Store, MigratesAVersionOneDatabaseKeepingItsData) {
     EXPECT_EQ(trips[0].trace_id, 0);
     ASSERT_TRUE(db.model("m"));
     EXPECT_EQ(db.model("m")->weights, std::vector<double>{1.0});
+    EXPECT_EQ(db.model("m")->vclass, "passenger");  // models before version 3 were for cars
     EXPECT_TRUE(db.traces().empty());
 }
 

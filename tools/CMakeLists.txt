@@ -1,15 +1,12 @@
-# The commands shared by both binaries, compiled once.
+# The command line: option parsing and printing only; the work is in pipeline/ and sim/.
 add_library(routepref_commands OBJECT
-  common.cpp
+  cli.cpp
   match_commands.cpp
-  pipeline.cpp
   model_commands.cpp
   net_commands.cpp
   predict_commands.cpp
-  trace_commands.cpp)
-target_link_libraries(routepref_commands PUBLIC
-  routepref_importers routepref_maxent routepref_predict routepref_store CLI11::CLI11
-  nlohmann_json::nlohmann_json)
+  trip_commands.cpp)
+target_link_libraries(routepref_commands PUBLIC routepref_pipeline CLI11::CLI11)
 
 # routepref: everything that does not run SUMO; hands simulate/validate/demo to routepref-sim.
 add_executable(routepref main.cpp)
@@ -18,4 +15,4 @@ target_link_libraries(routepref PRIVATE routepref_commands)
 # routepref-sim: the same command line plus the sub-commands that run SUMO (links libsumo).
 add_executable(routepref-sim main.cpp sim_commands.cpp)
 target_compile_definitions(routepref-sim PRIVATE ROUTEPREF_SIMULATION)
-target_link_libraries(routepref-sim PRIVATE routepref_commands routepref_sim)
+target_link_libraries(routepref-sim PRIVATE routepref_commands routepref_validation)

@@ -1,88 +1,86 @@
 // routepref match: HMM map matching. --kubicka DIR...: benchmark tracks against their own
 // maps, scored by the share of the ground-truth route's length matched. --net FILE: the
 // stored traces onto a network, cut into trips at stops and gaps, trips into the trip log.
-#include <chrono>
 #include <iomanip>
 #include <iostream>
-#include <nlohmann/json.hpp>
-#include <unordered_set>
 
-#include "graph/fingerprint.hpp"
-#include "importers/kubicka.hpp"
 #include "importers/map_matcher.hpp"
+#include "importers/trace_split.hpp"
+#include "pipeline/kubicka.hpp"
+#include "pipeline/network.hpp"
+#include "pipeline/steps.hpp"
 #include "store/database.hpp"
-#include "tools/commands.hpp"
-#include "tools/common.hpp"
-#include "tools/pipeline.hpp"
+#include "tools/cli.hpp"
 
 namespace routepref::tools {
 
-using nlohmann::json;
+namespace {
 
-int match(const MatchOptionsCmd& o) {
-    if (!o.net.empty()) {
-        const auto g = load_graph(o.net, o.vclass);
+struct MatchArgs {
+    std::vector<std::string> kubicka;  // benchmark track folders, or:
+    NetworkArgs network;               // match the stored traces onto this network
+    std::string db = "routepref.db";
+    importers::MatchOptions matcher;
+    importers::SplitOptions split;
+    bool json = false;
+};
+
+int match(const MatchArgs& o) {
+    if (!o.network.net.empty()) {
+        const auto net = pipeline::load_network(o.network.net, o.network.vclass);
         store::Database db(o.db);
-        std::cout << match_stored_traces(db, g, o.net, o.matcher, o.split).dump(2) << "\n";
+        const auto report = pipeline::match_stored_traces(db, net, o.matcher, o.split);
+        std::cout << report.to_json().dump(2) << "\n";
         return 0;
     }
-    if (o.kubicka.empty()) throw std::runtime_error("match needs --net FILE or --kubicka DIR...");
-    json tracks = json::array();
-    double total_len = 0, total_matched = 0, total_seconds = 0;
-    std::size_t total_points = 0;
-    for (const auto& dir : o.kubicka) {
-        const auto track = importers::read_kubicka(dir);
-        const importers::MapMatcher matcher(track.graph, o.matcher);
-        std::vector<graph::LonLat> pts;
-        std::vector<double> times;
-        for (const auto& p : track.points) pts.push_back({p.lon, p.lat}), times.push_back(p.t);
-        const auto t0 = std::chrono::steady_clock::now();
-        const auto result = matcher.match(pts, times);
-        const double s =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::unordered_set<std::uint32_t> matched;
-        for (const auto& span : result.spans)
-            for (auto e : span.edges) matched.insert(e.value());
-        double len = 0, ok = 0;
-        for (auto e : track.route) {
-            len += track.graph.length_m(e);
-            if (matched.count(e.value())) ok += track.graph.length_m(e);
-        }
-        total_len += len, total_matched += ok, total_seconds += s, total_points += pts.size();
-        tracks.push_back({{"track", track.name},
-                          {"points", pts.size()},
-                          {"accuracy", len > 0 ? ok / len : 1.0},
-                          {"spans", result.spans.size()},
-                          {"breaks", result.breaks},
-                          {"unmatched_points", result.unmatched.size()},
-                          {"outliers", result.outliers},
-                          {"seconds", s}});
-        std::cerr << track.name << ": " << std::fixed << std::setprecision(4)
-                  << (len > 0 ? ok / len : 1.0) << " of " << std::setprecision(0) << len
-                  << " m matched, " << pts.size() << " points\n";
-    }
-    const json out = {
-        {"tracks", tracks},
-        {"peak_rss_mb", peak_rss_mb()},
-        {"overall_accuracy", total_len > 0 ? total_matched / total_len : 1.0},
-        {"points", total_points},
-        {"points_per_second", total_seconds > 0 ? total_points / total_seconds : 0.0}};
+    const auto r = pipeline::match_kubicka(o.kubicka, o.matcher);
     if (o.json) {
-        std::cout << out.dump(2) << "\n";
+        std::cout << r.to_json().dump(2) << "\n";
         return 0;
     }
     std::cout << std::left << std::setw(12) << "track" << std::right << std::setw(8) << "points"
               << std::setw(10) << "accuracy" << std::setw(8) << "spans"
               << "\n";
-    for (const auto& t : tracks)
-        std::cout << std::left << std::setw(12) << t["track"].get<std::string>() << std::right
-                  << std::setw(8) << t["points"].get<std::size_t>() << std::setw(10)
-                  << std::setprecision(4) << std::fixed << t["accuracy"].get<double>()
-                  << std::setw(8) << t["spans"].get<std::size_t>() << "\n";
-    std::cout << "overall accuracy " << std::setprecision(4)
-              << out["overall_accuracy"].get<double>() << ", " << std::setprecision(0)
-              << out["points_per_second"].get<double>() << " points/s\n";
+    for (const auto& t : r.tracks)
+        std::cout << std::left << std::setw(12) << t.track << std::right << std::setw(8) << t.points
+                  << std::setw(10) << std::setprecision(4) << std::fixed << t.accuracy()
+                  << std::setw(8) << t.spans << "\n";
+    std::cout << "overall accuracy " << std::setprecision(4) << r.overall_accuracy << ", "
+              << std::setprecision(0) << r.points_per_second << " points/s\n";
     return 0;
+}
+
+}  // namespace
+
+void add_match_commands(CLI::App& app, Runner& run) {
+    auto a = std::make_shared<MatchArgs>();
+    auto* c = app.add_subcommand("match", "Map-match GPS tracks onto the road graph (HMM)");
+    c->add_option("--kubicka", a->kubicka,
+                  "Kubicka benchmark track folders (NNN/NNN.nodes, .arcs, .track, .route)")
+        ->check(CLI::ExistingDirectory);
+    c->add_flag("--json", a->json, "machine-readable output (--kubicka)");
+    add_network_options(c, a->network, false, "match the stored traces onto this network");
+    add_db_option(c, a->db);
+    auto& m = a->matcher;
+    c->add_option("--sigma", m.sigma_m, "GPS noise sigma (m)")->capture_default_str();
+    c->add_option("--beta", m.beta_m, "route vs straight-line tolerance (m)")
+        ->capture_default_str();
+    c->add_option("--radius", m.radius_m, "candidate radius (m)")->capture_default_str();
+    c->add_option("--min-move", m.min_move_m,
+                  "skip points closer than this to the last used one (m)")
+        ->capture_default_str();
+    auto& s = a->split;
+    c->add_option("--max-gap", s.max_gap_s, "cut trips at a gap longer than this (s)")
+        ->capture_default_str();
+    c->add_option("--max-stop", s.max_stop_s, "cut trips at a stop longer than this (s)")
+        ->capture_default_str();
+    c->add_option("--stop-radius", s.stop_radius_m, "a stop stays within this (m)")
+        ->capture_default_str();
+    c->callback([&run, a] {
+        if (a->network.net.empty() == a->kubicka.empty())
+            throw CLI::ValidationError("match needs exactly one of --net and --kubicka");
+        run = [a] { return match(*a); };
+    });
 }
 
 }  // namespace routepref::tools

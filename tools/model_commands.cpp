@@ -1,24 +1,19 @@
-// Sub-commands around the trip log and the MaxEnt models: trips import, sample, train, model.
-#include <cstdio>
+// routepref train: learn feature weights from the stored trips (MaxEnt IRL). routepref model:
+// list, show or export the trained models.
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
-#include "graph/features.hpp"
-#include "graph/fingerprint.hpp"
-#include "importers/trip_file.hpp"
-#include "maxent/sampler.hpp"
-#include "maxent/trainer.hpp"
-#include "predict/route_model.hpp"
+#include "pipeline/model.hpp"
+#include "pipeline/network.hpp"
+#include "pipeline/steps.hpp"
 #include "predict/sumo_weights.hpp"
 #include "store/database.hpp"
-#include "tools/commands.hpp"
-#include "tools/common.hpp"
-#include "tools/pipeline.hpp"
+#include "tools/cli.hpp"
 
 namespace routepref::tools {
 
-using graph::EdgeIndex;
 using nlohmann::json;
 
 namespace {
@@ -33,107 +28,72 @@ json model_json(const store::ModelRow& m) {
             {"metrics", json::parse(m.metrics_json)},
             {"network_fingerprint", m.network_fingerprint},
             {"network_path", m.network_path},
+            {"vclass", m.vclass},
             {"created", m.created}};
 }
 
-}  // namespace
+struct TrainArgs {
+    NetworkArgs network;
+    std::string db = "routepref.db";
+    pipeline::TrainSettings settings;
+};
 
-int trips_import(const TripsImportOptions& o) {
-    const graph::RoadGraph g = load_graph(o.net, o.vclass);
+int train(const TrainArgs& o) {
+    const auto net = pipeline::load_network(o.network.net, o.network.vclass);
     store::Database db(o.db);
-    // Read and check every file before writing anything: one bad file imports nothing.
-    std::vector<store::TripRow> rows;
-    std::size_t skipped_files = 0;
-    for (const auto& file : o.files) {
-        const auto trips = importers::read_trip_file(file, g);
-        std::string all;
-        for (const auto& t : trips) all += json(edge_ids(g, t.edges)).dump() + "\n";
-        const std::string source = "file:" + file + "#" + std::to_string(content_hash(all));
-        if (db.has_source(source)) {
-            std::cerr << file << ": already imported, skipped\n";
-            ++skipped_files;
-            continue;
-        }
-        for (std::size_t i = 0; i < trips.size(); ++i) {
-            store::TripRow r;
-            r.edges = edge_ids(g, trips[i].edges);
-            r.source = source;
-            r.split = store::split_for(source + "#" + std::to_string(i));
-            rows.push_back(std::move(r));
-        }
-        std::cerr << file << ": " << trips.size() << " trips\n";
-    }
-    const auto net_id =
-        db.network(o.net, graph::fingerprint(g), g.num_edges(), g.num_transitions());
-    db.add_trips(net_id, rows);
-    std::cout
-        << json{{"imported", rows.size()}, {"skipped_files", skipped_files}, {"db", o.db}}.dump()
-        << "\n";
+    std::cout << model_json(pipeline::train_into(db, net, o.settings).model).dump(2) << "\n";
     return 0;
 }
 
-int sample(const SampleOptions& o) {
-    const graph::RoadGraph g = load_graph(o.net, o.vclass);
-    store::Database db(o.db);
-    const auto s =
-        sample_into(db, g, o.net, read_profile(o.profile), o.trips, o.seed, o.min_distance_m);
-    std::cout << json{{"added", s.added},
-                      {"source", s.source},
-                      {"mean_edges_per_trip", s.mean_edges}}
-                     .dump()
-              << "\n";
-    return 0;
-}
+struct ModelArgs {
+    std::string db = "routepref.db";
+    std::string action;  // list | show | export
+    std::string name;
+    bool json = false;
+    std::string format = "json";
+};
 
-int train(const TrainOptions& o) {
-    const graph::RoadGraph g = load_graph(o.net, o.vclass);
-    store::Database db(o.db);
-    const auto m =
-        train_into(db, g, o.net, o.model, o.features.empty() ? kDefaultFeatures : o.features, o.l2,
-                   o.max_iterations, o.threads);
-    std::cout << model_json(m).dump(2) << "\n";
-    return 0;
-}
-
-int model(const ModelOptions& o) {
-    store::Database db(o.db);
-    if (o.action == "list") {
-        const auto models = db.models();
-        if (o.json) {
-            json all = json::array();
-            for (const auto& m : models) all.push_back(model_json(m));
-            std::cout << all.dump(2) << "\n";
-            return 0;
-        }
-        std::cout << std::left << std::setw(20) << "name" << std::setw(22) << "created"
-                  << std::setw(18) << "status"
-                  << "features\n";
-        for (const auto& m : models) {
-            const auto metrics = json::parse(m.metrics_json);
-            std::cout << std::setw(20) << m.name << std::setw(22) << m.created << std::setw(18)
-                      << metrics.value("status", std::string("?")) << m.features.size() << "\n";
-        }
+int list_models(const store::Database& db, bool as_json) {
+    const auto models = db.models();
+    if (as_json) {
+        json all = json::array();
+        for (const auto& m : models) all.push_back(model_json(m));
+        std::cout << all.dump(2) << "\n";
         return 0;
     }
+    std::cout << std::left << std::setw(20) << "name" << std::setw(22) << "created" << std::setw(18)
+              << "status"
+              << "features\n";
+    for (const auto& m : models) {
+        const auto metrics = json::parse(m.metrics_json);
+        std::cout << std::setw(20) << m.name << std::setw(22) << m.created << std::setw(18)
+                  << metrics.value("status", std::string("?")) << m.features.size() << "\n";
+    }
+    return 0;
+}
+
+int export_sumo_weights(const ModelArgs& o) {
+    const pipeline::OpenModel m(o.db, o.name);
+    if (m.routes.transition_cost().size() && m.routes.transition_cost().maxCoeff() > 0)
+        std::cerr << "warning: SUMO weights are per edge; the model's turn costs are left out\n";
+    predict::write_sumo_weights(std::cout, m.network.graph, m.routes.edge_cost());
+    return 0;
+}
+
+int model(const ModelArgs& o) {
+    if (o.action == "export" && o.format == "sumo-weights") return export_sumo_weights(o);
+    store::Database db(o.db);
+    if (o.action == "list") return list_models(db, o.json);
     const auto m = db.model(o.name);
     if (!m) throw std::runtime_error("no model '" + o.name + "' in " + o.db);
     const json j = model_json(*m);
-    if (o.action == "export" && o.format == "sumo-weights") {
-        const graph::RoadGraph g = load_graph(m->network_path, "passenger");
-        const UsableModel um = load_model(o.db, o.name, g, m->network_path);
-        const predict::RouteModel model(g, um.features_on(g), um.theta);
-        if (model.transition_cost().size() && model.transition_cost().maxCoeff() > 0)
-            std::cerr
-                << "warning: SUMO weights are per edge; the model's turn costs are left out\n";
-        predict::write_sumo_weights(std::cout, g, model.edge_cost());
-        return 0;
-    }
     if (o.action == "export" || o.json) {
         std::cout << j.dump(2) << "\n";
         return 0;
     }
     std::cout << "model     " << m->name << " (" << m->created << ")\n"
-              << "network   " << m->network_path << " [" << m->network_fingerprint << "]\n"
+              << "network   " << m->network_path << " [" << m->network_fingerprint << "], vClass "
+              << m->vclass << "\n"
               << "l2        " << m->l2 << "\n"
               << "status    " << j["metrics"].value("status", std::string("?")) << "\n"
               << "weights\n";
@@ -142,6 +102,41 @@ int model(const ModelOptions& o) {
                   << std::setprecision(6) << m->weights[i] << "\n";
     std::cout << "metrics   " << j["metrics"].dump() << "\n";
     return 0;
+}
+
+}  // namespace
+
+void add_model_commands(CLI::App& app, Runner& run) {
+    auto tr = std::make_shared<TrainArgs>();
+    auto* c =
+        app.add_subcommand("train", "Learn feature weights from the stored trips (MaxEnt IRL)");
+    add_network_options(c, tr->network, true);
+    auto& s = tr->settings;
+    c->add_option("--model", s.model, "name to store the model under")->required();
+    c->add_option("--features", s.features, "comma-separated feature names")->delimiter(',');
+    c->add_option("--l2", s.l2, "L2 weight (default: chosen on the validation split)");
+    c->add_option("--max-iterations", s.max_iterations, "L-BFGS-B iterations")
+        ->capture_default_str();
+    c->add_option("--threads", s.threads, "threads (0: all cores)")->capture_default_str();
+    add_db_option(c, tr->db);
+    on_parsed(c, run, tr, train);
+
+    auto mo = std::make_shared<ModelArgs>();
+    auto* mod = app.add_subcommand("model", "List, show or export trained models");
+    mod->add_option("action", mo->action, "list | show | export")
+        ->required()
+        ->check(CLI::IsMember({"list", "show", "export"}));
+    mod->add_option("name", mo->name, "model name (show, export)");
+    mod->add_flag("--json", mo->json, "machine-readable output");
+    mod->add_option("--format", mo->format, "export format")
+        ->check(CLI::IsMember({"json", "sumo-weights"}))
+        ->capture_default_str();
+    add_db_option(mod, mo->db);
+    mod->callback([&run, mo] {
+        if (mo->action != "list" && mo->name.empty())
+            throw CLI::ValidationError("model " + mo->action + " needs NAME");
+        run = [mo] { return model(*mo); };
+    });
 }
 
 }  // namespace routepref::tools

@@ -1,4 +1,5 @@
-#include <chrono>
+// routepref net-info: what a network holds. routepref route: fastest, shortest or most likely
+// routes between two edges or points.
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -7,18 +8,26 @@
 
 #include "graph/features.hpp"
 #include "graph/shortest_path.hpp"
-#include "importers/network.hpp"
+#include "pipeline/model.hpp"
+#include "pipeline/network.hpp"
 #include "predict/route_model.hpp"
-#include "tools/commands.hpp"
-#include "tools/common.hpp"
+#include "tools/cli.hpp"
 
 namespace routepref::tools {
 
 using graph::EdgeIndex;
 using nlohmann::json;
 
-int net_info(const NetInfoOptions& o) {
-    graph::RoadGraph g = load_graph(o.net, o.vclass);
+namespace {
+
+struct NetInfoArgs {
+    NetworkArgs network;
+    std::vector<std::string> exclude_classes;  // road classes left out (e.g. service)
+    bool json = false;
+};
+
+int net_info(const NetInfoArgs& o) {
+    graph::RoadGraph g = pipeline::load_network(o.network.net, o.network.vclass).graph;
     if (!o.exclude_classes.empty()) {
         std::vector<bool> keep(g.num_edges(), true);
         for (const auto& name : o.exclude_classes) {
@@ -46,8 +55,8 @@ int net_info(const NetInfoOptions& o) {
     const auto f = graph::compute_features(g, names);
 
     json out;
-    out["net"] = o.net;
-    out["vclass"] = o.vclass;
+    out["net"] = o.network.net;
+    out["vclass"] = o.network.vclass;
     out["excluded_classes"] = o.exclude_classes;
     out["edges"] = g.num_edges();
     out["transitions"] = g.num_transitions();
@@ -85,8 +94,8 @@ int net_info(const NetInfoOptions& o) {
         return 0;
     }
     std::cout << std::fixed << std::setprecision(1);
-    std::cout << "network        " << o.net << "\n"
-              << "car edges      " << g.num_edges() << " (vClass " << o.vclass << ")\n"
+    std::cout << "network        " << o.network.net << "\n"
+              << "car edges      " << g.num_edges() << " (vClass " << o.network.vclass << ")\n"
               << "transitions    " << g.num_transitions() << "\n"
               << "junctions      " << g.num_junctions() << "\n"
               << "total length   " << total / 1000 << " km\n";
@@ -103,41 +112,40 @@ int net_info(const NetInfoOptions& o) {
     return 0;
 }
 
-int route(const RouteOptions& o) {
-    std::string net = o.net;
-    if (net.empty()) {
-        if (o.model.empty()) throw std::runtime_error("route needs --net (or --model)");
-        net = model_network_path(o.db, o.model);
-    }
-    const graph::RoadGraph g = load_graph(net, o.vclass);
+struct RouteArgs {
+    NetworkArgs network;
+    std::string cost = "time";  // time | length (ignored with a model)
+    std::string model;          // a trained model: route by its learned costs
+    std::string db = "routepref.db";
+    std::string from, to;         // EDGE or LON,LAT
+    std::string format = "json";  // json | geojson
+    int k = 1;                    // routes to return (with a model)
+};
+
+// The routes asked for: by a model's learned costs (k of them), or the fastest or shortest.
+std::vector<predict::ScoredRoute> find_routes(const predict::RouteModel& model, EdgeIndex from,
+                                              EdgeIndex to, int k, bool learned) {
+    if (learned) return model.alternatives(from, to, k);
+    std::vector<predict::ScoredRoute> routes;
+    if (auto p = model.most_likely(from, to)) routes.push_back({p->edges, p->cost, 0});
+    return routes;
+}
+
+int print_routes(const graph::RoadGraph& g, const RouteArgs& o, const predict::RouteModel& model) {
     const Endpoint from = resolve_endpoint(g, o.from, "--from");
     const Endpoint to = resolve_endpoint(g, o.to, "--to");
-    // One route engine for both: a learned model, or a one-feature model of time or length.
-    UsableModel m{{o.cost == "time" ? "travel_time" : "length"}, Eigen::VectorXd::Ones(1)};
-    std::string cost_type = o.cost;
-    if (!o.model.empty()) {
-        m = load_model(o.db, o.model, g, net);
-        cost_type = "model:" + o.model;
-    } else if (o.k != 1) {
-        throw std::runtime_error(
-            "-k needs --model: alternatives come from a model's route distribution");
-    }
-    const predict::RouteModel model(g, m.features_on(g), m.theta);
-    std::vector<predict::ScoredRoute> routes;
-    if (!o.model.empty()) {
-        routes = model.alternatives(from.edge, to.edge, o.k);
-    } else if (auto p = model.most_likely(from.edge, to.edge)) {
-        routes.push_back({p->edges, p->cost, 0});
-    }
+    const bool learned = !o.model.empty();
+    const auto routes = find_routes(model, from.edge, to.edge, o.k, learned);
     if (routes.empty()) {
         std::cerr << "routepref route: no route from '" << g.edge_id(from.edge) << "' to '"
                   << g.edge_id(to.edge) << "'\n";
         return 1;
     }
+    const std::string cost_type = learned ? "model:" + o.model : o.cost;
     json list = json::array(), features_json = json::array();
     for (std::size_t i = 0; i < routes.size(); ++i) {
         json props = {{"rank", i + 1}, {"cost", routes[i].cost}, {"cost_type", cost_type}};
-        if (!o.model.empty()) props["probability"] = routes[i].probability;
+        if (learned) props["probability"] = routes[i].probability;
         const json r = route_json(g, routes[i].edges, props);
         features_json.push_back(route_feature(g, routes[i].edges, r));
         list.push_back(r);
@@ -153,6 +161,56 @@ int route(const RouteOptions& o) {
                       {"geojson", collection}};
     std::cout << out.dump(2) << "\n";
     return 0;
+}
+
+int route(const RouteArgs& o) {
+    if (!o.model.empty()) {
+        // the model's own network and vehicle class unless --net names another file
+        const pipeline::OpenModel m(o.db, o.model, o.network.net);
+        return print_routes(m.network.graph, o, m.routes);
+    }
+    if (o.network.net.empty()) throw std::runtime_error("route needs --net (or --model)");
+    if (o.k != 1)
+        throw std::runtime_error(
+            "-k needs --model: alternatives come from a model's route distribution");
+    const auto net = pipeline::load_network(o.network.net, o.network.vclass);
+    // One route engine for both: a one-feature model of time or length.
+    const predict::RouteModel model(
+        net.graph,
+        graph::compute_features(net.graph, {o.cost == "time" ? "travel_time" : "length"}),
+        Eigen::VectorXd::Ones(1));
+    return print_routes(net.graph, o, model);
+}
+
+}  // namespace
+
+void add_net_commands(CLI::App& app, Runner& run) {
+    auto info = std::make_shared<NetInfoArgs>();
+    auto* ni = app.add_subcommand("net-info", "Counts, length, bounding box, components, features");
+    add_network_options(ni, info->network, true);
+    ni->add_option("--exclude-class", info->exclude_classes, "leave out a road class (repeatable)");
+    ni->add_flag("--json", info->json, "machine-readable output");
+    on_parsed(ni, run, info, net_info);
+
+    auto ro = std::make_shared<RouteArgs>();
+    auto* rt = app.add_subcommand(
+        "route", "Fastest, shortest or most likely route(s) between two edges or points");
+    add_network_options(rt, ro->network, false,
+                        "network file (default with --model: the model's own)");
+    rt->add_option("--cost", ro->cost, "what to minimise")
+        ->check(CLI::IsMember({"time", "length"}))
+        ->capture_default_str();
+    rt->add_option("--from", ro->from, "origin: EDGE or LON,LAT")->required();
+    rt->add_option("--to", ro->to, "destination: EDGE or LON,LAT")->required();
+    rt->add_option("--format", ro->format, "json (route with GeoJSON inside) or geojson")
+        ->check(CLI::IsMember({"json", "geojson"}))
+        ->capture_default_str();
+    rt->add_option("--model", ro->model, "route by a trained model's learned costs");
+    rt->add_option("-k", ro->k, "number of distinct routes (with --model)")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    add_db_option(rt, ro->db);
+    on_parsed(rt, run, ro, route);
 }
 
 }  // namespace routepref::tools

@@ -1,18 +1,14 @@
-// Sub-commands that answer questions with a trained model: destination and eval.
-#include <charconv>
+// routepref destination: where is this trip going? routepref eval: held-out route and
+// destination metrics of a model against baselines.
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "graph/features.hpp"
-#include "graph/fingerprint.hpp"
-#include "graph/shortest_path.hpp"
-#include "predict/evaluation.hpp"
-#include "store/database.hpp"
-#include "tools/commands.hpp"
-#include "tools/common.hpp"
-#include "tools/pipeline.hpp"
+#include "pipeline/evaluation.hpp"
+#include "pipeline/model.hpp"
+#include "predict/destination.hpp"
+#include "tools/cli.hpp"
 
 namespace routepref::tools {
 
@@ -21,8 +17,19 @@ using nlohmann::json;
 
 namespace {
 
-// The prior over destinations: the train split's destinations, smoothed.
-std::vector<EdgeIndex> observed_edges(const graph::RoadGraph& g, const DestinationOptions& o) {
+struct DestinationArgs {
+    std::string db = "routepref.db";
+    std::string model;
+    std::string net;                 // default: the model's network
+    std::vector<std::string> edges;  // the trip so far, as edge ids
+    std::string trace;               // or a file of LON,LAT lines (first and last are snapped)
+    int k = 5;
+    double cell_m = 250;          // area size for grouping the mass
+    std::string format = "json";  // json | geojson
+};
+
+// The trip so far: edge ids, or the first and last of a file of LON,LAT lines.
+std::vector<EdgeIndex> observed_edges(const graph::RoadGraph& g, const DestinationArgs& o) {
     std::vector<EdgeIndex> edges;
     if (!o.edges.empty()) {
         for (const auto& id : o.edges) {
@@ -57,17 +64,12 @@ json point_feature(double lon, double lat, json properties) {
             {"properties", std::move(properties)}};
 }
 
-}  // namespace
-
-int destination(const DestinationOptions& o) {
+int destination(const DestinationArgs& o) {
     if (o.edges.empty() == o.trace.empty())
         throw std::runtime_error("give the trip so far with exactly one of --edges and --trace");
-    const std::string net = o.net.empty() ? model_network_path(o.db, o.model) : o.net;
-    const graph::RoadGraph g = load_graph(net, "passenger");
-    const UsableModel m = load_model(o.db, o.model, g, net);
-    const predict::RouteModel model(g, m.features_on(g), m.theta);
-    predict::DestinationPredictor predictor(g, model.path_sums(),
-                                            prior_from_log(store::Database(o.db), g));
+    const pipeline::OpenModel m(o.db, o.model, o.net);
+    const auto& g = m.network.graph;
+    predict::DestinationPredictor predictor(g, m.routes.path_sums(), m.prior());
     const auto observed = observed_edges(g, o);
     const auto p = predictor.posterior(observed);
     json top = json::array(), features = json::array();
@@ -106,73 +108,29 @@ int destination(const DestinationOptions& o) {
     return 0;
 }
 
-int eval(const EvalOptions& o) {
-    const std::string net = o.net.empty() ? model_network_path(o.db, o.model) : o.net;
-    const graph::RoadGraph g = load_graph(net, "passenger");
-    const UsableModel m = load_model(o.db, o.model, g, net);
-    std::vector<maxent::Trip> test;
-    for (const auto& row : store::Database(o.db).trips(graph::fingerprint(g), o.trips))
-        test.push_back({edge_indices(g, row.edges)});
-    if (test.empty())
-        throw std::runtime_error("no '" + o.trips + "' trips for this network in " + o.db);
-    std::cerr << "evaluating '" << o.model << "' on " << test.size() << " " << o.trips
-              << " trips ...\n";
+struct EvalArgs {
+    std::string db = "routepref.db";
+    std::string model;
+    std::string net;  // default: the model's network
+    std::string split = "test";
+    ReportArgs report;
+};
 
-    const predict::RouteModel model(g, m.features_on(g), m.theta);
-    const predict::RouteModel fastest(g, graph::compute_features(g, {"travel_time"}),
-                                      Eigen::VectorXd::Ones(1));
-    const predict::RouteModel shortest(g, graph::compute_features(g, {"length"}),
-                                       Eigen::VectorXd::Ones(1));
-    const std::vector<predict::RouteMetrics> routes = {
-        predict::evaluate_routes(g, "model", predict::most_likely_routes(model), test, &model),
-        predict::evaluate_routes(g, "shortest_time", predict::most_likely_routes(fastest), test),
-        predict::evaluate_routes(g, "shortest_distance", predict::most_likely_routes(shortest),
-                                 test)};
-    const auto prior = prior_from_log(store::Database(o.db), g);
-    predict::DestinationPredictor predictor(g, model.path_sums(), prior);
-    const auto dests =
-        predict::evaluate_destinations(g, predictor, prior, test, {0.2, 0.4, 0.6, 0.8});
-
-    json out = {{"model", o.model},
-                {"trips", o.trips},
-                {"n", test.size()},
-                {"routes", json::array()},
-                {"destinations", json::array()}};
-    for (const auto& r : routes)
-        out["routes"].push_back(
-            {{"method", r.method},
-             {"distance_match", r.distance_match},
-             {"share_90", r.share_90},
-             {"exact", r.exact},
-             {"nll_per_trip", r.nll_per_trip ? json(*r.nll_per_trip) : json(nullptr)},
-             {"trips", r.trips}});
-    for (const auto& d : dests)
-        out["destinations"].push_back({{"method", d.method},
-                                       {"fraction", d.fraction},
-                                       {"top1", d.top1},
-                                       {"top5", d.top5},
-                                       {"mean_error_m", d.mean_error_m},
-                                       {"trips", d.trips}});
-    if (!o.out.empty()) {
-        std::ofstream file(o.out);
-        file << out.dump(2) << "\n";
-        if (!file) throw std::runtime_error(o.out + ": cannot write the result");
-    }
-    if (o.json) {
-        std::cout << out.dump(2) << "\n";
-        return 0;
-    }
-    std::cout << "routes (" << test.size() << " " << o.trips << " trips)\n"
+int eval(const EvalArgs& o) {
+    const pipeline::OpenModel m(o.db, o.model, o.net);
+    const auto r = pipeline::evaluate_model(m, o.split);
+    if (emit_json(o.report, r.to_json())) return 0;
+    std::cout << "routes (" << r.trips << " " << r.split << " trips)\n"
               << std::left << std::setw(20) << "method" << std::right << std::setw(10)
               << "dist.match" << std::setw(10) << ">=90%" << std::setw(10) << "exact"
               << std::setw(12) << "NLL/trip\n";
     std::cout << std::fixed;
-    for (const auto& r : routes) {
-        std::cout << std::left << std::setw(20) << r.method << std::right << std::setprecision(3)
-                  << std::setw(10) << r.distance_match << std::setw(10) << r.share_90
-                  << std::setw(10) << r.exact << std::setw(11);
-        if (r.nll_per_trip)
-            std::cout << *r.nll_per_trip;
+    for (const auto& route : r.routes) {
+        std::cout << std::left << std::setw(20) << route.method << std::right
+                  << std::setprecision(3) << std::setw(10) << route.distance_match << std::setw(10)
+                  << route.share_90 << std::setw(10) << route.exact << std::setw(11);
+        if (route.nll_per_trip)
+            std::cout << *route.nll_per_trip;
         else
             std::cout << "-";
         std::cout << "\n";
@@ -181,13 +139,49 @@ int eval(const EvalOptions& o) {
               << std::left << std::setw(10) << "observed" << std::setw(10) << "method" << std::right
               << std::setw(8) << "top-1" << std::setw(8) << "top-5" << std::setw(14) << "error (m)"
               << "\n";
-    for (const auto& d : dests)
+    for (const auto& d : r.destinations)
         std::cout << std::left << std::setw(10)
                   << (std::to_string(static_cast<int>(d.fraction * 100)) + " %") << std::setw(10)
                   << d.method << std::right << std::setprecision(3) << std::setw(8) << d.top1
                   << std::setw(8) << d.top5 << std::setprecision(0) << std::setw(14)
                   << d.mean_error_m << "\n";
     return 0;
+}
+
+}  // namespace
+
+void add_predict_commands(CLI::App& app, Runner& run) {
+    auto ds = std::make_shared<DestinationArgs>();
+    auto* dst =
+        app.add_subcommand("destination", "Where is this trip going? Posterior over destinations");
+    dst->add_option("--model", ds->model, "trained model")->required();
+    dst->add_option("--edges", ds->edges, "the trip so far: comma-separated edge ids")
+        ->delimiter(',');
+    dst->add_option("--trace", ds->trace, "or a file of LON,LAT lines")->check(CLI::ExistingFile);
+    dst->add_option("-k", ds->k, "destinations and areas to list")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    dst->add_option("--cell", ds->cell_m, "area size (m)")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    dst->add_option("--format", ds->format, "json or geojson")
+        ->check(CLI::IsMember({"json", "geojson"}))
+        ->capture_default_str();
+    dst->add_option("--net", ds->net, "network (default: the model's)")->check(CLI::ExistingFile);
+    add_db_option(dst, ds->db);
+    on_parsed(dst, run, ds, destination);
+
+    auto ev = std::make_shared<EvalArgs>();
+    auto* evc =
+        app.add_subcommand("eval", "Held-out route and destination metrics against baselines");
+    evc->add_option("--model", ev->model, "trained model")->required();
+    evc->add_option("--trips", ev->split, "split to evaluate on")
+        ->check(CLI::IsMember({"train", "validation", "test"}))
+        ->capture_default_str();
+    add_report_options(evc, ev->report);
+    evc->add_option("--net", ev->net, "network (default: the model's)")->check(CLI::ExistingFile);
+    add_db_option(evc, ev->db);
+    on_parsed(evc, run, ev, eval);
 }
 
 }  // namespace routepref::tools

@@ -1,0 +1,24 @@
+#pragma once
+// A stored model evaluated on one split of its network's trips: its most likely routes against
+// the shortest-time and shortest-distance routes, and its destination posterior against the
+// prior alone (predict/evaluation.hpp defines the metrics).
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "pipeline/model.hpp"
+#include "predict/evaluation.hpp"
+
+namespace routepref::pipeline {
+
+struct EvaluationReport {
+    std::string model, split;
+    std::size_t trips = 0;
+    std::vector<predict::RouteMetrics> routes;  // model, shortest_time, shortest_distance
+    std::vector<predict::DestinationMetrics> destinations;  // after 20, 40, 60, 80 %
+    nlohmann::json to_json() const;
+};
+// Throws when the split holds no trips of the model's network.
+EvaluationReport evaluate_model(const OpenModel& model, const std::string& split);
+
+}  // namespace routepref::pipeline

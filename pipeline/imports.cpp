@@ -1,0 +1,130 @@
+#include "pipeline/imports.hpp"
+
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "importers/network.hpp"
+#include "importers/trip_file.hpp"
+#include "pipeline/trip_log.hpp"
+
+namespace routepref::pipeline {
+
+using nlohmann::json;
+
+json TripImportReport::to_json() const {
+    return {{"imported", imported}, {"skipped_files", skipped_files}};
+}
+
+TripImportReport import_trip_files(store::Database& db, const Network& net,
+                                   const std::vector<std::string>& files) {
+    const auto& g = net.graph;
+    TripImportReport report;
+    std::vector<store::TripRow> rows;
+    for (const auto& file : files) {
+        const auto trips = importers::read_trip_file(file, g);
+        std::string all;
+        for (const auto& t : trips) all += json(edge_ids(g, t.edges)).dump() + "\n";
+        const std::string source = "file:" + file + "#" + std::to_string(content_hash(all));
+        if (db.has_source(source)) {
+            std::cerr << file << ": already imported, skipped\n";
+            ++report.skipped_files;
+            continue;
+        }
+        for (std::size_t i = 0; i < trips.size(); ++i) {
+            store::TripRow r;
+            r.edges = edge_ids(g, trips[i].edges);
+            r.source = source;
+            r.split = store::split_for(source + "#" + std::to_string(i));
+            rows.push_back(std::move(r));
+        }
+        std::cerr << file << ": " << trips.size() << " trips\n";
+    }
+    const auto net_id = db.network(net.path, net.fingerprint, g.num_edges(), g.num_transitions());
+    db.add_trips(net_id, rows);
+    report.imported = rows.size();
+    return report;
+}
+
+namespace {
+
+// The hash of the file's bytes, hex: the same content imported twice is recognised.
+std::string file_hash(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw std::runtime_error(path + ": cannot open file");
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    std::ostringstream out;
+    out << std::hex << content_hash(bytes.str());
+    return out.str();
+}
+
+struct ReadFile {
+    store::TraceFileRow file;
+    std::vector<store::TraceRow> traces;
+    std::size_t points = 0;
+};
+
+ReadFile read_trace_file(const std::string& path, const TraceImportSettings& s) {
+    const std::string format = s.format == "auto" ? importers::detect_trace_format(path) : s.format;
+    std::vector<importers::ParseError> skipped;
+    const auto traces =
+        importers::read_traces(path, format, s.columns, s.skip_bad ? &skipped : nullptr);
+    ReadFile d;
+    d.file = {path, file_hash(path), format, {}};
+    for (const auto& e : skipped) d.file.skipped.push_back(e.what());
+    for (const auto& t : traces) {
+        if (t.points.empty()) continue;
+        store::TraceRow row;
+        row.name = t.id;
+        row.line = t.line;
+        for (const auto& p : t.points)
+            row.points.push_back({p.t, p.lon, p.lat, p.speed, p.heading});
+        d.points += row.points.size();
+        d.traces.push_back(std::move(row));
+    }
+    std::cerr << path << ": " << d.traces.size() << " traces, " << d.points << " points (" << format
+              << ")";
+    if (!skipped.empty()) std::cerr << ", " << skipped.size() << " bad rows skipped";
+    std::cerr << "\n";
+    for (std::size_t i = 0; i < std::min<std::size_t>(skipped.size(), 5); ++i)
+        std::cerr << "  skipped " << skipped[i].what() << "\n";
+    return d;
+}
+
+}  // namespace
+
+json TraceImportReport::to_json() const {
+    json list = json::array();
+    for (const auto& f : files)
+        list.push_back({{"file", f.file},
+                        {"format", f.format},
+                        {"traces", f.traces},
+                        {"points", f.points},
+                        {"skipped_rows", f.skipped_rows},
+                        {"status", f.imported ? "imported" : "already imported"}});
+    return {{"files", list}, {"imported_traces", imported_traces}};
+}
+
+TraceImportReport import_trace_files(store::Database& db, const std::vector<std::string>& paths,
+                                     const TraceImportSettings& settings) {
+    std::vector<ReadFile> files;
+    for (const auto& path : paths) files.push_back(read_trace_file(path, settings));
+    TraceImportReport report;
+    db.transaction([&] {
+        for (const auto& d : files) {
+            TraceFileReport f{d.file.path, d.file.reader, 0, 0, d.file.skipped, false};
+            f.imported = db.add_trace_file(d.file, d.traces);
+            if (f.imported) {
+                f.traces = d.traces.size(), f.points = d.points;
+                report.imported_traces += d.traces.size();
+            } else {
+                std::cerr << d.file.path << ": already imported, nothing added\n";
+            }
+            report.files.push_back(std::move(f));
+        }
+    });
+    return report;
+}
+
+}  // namespace routepref::pipeline

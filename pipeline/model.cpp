@@ -1,0 +1,52 @@
+#include "pipeline/model.hpp"
+
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "maxent/move_cost.hpp"
+#include "pipeline/trip_log.hpp"
+
+namespace routepref::pipeline {
+
+namespace {
+
+store::ModelRow find_model(const store::Database& db, const std::string& db_path,
+                           const std::string& name) {
+    auto m = db.model(name);
+    if (!m) throw std::runtime_error("no model '" + name + "' in " + db_path);
+    return std::move(*m);
+}
+
+Network checked(Network net, const store::ModelRow& m) {
+    if (m.network_fingerprint != net.fingerprint)
+        throw std::runtime_error("model '" + m.name + "' was trained on network " +
+                                 m.network_fingerprint + " (" + m.network_path + ") for vClass " +
+                                 m.vclass + ", not on " + net.path + " (" + net.fingerprint +
+                                 "); train it on this network first");
+    return net;
+}
+
+double stored_move_cost(const store::ModelRow& m) {
+    const auto metrics = nlohmann::json::parse(m.metrics_json.empty() ? "{}" : m.metrics_json);
+    return metrics.value("move_cost", 0.0);
+}
+
+}  // namespace
+
+OpenModel::OpenModel(const std::string& db_path, const std::string& name, const std::string& net)
+    : db(db_path),
+      row(find_model(db, db_path, name)),
+      network(checked(load_network(net.empty() ? row.network_path : net, row.vclass), row)),
+      theta(Eigen::Map<const Eigen::VectorXd>(row.weights.data(),
+                                              static_cast<Eigen::Index>(row.weights.size()))),
+      move_cost(stored_move_cost(row)),
+      routes(network.graph, maxent::model_features(network.graph, row.features, move_cost), theta) {
+}
+
+std::vector<maxent::Trip> OpenModel::trips(const std::string& split) const {
+    return to_trips(network.graph, db.trips(network.fingerprint, split));
+}
+
+predict::DestinationPrior OpenModel::prior() const { return prior_from_log(db, network); }
+
+}  // namespace routepref::pipeline

@@ -1,0 +1,39 @@
+#pragma once
+// A stored model opened on its network, the one way every command that answers questions
+// with a model starts: the store opened once, the network loaded for the vehicle class the
+// model was trained for, its fingerprint checked against the model's, the learned costs and
+// the route model built.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "graph/features.hpp"
+#include "maxent/likelihood.hpp"
+#include "pipeline/network.hpp"
+#include "predict/destination.hpp"
+#include "predict/route_model.hpp"
+#include "store/database.hpp"
+
+namespace routepref::pipeline {
+
+struct OpenModel {
+    // `net`: the network file to use; empty: the one the model was trained on. Throws when
+    // the model is missing or was trained on another network (or vehicle class).
+    OpenModel(const std::string& db_path, const std::string& name, const std::string& net = "");
+    OpenModel(const OpenModel&) = delete;  // `routes` refers to `network`
+    OpenModel& operator=(const OpenModel&) = delete;
+
+    store::Database db;
+    store::ModelRow row;
+    Network network;
+    Eigen::VectorXd theta;  // ordered as row.features
+    double move_cost = 0;   // charged on every move (maxent/move_cost.hpp); 0 in older models
+    predict::RouteModel routes;
+
+    // The network's stored trips of one split ("" for all), whole.
+    std::vector<maxent::Trip> trips(const std::string& split) const;
+    // The destinations of the train split, smoothed: the prior of destination questions.
+    predict::DestinationPrior prior() const;
+};
+
+}  // namespace routepref::pipeline

@@ -1,0 +1,21 @@
+#pragma once
+// A driver profile: the true weights simulated drivers (or sampled trips) follow.
+// File format: docs/formats.md.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace routepref::pipeline {
+
+struct Profile {
+    std::string name;
+    std::vector<std::string> features;
+    std::vector<double> weights;
+    Eigen::VectorXd theta() const;  // the weights, ordered as features
+};
+
+// {"name": "...", "weights": {"travel_time": 1.0, ...}}. Throws naming the file on unknown
+// features or negative weights.
+Profile read_profile(const std::string& path);
+
+}  // namespace routepref::pipeline

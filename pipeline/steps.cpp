@@ -1,0 +1,274 @@
+#include "pipeline/steps.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <iostream>
+
+#include "maxent/move_cost.hpp"
+#include "maxent/sampler.hpp"
+#include "maxent/trainer.hpp"
+#include "pipeline/trip_log.hpp"
+
+namespace routepref::pipeline {
+
+using nlohmann::json;
+
+const std::vector<std::string> kDefaultFeatures = {
+    "travel_time",   "traffic_light", "class_residential", "class_living_street",
+    "class_service", "turn_left",     "turn_right",        "turn_uturn"};
+
+namespace {
+
+std::int64_t network_id(store::Database& db, const Network& net) {
+    return db.network(net.path, net.fingerprint, net.graph.num_edges(),
+                      net.graph.num_transitions());
+}
+
+}  // namespace
+
+json SampleReport::to_json() const {
+    return {{"added", added}, {"source", source}, {"mean_edges_per_trip", mean_edges}};
+}
+
+SampleReport sample_into(store::Database& db, const Network& net, const Profile& p, std::size_t n,
+                         std::uint64_t seed, double min_distance_m) {
+    const auto& g = net.graph;
+    const auto f = maxent::model_features(g, p.features, maxent::convergent_move_cost(g));
+    maxent::SampleOptions so;
+    so.trips = n;
+    so.seed = seed;
+    so.min_distance_m = min_distance_m;
+    SampleReport report;
+    report.source =
+        "sample:" + p.name + ":seed=" + std::to_string(seed) + ":n=" + std::to_string(n);
+    if (db.has_source(report.source)) {
+        std::cerr << "these trips (" << report.source << ") are already stored, nothing added\n";
+        return report;
+    }
+    std::cerr << "sampling " << n << " trips from profile '" << p.name << "' ...\n";
+    const auto trips = maxent::sample_trips(g, f, p.theta(), so);
+    std::vector<store::TripRow> rows;
+    double edges = 0;
+    for (std::size_t i = 0; i < trips.size(); ++i) {
+        store::TripRow r;
+        r.edges = edge_ids(g, trips[i].edges);
+        r.source = report.source;
+        r.split = store::split_for(report.source + "#" + std::to_string(i));
+        edges += static_cast<double>(r.edges.size());
+        rows.push_back(std::move(r));
+    }
+    db.add_trips(network_id(db, net), rows);
+    report.added = rows.size();
+    report.mean_edges = edges / std::max<double>(1, static_cast<double>(rows.size()));
+    return report;
+}
+
+json MatchReport::to_json() const {
+    return {{"traces", traces},
+            {"trips", trips},
+            {"points", points},
+            {"matched_points", matched_points},
+            {"unmatched_points", unmatched_points},
+            {"breaks", breaks},
+            {"outliers", outliers},
+            {"single_edge_spans", single_edge_spans},
+            {"mean_confidence", mean_confidence},
+            {"points_per_second", points_per_second},
+            {"peak_rss_mb", peak_rss_mb}};
+}
+
+namespace {
+
+// The parameters stored with each match: what it takes to repeat it.
+std::string matcher_parameters(const importers::MatchOptions& m,
+                               const importers::SplitOptions& split) {
+    return json{{"sigma_m", m.sigma_m},
+                {"beta_m", m.beta_m},
+                {"radius_m", m.radius_m},
+                {"max_candidates", m.max_candidates},
+                {"route_factor", m.route_factor},
+                {"route_slack_m", m.route_slack_m},
+                {"uturn_penalty_m", m.uturn_penalty_m},
+                {"min_move_m", m.min_move_m},
+                {"max_loop_m", m.max_loop_m},
+                {"max_speed_mps", m.max_speed_mps},
+                {"max_outliers", m.max_outliers},
+                {"max_gap_s", split.max_gap_s},
+                {"max_stop_s", split.max_stop_s},
+                {"stop_radius_m", split.stop_radius_m}}
+        .dump();
+}
+
+// Consecutive point numbers as inclusive [first, last] ranges.
+std::vector<std::pair<std::size_t, std::size_t>> ranges(const std::vector<std::size_t>& points) {
+    std::vector<std::pair<std::size_t, std::size_t>> out;
+    for (auto p : points)
+        if (!out.empty() && out.back().second + 1 == p)
+            out.back().second = p;
+        else
+            out.emplace_back(p, p);
+    return out;
+}
+
+// One stored trace cut into trips and matched; adds its counts to `report`.
+store::MatchRow match_trace(const graph::RoadGraph& g, const importers::MapMatcher& matcher,
+                            const store::TraceRow& trace, const importers::SplitOptions& split,
+                            MatchReport& report, double& seconds, double& confidence) {
+    std::vector<importers::GpsPoint> gps;
+    for (const auto& p : trace.points) gps.push_back({p.lon, p.lat, p.t});
+    store::MatchRow row;
+    row.trace_id = trace.id;
+    const std::string source = trace_source(trace);
+    std::vector<std::size_t> unmatched;
+    for (const auto& piece : importers::split_trips(gps, split)) {
+        std::vector<graph::LonLat> lonlat;
+        std::vector<double> times;
+        for (std::size_t i = piece.first; i <= piece.last; ++i)
+            lonlat.push_back({gps[i].lon, gps[i].lat}), times.push_back(gps[i].t);
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto result = matcher.match(lonlat, times);
+        seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        report.points += lonlat.size();
+        for (auto u : result.unmatched) unmatched.push_back(piece.first + u);
+        row.breaks += result.breaks, row.outliers += result.outliers;
+        for (const auto& span : result.spans) {
+            report.matched_points += span.points.size();
+            if (span.edges.size() < 2) {  // no route choice to learn from
+                ++report.single_edge_spans;
+                continue;
+            }
+            store::TripRow trip;
+            for (const auto& te : importers::edge_times(g, span, times)) {
+                trip.edges.push_back(g.edge_id(te.edge));
+                trip.times.push_back(te.entry);
+                trip.exit_times.push_back(te.exit);
+            }
+            trip.source = source;
+            trip.split = store::split_for(source);  // all trips of a trace share a split
+            trip.first_point = piece.first + span.first_point;
+            trip.last_point = piece.first + span.last_point;
+            trip.confidence = span.confidence;
+            confidence += span.confidence;
+            row.trips.push_back(std::move(trip));
+        }
+    }
+    report.unmatched_points += unmatched.size();
+    row.unmatched = ranges(unmatched);
+    report.trips += row.trips.size(), report.breaks += row.breaks, report.outliers += row.outliers;
+    return row;
+}
+
+}  // namespace
+
+MatchReport match_stored_traces(store::Database& db, const Network& net,
+                                const importers::MatchOptions& m,
+                                const importers::SplitOptions& split) {
+    const auto id = network_id(db, net);
+    const auto traces = db.traces(id);
+    std::cerr << traces.size() << " traces not yet matched on this network\n";
+    const importers::MapMatcher matcher(net.graph, m);
+    const std::string params = matcher_parameters(m, split);
+    MatchReport report;
+    report.traces = traces.size();
+    std::vector<store::MatchRow> matches;
+    double confidence = 0, seconds = 0;
+    for (std::size_t k = 0; k < traces.size(); ++k) {
+        matches.push_back(
+            match_trace(net.graph, matcher, traces[k], split, report, seconds, confidence));
+        matches.back().matcher_json = params;
+        if ((k + 1) % std::max<std::size_t>(1, traces.size() / 20) == 0 || k + 1 == traces.size())
+            std::cerr << "matched " << k + 1 << "/" << traces.size() << " traces, " << report.trips
+                      << " trips\n";
+    }
+    db.add_matches(id, matches);
+    report.mean_confidence = report.trips ? confidence / static_cast<double>(report.trips) : 0.0;
+    report.points_per_second = seconds > 0 ? static_cast<double>(report.points) / seconds : 0.0;
+    report.peak_rss_mb = peak_rss_mb();
+    return report;
+}
+
+json TrainReport::to_json() const {
+    json grid = json::array();
+    for (const auto& [l, nll] : l2_grid)
+        grid.push_back({{"l2", l}, {"validation_nll_per_trip", nll}});
+    return {{"status", status},
+            {"message", message},
+            {"iterations", iterations},
+            {"evaluations", evaluations},
+            {"seconds", seconds},
+            {"train_trips", train_trips},
+            {"validation_trips", validation_trips},
+            {"train_nll_per_trip", train_nll_per_trip},
+            {"validation_nll_per_trip",
+             validation_nll_per_trip ? json(*validation_nll_per_trip) : json(nullptr)},
+            {"projected_gradient_norm", projected_gradient_norm},
+            {"move_cost", move_cost},
+            {"l2_grid", grid}};
+}
+
+TrainReport train_into(store::Database& db, const Network& net, const TrainSettings& s) {
+    const auto& g = net.graph;
+    const auto& names = s.features.empty() ? kDefaultFeatures : s.features;
+    TrainReport report;
+    report.move_cost = maxent::convergent_move_cost(g);
+    const auto f = maxent::model_features(g, names, report.move_cost);
+    const auto train_trips = to_demonstrations(g, db.trips(net.fingerprint, "train"));
+    const auto validation_trips = to_demonstrations(g, db.trips(net.fingerprint, "validation"));
+    if (train_trips.empty())
+        throw std::runtime_error(
+            "no training trips for this network in the database (run "
+            "`routepref trips import` or `routepref sample` first)");
+    std::cerr << "training '" << s.model << "' on " << train_trips.size() << " trips ("
+              << validation_trips.size() << " for validation), features: ";
+    for (const auto& n : names) std::cerr << n << " ";
+    std::cerr << "\n";
+    const maxent::Likelihood train_lik(g, f, train_trips);
+    const maxent::Likelihood validation_lik(g, f, validation_trips);
+
+    maxent::TrainOptions to;
+    to.max_iterations = s.max_iterations;
+    to.threads = s.threads;
+    to.progress = &std::cerr;
+    maxent::TrainResult result;
+    double l2 = 0;
+    if (s.l2 || validation_trips.empty()) {
+        to.l2 = l2 = s.l2.value_or(0.0);
+        result = maxent::train(train_lik, to);
+    } else {
+        const auto sel = maxent::select_l2(train_lik, validation_lik, {0.0, 0.1, 1.0, 10.0}, to);
+        l2 = sel.l2;
+        result = sel.result;
+        report.l2_grid = sel.grid;
+    }
+    if (result.status == maxent::TrainStatus::numerical_problem)
+        throw std::runtime_error("training failed: " + result.message);
+    const auto v = validation_lik.evaluate(result.theta, s.threads);
+    report.status = maxent::to_string(result.status);
+    report.message = result.message;
+    report.iterations = result.iterations;
+    report.evaluations = result.evaluations;
+    report.seconds = result.seconds;
+    report.train_trips = train_trips.size();
+    report.validation_trips = validation_trips.size();
+    report.train_nll_per_trip = result.nll_per_trip;
+    if (v.trips) report.validation_nll_per_trip = v.nll / static_cast<double>(v.trips);
+    report.projected_gradient_norm = result.projected_gradient_norm;
+
+    store::ModelRow m;
+    m.name = s.model;
+    m.network_fingerprint = net.fingerprint;
+    m.network_path = net.path;
+    m.vclass = net.vclass;
+    m.features = names;
+    m.weights.assign(result.theta.data(), result.theta.data() + result.theta.size());
+    m.l2 = l2;
+    m.metrics_json = report.to_json().dump();
+    db.save_model(m);
+    if (result.status != maxent::TrainStatus::converged)
+        std::cerr << "warning: training did not converge (" << report.status << ": "
+                  << result.message << "); the model was saved with that status\n";
+    report.model = *db.model(s.model);
+    return report;
+}
+
+}  // namespace routepref::pipeline

@@ -1,0 +1,68 @@
+#pragma once
+// The steps the commands chain on the trip log: sample trips from a profile, match the stored
+// GPS traces, train a model. Each reads and writes the store, shows progress on stderr and
+// returns a report; `to_json` is the report's one documented form.
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "importers/map_matcher.hpp"
+#include "importers/trace_split.hpp"
+#include "pipeline/network.hpp"
+#include "pipeline/profile.hpp"
+#include "store/database.hpp"
+
+namespace routepref::pipeline {
+
+// Default model features: time, road classes drivers are known to avoid, lights and turns.
+extern const std::vector<std::string> kDefaultFeatures;
+
+struct SampleReport {
+    std::size_t added = 0;
+    std::string source;
+    double mean_edges = 0;
+    nlohmann::json to_json() const;
+};
+// Samples trips from a profile and stores them (nothing if this sample is stored already).
+SampleReport sample_into(store::Database& db, const Network& net, const Profile& p, std::size_t n,
+                         std::uint64_t seed, double min_distance_m);
+
+struct MatchReport {
+    std::size_t traces = 0, trips = 0, points = 0, matched_points = 0, unmatched_points = 0;
+    std::size_t breaks = 0, outliers = 0, single_edge_spans = 0;
+    double mean_confidence = 0, points_per_second = 0, peak_rss_mb = 0;
+    nlohmann::json to_json() const;
+};
+// Matches every stored trace not yet matched on `net`, cut into trips at stops and gaps, and
+// stores the trips and matches in one transaction.
+MatchReport match_stored_traces(store::Database& db, const Network& net,
+                                const importers::MatchOptions& matcher,
+                                const importers::SplitOptions& split);
+
+struct TrainSettings {
+    std::string model;                  // the name it is stored under
+    std::vector<std::string> features;  // empty: kDefaultFeatures
+    std::optional<double> l2;           // none: chosen on the validation split from a grid
+    int max_iterations = 200;
+    int threads = 0;  // 0: all cores
+};
+struct TrainReport {
+    store::ModelRow model;  // as stored
+    std::string status, message;
+    int iterations = 0, evaluations = 0;
+    double seconds = 0;
+    std::size_t train_trips = 0, validation_trips = 0;
+    double train_nll_per_trip = 0;
+    std::optional<double> validation_nll_per_trip;  // none without validation trips
+    double projected_gradient_norm = 0, move_cost = 0;
+    std::vector<std::pair<double, double>> l2_grid;  // (l2, validation NLL per trip) tried
+    // The metrics stored with the model.
+    nlohmann::json to_json() const;
+};
+// Trains on the network's stored train split and saves the model. Throws if training hit a
+// numerical problem; a model that did not converge is saved with that status.
+TrainReport train_into(store::Database& db, const Network& net, const TrainSettings& settings);
+
+}  // namespace routepref::pipeline

@@ -1,0 +1,42 @@
+#pragma once
+// Stored trips and the graph: the one place edge ids become edge indices and back, trips of
+// the store become MaxEnt trips, and the train split becomes a destination prior.
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "graph/road_graph.hpp"
+#include "maxent/likelihood.hpp"
+#include "pipeline/network.hpp"
+#include "predict/destination.hpp"
+#include "store/database.hpp"
+
+namespace routepref::pipeline {
+
+// FNV-1a 64 of some bytes: recognises content stored before.
+std::uint64_t content_hash(std::string_view bytes);
+
+std::vector<std::string> edge_ids(const graph::RoadGraph& g,
+                                  const std::vector<std::uint32_t>& edges);
+std::vector<std::string> edge_ids(const graph::RoadGraph& g,
+                                  const std::vector<graph::EdgeIndex>& edges);
+// Edge ids of stored trips -> edge indices of `g`. Throws if an id is missing.
+std::vector<std::uint32_t> edge_indices(const graph::RoadGraph& g,
+                                        const std::vector<std::string>& ids);
+
+// Stored trips as MaxEnt trips, whole.
+std::vector<maxent::Trip> to_trips(const graph::RoadGraph& g,
+                                   const std::vector<store::TripRow>& rows);
+// Stored trips as demonstrations to learn from: one that reaches its last edge before the
+// end (and loops back to it) is cut at that first arrival, where MaxEnt trips end.
+std::vector<maxent::Trip> to_demonstrations(const graph::RoadGraph& g,
+                                            const std::vector<store::TripRow>& rows);
+
+// The destinations of the network's train split, counted per edge and smoothed.
+predict::DestinationPrior prior_from_log(const store::Database& db, const Network& net);
+
+// The source of the trips matched from a trace, and with it their split.
+std::string trace_source(const store::TraceRow& trace);
+
+}  // namespace routepref::pipeline

@@ -1,0 +1,101 @@
+#include "tools/cli.hpp"
+
+#include <charconv>
+#include <fstream>
+#include <iostream>
+#include <stdexcept>
+
+#include "graph/shortest_path.hpp"
+
+namespace routepref::tools {
+
+using nlohmann::json;
+
+void add_db_option(CLI::App* c, std::string& db, const std::string& help) {
+    c->add_option("--db", db, help)->capture_default_str();
+}
+
+void add_network_options(CLI::App* c, NetworkArgs& a, bool required, const std::string& help) {
+    auto* net = c->add_option("--net", a.net, help)->check(CLI::ExistingFile);
+    if (required) net->required();
+    c->add_option("--vclass", a.vclass, "vehicle class whose edges are kept")
+        ->capture_default_str();
+}
+
+void add_report_options(CLI::App* c, ReportArgs& a) {
+    c->add_flag("--json", a.json, "the report as JSON instead of the table");
+    c->add_option("--out", a.out, "also write the JSON report to this file");
+}
+
+bool emit_json(const ReportArgs& a, const json& report) {
+    if (!a.out.empty()) write_file(a.out, report.dump(2) + "\n");
+    if (a.json) std::cout << report.dump(2) << "\n";
+    return a.json;
+}
+
+void write_file(const std::string& path, const std::string& text) {
+    std::ofstream out(path);
+    out << text;
+    if (!out) throw std::runtime_error(path + ": cannot write");
+}
+
+Endpoint resolve_endpoint(const graph::RoadGraph& g, const std::string& text,
+                          const std::string& option) {
+    if (auto e = g.find_edge(text)) return {*e, 0};
+    const auto comma = text.find(',');
+    if (comma != std::string::npos) {
+        double lon = 0, lat = 0;
+        auto [p1, e1] = std::from_chars(text.data(), text.data() + comma, lon);
+        auto [p2, e2] = std::from_chars(text.data() + comma + 1, text.data() + text.size(), lat);
+        if (e1 == std::errc() && e2 == std::errc() && p1 == text.data() + comma &&
+            p2 == text.data() + text.size()) {
+            auto snap = graph::nearest_edge(g, {lon, lat});
+            if (!snap)
+                throw std::runtime_error(option + " " + text +
+                                         ": the network is not geo-referenced; give an edge id");
+            std::cerr << option << " " << text << " snapped to edge '" << g.edge_id(snap->edge)
+                      << "' at " << snap->distance_m << " m\n";
+            return {snap->edge, snap->distance_m};
+        }
+    }
+    throw std::runtime_error(option + " '" + text + "' is neither an edge id nor LON,LAT");
+}
+
+json route_json(const graph::RoadGraph& g, const std::vector<graph::EdgeIndex>& edges, json extra) {
+    json ids = json::array(), names = json::array();
+    double length = 0, time = 0;
+    for (auto e : edges) {
+        ids.push_back(g.edge_id(e));
+        if (!g.name(e).empty() && (names.empty() || names.back() != g.name(e)))
+            names.push_back(g.name(e));
+        length += g.length_m(e);
+        time += g.travel_time_s(e);
+    }
+    json out = std::move(extra);
+    out["edges"] = ids;
+    out["street_names"] = names;
+    out["length_m"] = length;
+    out["travel_time_s"] = time;
+    return out;
+}
+
+json route_feature(const graph::RoadGraph& g, const std::vector<graph::EdgeIndex>& edges,
+                   const json& properties) {
+    json coords = json::array();
+    for (auto e : edges) {
+        if (g.geo_referenced()) {
+            for (auto p : g.shape_lonlat(e)) coords.push_back({p.lon, p.lat});
+        } else {
+            for (auto p : g.shape_xy(e)) coords.push_back({p.x, p.y});
+        }
+    }
+    return {{"type", "Feature"},
+            {"geometry", {{"type", "LineString"}, {"coordinates", coords}}},
+            {"properties", properties}};
+}
+
+json geojson_collection(std::vector<json> features) {
+    return {{"type", "FeatureCollection"}, {"features", std::move(features)}};
+}
+
+}  // namespace routepref::tools

@@ -1,0 +1,72 @@
+#pragma once
+// What the sub-commands share: how each registers itself, the options most of them take
+// (--db, --net/--vclass, --json/--out) and the output forms (route JSON, GeoJSON, files).
+// Command-line argument structs are named *Args, apart from the libraries' option structs.
+// Results go to stdout, progress and problems to stderr.
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "graph/road_graph.hpp"
+
+namespace routepref::tools {
+
+// What the parsed command line runs; the chosen sub-command's callback sets it.
+using Runner = std::function<int()>;
+// Adds a group of sub-commands to the app.
+using Registration = void (*)(CLI::App& app, Runner& run);
+
+// Sets `run` to call `command(*args)` when sub-command `c` is chosen.
+template <class Args>
+void on_parsed(CLI::App* c, Runner& run, std::shared_ptr<Args> args, int (*command)(const Args&)) {
+    c->callback([&run, args, command] { run = [args, command] { return command(*args); }; });
+}
+
+void add_db_option(CLI::App* c, std::string& db, const std::string& help = "database");
+
+struct NetworkArgs {
+    std::string net;
+    std::string vclass = "passenger";
+};
+// --net (required or not) and --vclass.
+void add_network_options(CLI::App* c, NetworkArgs& a, bool required,
+                         const std::string& help = "network file (.net.xml, .osm, .osm.pbf)");
+
+struct ReportArgs {
+    bool json = false;  // the report as JSON on stdout instead of the table
+    std::string out;    // also write the JSON report to this file
+};
+void add_report_options(CLI::App* c, ReportArgs& a);
+// Writes the JSON to a.out if given; prints it and returns true if a.json.
+bool emit_json(const ReportArgs& a, const nlohmann::json& report);
+
+// Writes text to a file, throwing naming it when that fails.
+void write_file(const std::string& path, const std::string& text);
+
+struct Endpoint {
+    graph::EdgeIndex edge;
+    double snap_m = 0;  // distance from the given point to the edge (0 for an edge id)
+};
+// "EDGE_ID" or "LON,LAT" (snapped to the nearest edge). Throws std::runtime_error.
+Endpoint resolve_endpoint(const graph::RoadGraph& g, const std::string& text,
+                          const std::string& option);
+
+// {"edges": [...], "length_m", "travel_time_s"} plus `extra`.
+nlohmann::json route_json(const graph::RoadGraph& g, const std::vector<graph::EdgeIndex>& edges,
+                          nlohmann::json extra);
+// A GeoJSON LineString feature of the route with `properties`.
+nlohmann::json route_feature(const graph::RoadGraph& g, const std::vector<graph::EdgeIndex>& edges,
+                             const nlohmann::json& properties);
+nlohmann::json geojson_collection(std::vector<nlohmann::json> features);
+
+// The sub-command groups, one per tools/*_commands.cpp.
+void add_net_commands(CLI::App& app, Runner& run);      // net-info, route
+void add_trip_commands(CLI::App& app, Runner& run);     // trips, traces, sample
+void add_match_commands(CLI::App& app, Runner& run);    // match
+void add_model_commands(CLI::App& app, Runner& run);    // train, model
+void add_predict_commands(CLI::App& app, Runner& run);  // destination, eval
+void add_sim_commands(CLI::App& app, Runner& run);      // simulate, validate, demo (routepref-sim)
+
+}  // namespace routepref::tools
