@@ -52,6 +52,9 @@ class Likelihood {
   public:
     Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
                const std::vector<Trip>& trips);
+    // The graph and the features are kept by reference: temporaries would dangle.
+    Likelihood(const graph::RoadGraph& graph, graph::FeatureMatrices&& features,
+               const std::vector<Trip>& trips) = delete;
 
     // Negative log-likelihood and gradient at theta; threads <= 0 means all cores. The result
     // is bit-for-bit the same for any thread count.

@@ -121,12 +121,21 @@ add_test(NAME cli.trace_pipeline COMMAND ${PROJECT_SOURCE_DIR}/tests/trace_pipel
   ${PROJECT_SOURCE_DIR}/tests/fixtures)
 set_tests_properties(cli.trace_pipeline PROPERTIES PASS_REGULAR_EXPRESSION "trace pipeline ok")
 
+add_test(NAME cli.vclass_model COMMAND ${PROJECT_SOURCE_DIR}/tests/vclass_model.sh ${RP}
+  ${PROJECT_SOURCE_DIR}/tests/fixtures)
+set_tests_properties(cli.vclass_model PROPERTIES PASS_REGULAR_EXPRESSION "bus: [0-9]+ test trips")
+
 add_test(NAME cli.porto_real_trips COMMAND ${PROJECT_SOURCE_DIR}/tests/porto_real_trips.sh ${RP}
   ${PROJECT_SOURCE_DIR}/../shared)
 set_tests_properties(cli.porto_real_trips PROPERTIES
   PASS_REGULAR_EXPRESSION "porto real trips (ok|skipped)")
 
-# the only test binary that links libsumo (through routepref_sim)
+routepref_test(pipeline_test pipeline_test.cpp)
+target_link_libraries(pipeline_test PRIVATE routepref_pipeline)
+
+# the only test binaries that link libsumo (through routepref_sim)
+routepref_test(validation_test validation_test.cpp)
+target_link_libraries(validation_test PRIVATE routepref_validation)
 routepref_test(sim_harness_test sim_harness_test.cpp)
 target_link_libraries(sim_harness_test PRIVATE routepref_sim pugixml::pugixml)
 

@@ -1,0 +1,293 @@
+// The trip-log steps of pipeline/: conversions, imports as transactions, sampling, training
+// with its stored metrics, a model opened on its network, evaluation. Oracles: hand-computed
+// cases, the store read back through a new connection, the likelihood evaluated afresh.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "graph/features.hpp"
+#include "graph/fingerprint.hpp"
+#include "maxent/likelihood.hpp"
+#include "maxent/move_cost.hpp"
+#include "pipeline/evaluation.hpp"
+#include "pipeline/imports.hpp"
+#include "pipeline/model.hpp"
+#include "pipeline/profile.hpp"
+#include "pipeline/steps.hpp"
+#include "pipeline/trip_log.hpp"
+#include "tests/test_graphs.hpp"
+
+namespace routepref::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kDrt = "/usr/share/sumo/tools/game/DRT/osm.net.xml";
+const std::string kA10kw = "/usr/share/sumo/tools/game/A10KW/osm.net.xml";
+
+std::string fresh_db(const std::string& name) {
+    const auto p = fs::temp_directory_path() / ("routepref_pipeline_" + name + ".db");
+    for (const char* ext : {"", "-wal", "-shm"}) fs::remove(p.string() + ext);
+    return p.string();
+}
+
+Network grid_network(int rows, int cols, unsigned seed) {
+    auto g = testing::grid_graph(rows, cols, seed);
+    std::string fp = graph::fingerprint(g);
+    return {"grid.net", "passenger", std::move(g), std::move(fp)};
+}
+
+std::string write(const std::string& name, const std::string& text) {
+    const auto p = (fs::temp_directory_path() / ("routepref_pipeline_" + name)).string();
+    std::ofstream(p) << text;
+    return p;
+}
+
+TEST(TripLog, DemonstrationsEndAtTheirFirstArrivalAndTripsStayWhole) {
+    const auto net = grid_network(3, 3, 1);
+    const auto& g = net.graph;
+    store::TripRow row;
+    // j0_0 -> j0_1 -> j1_1 -> j0_1 (back) -> ...: the last edge, j0_1-j1_1, is first reached
+    // at position 1, so the demonstration is the first two edges.
+    row.edges = {"j0_0-j0_1", "j0_1-j1_1", "j1_1-j0_1", "j0_1-j1_1"};
+    const auto whole = to_trips(g, {row});
+    const auto cut = to_demonstrations(g, {row});
+    ASSERT_EQ(whole.size(), 1u);
+    EXPECT_EQ(whole[0].edges.size(), 4u);
+    ASSERT_EQ(cut[0].edges.size(), 2u);
+    EXPECT_EQ(g.edge_id(graph::EdgeIndex(cut[0].edges[0])), "j0_0-j0_1");
+    EXPECT_EQ(g.edge_id(graph::EdgeIndex(cut[0].edges[1])), "j0_1-j1_1");
+    EXPECT_EQ(edge_ids(g, whole[0].edges), row.edges);
+    try {
+        edge_indices(g, {"j0_0-j0_1", "nope"});
+        FAIL() << "an unknown edge id was accepted";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("'nope'"), std::string::npos) << e.what();
+    }
+}
+
+TEST(TripLog, PriorCountsTheTrainSplitsDestinationsOnly) {
+    const auto net = grid_network(2, 2, 1);
+    store::Database db(fresh_db("prior"));
+    const auto id = db.network(net.path, net.fingerprint, net.graph.num_edges(), 0);
+    auto trip = [](std::vector<std::string> edges, const char* split) {
+        store::TripRow r;
+        r.edges = std::move(edges);
+        r.split = split;
+        r.source = "t";
+        return r;
+    };
+    db.add_trips(
+        id, {trip({"j0_0-j0_1", "j0_1-j1_1"}, "train"), trip({"j0_0-j1_0", "j1_0-j1_1"}, "train"),
+             trip({"j0_1-j0_0", "j0_0-j1_0"}, "train"), trip({"j0_0-j0_1", "j0_1-j1_1"}, "test")});
+    const auto prior = prior_from_log(db, net);
+    const double n = static_cast<double>(net.graph.num_edges());  // 8
+    // 3 train trips, alpha 0.5 on every edge: (count + 0.5) / (3 + 0.5 n)
+    const auto p = [&](const char* id) {
+        return std::exp(prior.log_prior[net.graph.find_edge(id)->value()]);
+    };
+    EXPECT_NEAR(p("j0_1-j1_1"), 1.5 / (3 + 0.5 * n), 1e-15);
+    EXPECT_NEAR(p("j1_0-j1_1"), 1.5 / (3 + 0.5 * n), 1e-15);
+    EXPECT_NEAR(p("j0_0-j1_0"), 1.5 / (3 + 0.5 * n), 1e-15);
+    EXPECT_NEAR(p("j0_0-j0_1"), 0.5 / (3 + 0.5 * n), 1e-15);  // the test trip does not count
+}
+
+TEST(Imports, ABadTripFileImportsNothingAndTheSameFileTwiceAddsNothing) {
+    const auto net = grid_network(3, 3, 1);
+    const auto path = fresh_db("trip_files");
+    const auto good = write("good.txt", "j0_0-j0_1 j0_1-j0_2\nj1_0-j1_1 j1_1-j1_2 j1_2-j2_2\n");
+    const auto bad = write("bad.txt", "j0_0-j0_1 j0_1-j0_2\nj0_0-j0_1 nope\n");
+    {
+        store::Database db(path);
+        EXPECT_THROW(import_trip_files(db, net, {good, bad}), std::runtime_error);
+    }
+    store::Database db(path);
+    EXPECT_TRUE(db.trips(net.fingerprint).empty());
+    const auto first = import_trip_files(db, net, {good});
+    EXPECT_EQ(first.imported, 2u);
+    EXPECT_EQ(first.skipped_files, 0u);
+    const auto again = import_trip_files(db, net, {good});
+    EXPECT_EQ(again.imported, 0u);
+    EXPECT_EQ(again.skipped_files, 1u);
+    const auto trips = store::Database(path).trips(net.fingerprint);
+    ASSERT_EQ(trips.size(), 2u);
+    EXPECT_EQ(trips[1].edges, (std::vector<std::string>{"j1_0-j1_1", "j1_1-j1_2", "j1_2-j2_2"}));
+}
+
+TEST(Imports, TraceFilesAreOneTransactionAndCountedAsStored) {
+    const auto path = fresh_db("trace_files");
+    const std::string fixtures = std::string(ROUTEPREF_SOURCE_DIR) + "/tests/fixtures/";
+    TraceImportSettings csv;
+    csv.columns.id = "vehicle", csv.columns.time = "timestamp";
+    csv.columns.lat = "latitude", csv.columns.lon = "longitude";
+    {
+        store::Database db(path);
+        // the bad file fails to parse: the good one before it is not stored either
+        EXPECT_THROW(import_trace_files(
+                         db, {fixtures + "traces_good.csv", fixtures + "traces_bad.csv"}, csv),
+                     importers::ParseError);
+        EXPECT_TRUE(db.traces().empty());
+    }
+    store::Database db(path);
+    const auto r = import_trace_files(db, {fixtures + "traces_good.csv"}, csv);
+    ASSERT_EQ(r.files.size(), 1u);
+    EXPECT_EQ(r.files[0].format, "csv");  // detected from the name and header
+    EXPECT_TRUE(r.files[0].imported);
+    std::size_t points = 0;
+    for (const auto& t : store::Database(path).traces()) points += t.points.size();
+    EXPECT_EQ(r.files[0].points, points);
+    EXPECT_EQ(r.imported_traces, store::Database(path).traces().size());
+    EXPECT_EQ(import_trace_files(db, {fixtures + "traces_good.csv"}, csv).imported_traces, 0u);
+}
+
+// Trips sampled from a profile, a model trained on them and opened again from the store.
+class Trained : public ::testing::Test {
+  protected:
+    static void SetUpTestSuite() {
+        db_path = new std::string(fresh_db("trained"));
+        net = new Network(load_network(kDrt, "passenger"));
+        store::Database db(*db_path);
+        sample_report = new SampleReport(sample_into(db, *net, profile(), 400, 5, 300));
+        TrainSettings s;
+        s.model = "m";
+        s.features = profile().features;
+        train_report = new TrainReport(train_into(db, *net, s));
+    }
+    static void TearDownTestSuite() {
+        delete db_path, delete net, delete sample_report, delete train_report;
+    }
+    static Profile profile() {
+        return {"p", {"travel_time", "turn_left", "turn_uturn"}, {0.2, 1.0, 2.0}};
+    }
+    static std::string* db_path;
+    static Network* net;
+    static SampleReport* sample_report;
+    static TrainReport* train_report;
+};
+std::string* Trained::db_path = nullptr;
+Network* Trained::net = nullptr;
+SampleReport* Trained::sample_report = nullptr;
+TrainReport* Trained::train_report = nullptr;
+
+TEST_F(Trained, SamplingStoresOnceWithSplitsByTheirKey) {
+    EXPECT_EQ(sample_report->added, 400u);
+    store::Database db(*db_path);
+    const auto all = db.trips(net->fingerprint);
+    ASSERT_EQ(all.size(), 400u);
+    std::size_t train = 0;
+    for (std::size_t i = 0; i < all.size(); ++i) {
+        EXPECT_EQ(all[i].split, store::split_for(sample_report->source + "#" + std::to_string(i)));
+        train += all[i].split == "train";
+    }
+    EXPECT_EQ(train_report->train_trips, train);
+    EXPECT_EQ(sample_into(db, *net, profile(), 400, 5, 300).added, 0u);  // the same sample again
+}
+
+TEST_F(Trained, StoredMetricsAreTheReportAndTheValidationNllIsRecomputable) {
+    const auto m = store::Database(*db_path).model("m");
+    ASSERT_TRUE(m);
+    EXPECT_EQ(m->vclass, "passenger");
+    EXPECT_EQ(m->metrics_json, train_report->to_json().dump());
+    EXPECT_EQ(train_report->status, "converged");
+    // the l2 chosen is the grid's best by validation NLL
+    ASSERT_EQ(train_report->l2_grid.size(), 4u);
+    double best = INFINITY, best_l2 = -1;
+    for (const auto& [l2, nll] : train_report->l2_grid)
+        if (nll < best) best = nll, best_l2 = l2;
+    EXPECT_EQ(m->l2, best_l2);
+    // the validation NLL, evaluated afresh at the stored weights
+    const auto& g = net->graph;
+    store::Database db(*db_path);
+    const auto validation = to_demonstrations(g, db.trips(net->fingerprint, "validation"));
+    const auto f = maxent::model_features(g, m->features, maxent::convergent_move_cost(g));
+    const maxent::Likelihood lik(g, f, validation);
+    const Eigen::Map<const Eigen::VectorXd> theta(m->weights.data(), 3);
+    const auto v = lik.evaluate(theta);
+    ASSERT_TRUE(train_report->validation_nll_per_trip);
+    EXPECT_NEAR(*train_report->validation_nll_per_trip,
+                v.nll / static_cast<double>(validation.size()), 1e-9);
+}
+
+TEST_F(Trained, OpenModelRefusesAnotherNetworkAndAMissingModel) {
+    try {
+        OpenModel m(*db_path, "m", kA10kw);
+        FAIL() << "a model was opened on another network";
+    } catch (const std::runtime_error& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("was trained on network " + net->fingerprint + " (" + kDrt +
+                            ") for vClass passenger, not on " + kA10kw),
+                  std::string::npos)
+            << what;
+    }
+    try {
+        OpenModel m(*db_path, "absent");
+        FAIL() << "a missing model was opened";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("no model 'absent' in"), std::string::npos);
+    }
+}
+
+TEST_F(Trained, OpenModelLoadsItsNetworkAndEvaluationMatchesAPlainDijkstra) {
+    const OpenModel m(*db_path, "m");  // its own network, from the path stored with it
+    EXPECT_EQ(m.network.fingerprint, net->fingerprint);
+    EXPECT_EQ(m.theta.size(), 3);
+    EXPECT_EQ(m.move_cost, train_report->move_cost);
+    const auto r = evaluate_model(m, "test");
+    store::Database db(*db_path);
+    const auto test_rows = db.trips(net->fingerprint, "test");
+    ASSERT_EQ(r.trips, test_rows.size());
+    ASSERT_EQ(r.routes.size(), 3u);
+    EXPECT_EQ(r.routes[1].method, "shortest_time");
+    // Oracle: the share of each true route's length on edges of the fastest route, from a plain
+    // Dijkstra on travel times (no A*, no route model), averaged over the test trips.
+    const auto& g = net->graph;
+    const auto n = static_cast<Eigen::Index>(g.num_edges());
+    Eigen::VectorXd time(n);
+    for (Eigen::Index e = 0; e < n; ++e) time(e) = g.travel_time_s(graph::EdgeIndex(e));
+    const Eigen::VectorXd no_turn_cost =
+        Eigen::VectorXd::Zero(static_cast<Eigen::Index>(g.num_transitions()));
+    double sum = 0;
+    for (const auto& row : test_rows) {
+        const auto truth = edge_indices(g, row.edges);
+        const auto p = graph::shortest_path(g, time, no_turn_cost, graph::EdgeIndex(truth.front()),
+                                            graph::EdgeIndex(truth.back()));
+        ASSERT_TRUE(p);
+        double length = 0, shared = 0;
+        for (auto e : truth) {
+            const double l = g.length_m(graph::EdgeIndex(e));
+            length += l;
+            if (std::find(p->edges.begin(), p->edges.end(), graph::EdgeIndex(e)) != p->edges.end())
+                shared += l;
+        }
+        sum += shared / length;
+    }
+    EXPECT_NEAR(r.routes[1].distance_match, sum / static_cast<double>(test_rows.size()), 1e-12);
+    // the trips follow the profile, not the clock: the model's routes come closer
+    EXPECT_GT(r.routes[0].distance_match, r.routes[1].distance_match + 0.05);
+    ASSERT_EQ(r.destinations.size(), 8u);  // model and prior after 20, 40, 60, 80 %
+    const auto j = r.to_json();
+    EXPECT_EQ(j["n"], test_rows.size());
+    EXPECT_EQ(j["routes"][0]["method"], "model");
+}
+
+TEST(Profile, ReadsWeightsAndRefusesUnknownFeaturesNamingTheFile) {
+    const auto good = write("good.json", R"({"name": "g", "weights": {"travel_time": 0.5}})");
+    const auto p = read_profile(good);
+    EXPECT_EQ(p.name, "g");
+    EXPECT_EQ(p.features, std::vector<std::string>{"travel_time"});
+    EXPECT_EQ(p.theta()(0), 0.5);
+    const auto unknown = write("unknown.json", R"({"weights": {"speediness": 1}})");
+    EXPECT_THROW(read_profile(unknown), std::exception);
+    const auto negative = write("negative.json", R"({"weights": {"travel_time": -1}})");
+    try {
+        read_profile(negative);
+        FAIL();
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find(negative), std::string::npos);
+    }
+}
+
+}  // namespace
+}  // namespace routepref::pipeline
