@@ -2,6 +2,7 @@
 // with its stored metrics, a model opened on its network, evaluation. Oracles: hand-computed
 // cases, the store read back through a new connection, the likelihood evaluated afresh.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -27,8 +28,10 @@ namespace fs = std::filesystem;
 const std::string kDrt = "/usr/share/sumo/tools/game/DRT/osm.net.xml";
 const std::string kA10kw = "/usr/share/sumo/tools/game/A10KW/osm.net.xml";
 
+// Per process: ctest runs each test of a fixture in its own process, side by side.
 std::string fresh_db(const std::string& name) {
-    const auto p = fs::temp_directory_path() / ("routepref_pipeline_" + name + ".db");
+    const auto p = fs::temp_directory_path() /
+                   ("routepref_pipeline_" + name + "_" + std::to_string(getpid()) + ".db");
     for (const char* ext : {"", "-wal", "-shm"}) fs::remove(p.string() + ext);
     return p.string();
 }
@@ -156,6 +159,7 @@ class Trained : public ::testing::Test {
         train_report = new TrainReport(train_into(db, *net, s));
     }
     static void TearDownTestSuite() {
+        for (const char* ext : {"", "-wal", "-shm"}) fs::remove(*db_path + ext);
         delete db_path, delete net, delete sample_report, delete train_report;
     }
     static Profile profile() {
