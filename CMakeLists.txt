@@ -39,6 +39,7 @@ target_include_directories(routepref_options INTERFACE ${CMAKE_CURRENT_SOURCE_DI
 
 add_subdirectory(graph)
 add_subdirectory(importers)
+add_subdirectory(matching)
 add_subdirectory(maxent)
 add_subdirectory(predict)
 add_subdirectory(store)

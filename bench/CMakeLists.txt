@@ -9,4 +9,4 @@ add_executable(query_bench query_bench.cpp)
 target_link_libraries(query_bench PRIVATE routepref_predict routepref_importers nlohmann_json::nlohmann_json)
 
 add_executable(porto_match porto_match.cpp)
-target_link_libraries(porto_match PRIVATE routepref_importers nlohmann_json::nlohmann_json)
+target_link_libraries(porto_match PRIVATE routepref_matching routepref_importers nlohmann_json::nlohmann_json)

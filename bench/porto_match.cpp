@@ -9,9 +9,9 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "importers/map_matcher.hpp"
 #include "importers/network.hpp"
 #include "importers/trace_readers.hpp"
+#include "matching/map_matcher.hpp"
 
 using namespace routepref;
 
@@ -22,12 +22,12 @@ int main(int argc, char** argv) {
     }
     importers::Diagnostics diag;
     const auto g = importers::load_network(argv[1], {}, diag);
-    importers::MatchOptions mo;  // optional: sigma beta radius candidates
+    matching::MatchOptions mo;  // optional: sigma beta radius candidates
     if (argc > 4) mo.sigma_m = std::atof(argv[4]);
     if (argc > 5) mo.beta_m = std::atof(argv[5]);
     if (argc > 6) mo.radius_m = std::atof(argv[6]);
     if (argc > 7) mo.max_candidates = std::atoi(argv[7]);
-    const importers::MapMatcher matcher(g, mo);
+    const matching::MapMatcher matcher(g, mo);
     const auto trips = importers::read_porto_csv(argv[2]);
     std::size_t points = 0, whole = 0, with_points = 0, breaks = 0, unmatched = 0, outliers = 0;
     double seconds = 0;
@@ -35,11 +35,9 @@ int main(int argc, char** argv) {
     for (const auto& trip : trips) {
         if (trip.points.size() < 2) continue;
         ++with_points;
-        std::vector<graph::LonLat> pts;
-        std::vector<double> times;
-        for (const auto& p : trip.points) pts.push_back({p.lon, p.lat}), times.push_back(p.t);
+        const auto& pts = trip.points;
         const auto t0 = std::chrono::steady_clock::now();
-        const auto r = matcher.match(pts, times);
+        const auto r = matcher.match(pts);
         seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         points += pts.size();
         breaks += r.breaks, unmatched += r.unmatched.size() - r.outliers, outliers += r.outliers;

@@ -1,4 +1,5 @@
 #pragma once
+#include <limits>
 #include <span>
 
 #include "graph/road_class.hpp"
@@ -8,6 +9,17 @@ namespace routepref::graph {
 struct LonLat {
     double lon = 0;
     double lat = 0;
+};
+
+// One GPS fix, the one form a position with a time has everywhere: read from a file, stored
+// in the trip log, simulated, matched.
+struct GpsPoint {
+    double lon = 0, lat = 0;
+    double t = 0;  // seconds
+    // As the source gives them (m/s, degrees clockwise from north); NaN where it has none.
+    double speed = std::numeric_limits<double>::quiet_NaN();
+    double heading = std::numeric_limits<double>::quiet_NaN();
+    LonLat position() const { return {lon, lat}; }
 };
 
 // Planar coordinates in metres (SUMO net coordinates, or a local projection).

@@ -6,44 +6,29 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <queue>
+
+#include "graph/edge_search.hpp"
 
 namespace routepref::graph {
 
 std::optional<Path> shortest_path(const RoadGraph& graph, const Eigen::VectorXd& edge_cost,
                                   const Eigen::VectorXd& transition_cost, EdgeIndex from,
                                   EdgeIndex to, const Heuristic& heuristic) {
-    constexpr double kInf = std::numeric_limits<double>::infinity();
-    const auto first_out = graph.first_out();
-    const auto target = graph.transition_targets();
-    std::vector<double> dist(graph.num_edges(), kInf);
-    std::vector<std::uint32_t> parent(graph.num_edges(), EdgeIndex::kInvalid);
-    using Item = std::pair<double, std::uint32_t>;  // (key, edge)
-    std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
-    auto h = [&](std::uint32_t e) { return heuristic ? heuristic(EdgeIndex(e)) : 0.0; };
-    dist[from.value()] = 0;
-    queue.emplace(h(from.value()), from.value());
-    while (!queue.empty()) {
-        const auto [key, e] = queue.top();
-        queue.pop();
-        if (key > dist[e] + h(e)) continue;  // stale entry
-        if (e == to.value()) break;
-        for (auto t = first_out[e]; t < first_out[e + 1]; ++t) {
-            const auto a = target[t];
-            const double d = dist[e] + transition_cost[t] + edge_cost[a];
-            if (d < dist[a]) {
-                dist[a] = d;
-                parent[a] = e;
-                queue.emplace(d + h(a), a);
-            }
-        }
-    }
-    if (dist[to.value()] == kInf) return std::nullopt;
+    EdgeSearch search(graph);
+    const auto cost = [&](std::uint32_t t, std::uint32_t a) {
+        return transition_cost[t] + edge_cost[a];
+    };
+    const auto h = [&](std::uint32_t e) { return heuristic ? heuristic(EdgeIndex(e)) : 0.0; };
+    search.start_at(from);
+    search.run(cost, h, [&](EdgeIndex e, double) {
+        return e == to ? EdgeSearch::Next::stop : EdgeSearch::Next::expand;
+    });
+    if (search.distance(to) == EdgeSearch::kInf) return std::nullopt;
     Path path;
-    path.cost = dist[to.value()];
-    for (auto e = to.value(); e != EdgeIndex::kInvalid; e = parent[e]) {
-        path.edges.push_back(EdgeIndex(e));
-        if (e == from.value()) break;
+    path.cost = search.distance(to);
+    for (auto e = to; e.valid(); e = search.parent(e)) {
+        path.edges.push_back(e);
+        if (e == from) break;
     }
     std::reverse(path.edges.begin(), path.edges.end());
     return path;

@@ -1,6 +1,5 @@
 add_library(routepref_importers
   kubicka.cpp
-  map_matcher.cpp
   network.cpp
   osm_reader.cpp
   trace_readers.cpp

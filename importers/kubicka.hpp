@@ -9,14 +9,13 @@
 
 #include "graph/road_graph.hpp"
 #include "importers/diagnostics.hpp"
-#include "importers/trace_readers.hpp"  // GpsPoint
 
 namespace routepref::importers {
 
 struct KubickaTrack {
     std::string name;
     graph::RoadGraph graph;
-    std::vector<GpsPoint> points;
+    std::vector<graph::GpsPoint> points;
     std::vector<graph::EdgeIndex> route;  // ground truth
 };
 

@@ -175,7 +175,7 @@ std::vector<Trace> read_csv_traces(const std::string& path, const CsvColumns& c,
     std::map<std::string, Trace> by_id;
     std::vector<std::string> order;
     csv.rows([&](const std::vector<std::string>& f) {
-        GpsPoint p;
+        graph::GpsPoint p;
         if (!parse_time(f[ct], p.t))
             csv.fail("time '" + f[ct] + "' is neither ISO 8601 nor Unix seconds");
         if (!parse_number(f[cla], p.lat) || p.lat < -90 || p.lat > 90)
@@ -193,8 +193,9 @@ std::vector<Trace> read_csv_traces(const std::string& path, const CsvColumns& c,
     std::vector<Trace> out;
     for (const auto& id : order) {
         Trace& t = by_id[id];
-        std::stable_sort(t.points.begin(), t.points.end(),
-                         [](const GpsPoint& a, const GpsPoint& b) { return a.t < b.t; });
+        std::stable_sort(
+            t.points.begin(), t.points.end(),
+            [](const graph::GpsPoint& a, const graph::GpsPoint& b) { return a.t < b.t; });
         out.push_back(std::move(t));
     }
     return out;
@@ -216,7 +217,7 @@ std::vector<Trace> read_gpx(const std::string& path, std::vector<ParseError>* sk
         for (pugi::xml_node seg : trk.children("trkseg"))
             for (pugi::xml_node pt : seg.children("trkpt"))
                 guarded(skipped, [&] {
-                    GpsPoint p;
+                    graph::GpsPoint p;
                     const auto line = line_at_offset(text, pt.offset_debug());
                     if (!parse_number(pt.attribute("lat").value(), p.lat) ||
                         !parse_number(pt.attribute("lon").value(), p.lon))
@@ -252,7 +253,7 @@ std::vector<Trace> read_fcd(const std::string& path, std::vector<ParseError>* sk
             const double t = number(step, "time");
             for (pugi::xml_node v : step.children("vehicle"))
                 guarded(skipped, [&] {
-                    GpsPoint p{number(v, "x"), number(v, "y"), t};
+                    graph::GpsPoint p{number(v, "x"), number(v, "y"), t};
                     if (v.attribute("speed")) p.speed = number(v, "speed");
                     if (v.attribute("angle")) p.heading = number(v, "angle");
                     const std::string id = v.attribute("id").value();

@@ -17,20 +17,14 @@
 #include <string>
 #include <vector>
 
+#include "graph/geometry.hpp"  // GpsPoint
 #include "importers/diagnostics.hpp"
 
 namespace routepref::importers {
 
-struct GpsPoint {
-    double lon = 0, lat = 0, t = 0;  // t in seconds
-    // As the file gives them (m/s, degrees clockwise from north); NaN where it has none.
-    double speed = std::numeric_limits<double>::quiet_NaN();
-    double heading = std::numeric_limits<double>::quiet_NaN();
-};
-
 struct Trace {
     std::string id;
-    std::vector<GpsPoint> points;
+    std::vector<graph::GpsPoint> points;
     std::size_t line = 0;
 };
 

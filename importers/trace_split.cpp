@@ -4,7 +4,7 @@
 
 namespace routepref::importers {
 
-std::vector<PointRange> split_trips(const std::vector<GpsPoint>& p, const SplitOptions& o) {
+std::vector<PointRange> split_trips(const std::vector<graph::GpsPoint>& p, const SplitOptions& o) {
     std::vector<PointRange> out;
     const std::size_t n = p.size();
     std::size_t start = 0;

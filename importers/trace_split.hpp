@@ -20,7 +20,7 @@ struct PointRange {
     std::size_t first = 0, last = 0;  // inclusive point indices
 };
 
-std::vector<PointRange> split_trips(const std::vector<GpsPoint>& points,
+std::vector<PointRange> split_trips(const std::vector<graph::GpsPoint>& points,
                                     const SplitOptions& options = {});
 
 }  // namespace routepref::importers

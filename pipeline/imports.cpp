@@ -78,8 +78,7 @@ ReadFile read_trace_file(const std::string& path, const TraceImportSettings& s) 
         store::TraceRow row;
         row.name = t.id;
         row.line = t.line;
-        for (const auto& p : t.points)
-            row.points.push_back({p.t, p.lon, p.lat, p.speed, p.heading});
+        row.points = t.points;
         d.points += row.points.size();
         d.traces.push_back(std::move(row));
     }

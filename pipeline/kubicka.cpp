@@ -14,14 +14,12 @@ using nlohmann::json;
 
 namespace {
 
-TrackAccuracy match_track(const std::string& folder, const importers::MatchOptions& options) {
+TrackAccuracy match_track(const std::string& folder, const matching::MatchOptions& options) {
     const auto track = importers::read_kubicka(folder);
-    const importers::MapMatcher matcher(track.graph, options);
-    std::vector<graph::LonLat> pts;
-    std::vector<double> times;
-    for (const auto& p : track.points) pts.push_back({p.lon, p.lat}), times.push_back(p.t);
+    const matching::MapMatcher matcher(track.graph, options);
+    const auto& pts = track.points;
     const auto t0 = std::chrono::steady_clock::now();
-    const auto result = matcher.match(pts, times);
+    const auto result = matcher.match(pts);
     TrackAccuracy a;
     a.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::unordered_set<std::uint32_t> matched;
@@ -43,7 +41,7 @@ TrackAccuracy match_track(const std::string& folder, const importers::MatchOptio
 }  // namespace
 
 KubickaReport match_kubicka(const std::vector<std::string>& folders,
-                            const importers::MatchOptions& options) {
+                            const matching::MatchOptions& options) {
     KubickaReport r;
     double route_m = 0, matched_m = 0, seconds = 0;
     for (const auto& folder : folders) {

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "importers/map_matcher.hpp"
+#include "matching/map_matcher.hpp"
 
 namespace routepref::pipeline {
 
@@ -26,6 +26,6 @@ struct KubickaReport {
 // Reads and matches each benchmark folder (NNN/NNN.nodes, .arcs, .track, .route); progress
 // per track on stderr.
 KubickaReport match_kubicka(const std::vector<std::string>& folders,
-                            const importers::MatchOptions& options);
+                            const matching::MatchOptions& options);
 
 }  // namespace routepref::pipeline

@@ -80,7 +80,7 @@ json MatchReport::to_json() const {
 namespace {
 
 // The parameters stored with each match: what it takes to repeat it.
-std::string matcher_parameters(const importers::MatchOptions& m,
+std::string matcher_parameters(const matching::MatchOptions& m,
                                const importers::SplitOptions& split) {
     return json{{"sigma_m", m.sigma_m},
                 {"beta_m", m.beta_m},
@@ -111,24 +111,21 @@ std::vector<std::pair<std::size_t, std::size_t>> ranges(const std::vector<std::s
 }
 
 // One stored trace cut into trips and matched; adds its counts to `report`.
-store::MatchRow match_trace(const graph::RoadGraph& g, const importers::MapMatcher& matcher,
+store::MatchRow match_trace(const graph::RoadGraph& g, const matching::MapMatcher& matcher,
                             const store::TraceRow& trace, const importers::SplitOptions& split,
                             MatchReport& report, double& seconds, double& confidence) {
-    std::vector<importers::GpsPoint> gps;
-    for (const auto& p : trace.points) gps.push_back({p.lon, p.lat, p.t});
+    const auto& gps = trace.points;
     store::MatchRow row;
     row.trace_id = trace.id;
     const std::string source = trace_source(trace);
     std::vector<std::size_t> unmatched;
     for (const auto& piece : importers::split_trips(gps, split)) {
-        std::vector<graph::LonLat> lonlat;
-        std::vector<double> times;
-        for (std::size_t i = piece.first; i <= piece.last; ++i)
-            lonlat.push_back({gps[i].lon, gps[i].lat}), times.push_back(gps[i].t);
+        const std::span<const graph::GpsPoint> points(gps.data() + piece.first,
+                                                      piece.last - piece.first + 1);
         const auto t0 = std::chrono::steady_clock::now();
-        const auto result = matcher.match(lonlat, times);
+        const auto result = matcher.match(points);
         seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        report.points += lonlat.size();
+        report.points += points.size();
         for (auto u : result.unmatched) unmatched.push_back(piece.first + u);
         row.breaks += result.breaks, row.outliers += result.outliers;
         for (const auto& span : result.spans) {
@@ -138,7 +135,7 @@ store::MatchRow match_trace(const graph::RoadGraph& g, const importers::MapMatch
                 continue;
             }
             store::TripRow trip;
-            for (const auto& te : importers::edge_times(g, span, times)) {
+            for (const auto& te : matching::edge_times(g, span, points)) {
                 trip.edges.push_back(g.edge_id(te.edge));
                 trip.times.push_back(te.entry);
                 trip.exit_times.push_back(te.exit);
@@ -161,12 +158,12 @@ store::MatchRow match_trace(const graph::RoadGraph& g, const importers::MapMatch
 }  // namespace
 
 MatchReport match_stored_traces(store::Database& db, const Network& net,
-                                const importers::MatchOptions& m,
+                                const matching::MatchOptions& m,
                                 const importers::SplitOptions& split) {
     const auto id = network_id(db, net);
     const auto traces = db.traces(id);
     std::cerr << traces.size() << " traces not yet matched on this network\n";
-    const importers::MapMatcher matcher(net.graph, m);
+    const matching::MapMatcher matcher(net.graph, m);
     const std::string params = matcher_parameters(m, split);
     MatchReport report;
     report.traces = traces.size();

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "importers/map_matcher.hpp"
 #include "importers/trace_split.hpp"
+#include "matching/map_matcher.hpp"
 #include "pipeline/network.hpp"
 #include "pipeline/profile.hpp"
 #include "store/database.hpp"
@@ -38,7 +38,7 @@ struct MatchReport {
 // Matches every stored trace not yet matched on `net`, cut into trips at stops and gaps, and
 // stores the trips and matches in one transaction.
 MatchReport match_stored_traces(store::Database& db, const Network& net,
-                                const importers::MatchOptions& matcher,
+                                const matching::MatchOptions& matcher,
                                 const importers::SplitOptions& split);
 
 struct TrainSettings {

@@ -97,7 +97,7 @@ std::vector<VehicleRecord> run(const SimulationOptions& o, const std::vector<Veh
             const double lon =
                 geo.x + ex / (kEarthRadiusM * std::cos(geo.y * std::numbers::pi / 180)) * 180 /
                             std::numbers::pi;
-            r.trace.push_back({now, lon, lat});
+            r.trace.push_back({lon, lat, now});
         }
         if (o.progress && ++steps % 600 == 0)
             std::cerr << "simulated " << now << " s, " << libsumo::Vehicle::getIDCount()

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "graph/geometry.hpp"  // GpsPoint
+
 namespace routepref::sim {
 
 struct NoiseModel {
@@ -25,16 +27,12 @@ struct VehiclePlan {
     double depart = 0;               // seconds
 };
 
-struct Fix {
-    double t = 0, lon = 0, lat = 0;
-};
-
 struct VehicleRecord {
     std::string id;
-    std::vector<Fix> trace;            // noisy fixes, time order
-    std::vector<std::string> driven;   // realised route: the edges of its route it reached
-    double depart = -1, arrival = -1;  // -1: did not depart / arrive before the end
-    bool teleported = false;           // SUMO moved it to resolve a jam: its trace jumps
+    std::vector<graph::GpsPoint> trace;  // noisy fixes, time order
+    std::vector<std::string> driven;     // realised route: the edges of its route it reached
+    double depart = -1, arrival = -1;    // -1: did not depart / arrive before the end
+    bool teleported = false;             // SUMO moved it to resolve a jam: its trace jumps
     double travel_time() const { return arrival >= 0 && depart >= 0 ? arrival - depart : -1; }
 };
 

@@ -219,7 +219,7 @@ SimulationReport simulate_into(store::Database& db, const pipeline::Network& net
         if (r.trace.size() < 2) continue;
         store::TraceRow row;
         row.name = r.id;
-        for (const auto& f : r.trace) row.points.push_back({f.t, f.lon, f.lat});
+        row.points = r.trace;
         row.truth_edges = r.driven;
         rows.push_back(std::move(row));
     }

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "importers/map_matcher.hpp"
 #include "importers/trace_split.hpp"
+#include "matching/map_matcher.hpp"
 #include "pipeline/network.hpp"
 #include "pipeline/profile.hpp"
 #include "pipeline/steps.hpp"
@@ -42,7 +42,7 @@ SimulationReport simulate_into(store::Database& db, const pipeline::Network& net
 
 struct ValidationSettings {
     SimulationPlan simulation;
-    importers::MatchOptions matcher;
+    matching::MatchOptions matcher;
     importers::SplitOptions split;
     std::string model;         // default: "validate-" + the profile's name
     std::optional<double> l2;  // none: chosen on the validation split

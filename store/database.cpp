@@ -372,7 +372,7 @@ std::vector<TraceRow> read_traces(sqlite3* db, Statement& q, bool with_points) {
     for (auto& r : out) {
         pts.bind(1, r.id);
         while (pts.step())
-            r.points.push_back({pts.real(0), pts.real(1), pts.real(2),
+            r.points.push_back({pts.real(1), pts.real(2), pts.real(0),
                                 pts.is_null(3) ? kNone : pts.real(3),
                                 pts.is_null(4) ? kNone : pts.real(4)});
         pts.reset();

@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "graph/geometry.hpp"  // GpsPoint
+
 struct sqlite3;
 
 namespace routepref::store {
@@ -37,17 +39,13 @@ struct TripRow {
     double confidence = 0;
 };
 
-// Raw GPS data as imported: one file (its provenance), its traces and their points.
-struct TracePoint {
-    double t = 0, lon = 0, lat = 0;
-    double speed = std::numeric_limits<double>::quiet_NaN();  // NaN: not in the file (NULL)
-    double heading = std::numeric_limits<double>::quiet_NaN();
-};
+// Raw GPS data as imported: one file (its provenance), its traces and their points (speed
+// and heading NaN where the file had none: NULL).
 struct TraceRow {
     std::int64_t id = 0;
     std::string name;  // the trace's id in its file
     std::size_t line = 0;
-    std::vector<TracePoint> points;
+    std::vector<graph::GpsPoint> points;
     std::string file;                      // path of the file it came from
     std::vector<std::string> truth_edges;  // the route actually driven, when known (simulation)
 };

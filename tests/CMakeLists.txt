@@ -103,11 +103,13 @@ target_link_libraries(porto_osm_test PRIVATE routepref_importers pugixml::pugixm
 add_test(NAME cli.net_info_exclude_class COMMAND ${RP} net-info --net ${CROSS} --exclude-class service --json)
 set_tests_properties(cli.net_info_exclude_class PROPERTIES PASS_REGULAR_EXPRESSION "\"edges\": 8,")
 
+routepref_test(hmm_test hmm_test.cpp)
+target_link_libraries(hmm_test PRIVATE routepref_matching)
 routepref_test(map_matcher_test map_matcher_test.cpp)
-target_link_libraries(map_matcher_test PRIVATE routepref_importers)
+target_link_libraries(map_matcher_test PRIVATE routepref_matching routepref_importers)
 
 routepref_test(sumo_traces_test sumo_traces_test.cpp)
-target_link_libraries(sumo_traces_test PRIVATE routepref_importers pugixml::pugixml)
+target_link_libraries(sumo_traces_test PRIVATE routepref_matching routepref_importers pugixml::pugixml)
 
 routepref_test(trace_readers_test trace_readers_test.cpp)
 target_link_libraries(trace_readers_test PRIVATE routepref_importers)

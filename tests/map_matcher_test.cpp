@@ -1,4 +1,4 @@
-#include "importers/map_matcher.hpp"
+#include "matching/map_matcher.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,8 +10,19 @@
 #include "importers/kubicka.hpp"
 #include "importers/sumo_net.hpp"
 
-namespace routepref::importers {
+namespace routepref::matching {
 namespace {
+
+using namespace routepref::importers;
+
+// GPS points at these positions, at these times (all 0 without: no outlier check).
+std::vector<graph::GpsPoint> gps(const std::vector<graph::LonLat>& at,
+                                 const std::vector<double>& times = {}) {
+    std::vector<graph::GpsPoint> out;
+    for (std::size_t i = 0; i < at.size(); ++i)
+        out.push_back({at[i].lon, at[i].lat, times.empty() ? 0.0 : times[i]});
+    return out;
+}
 
 using graph::EdgeIndex;
 
@@ -59,7 +70,7 @@ TEST(MapMatcher, RecoversASimulatedRouteOnDrt) {
             a = EdgeIndex(rng() % g.num_edges()), b = EdgeIndex(rng() % g.num_edges());
         } while (comp.component[a.value()] != 0 || comp.component[b.value()] != 0 || a == b);
         const auto route = graph::shortest_path(g, time, no_turns, a, b)->edges;
-        const auto result = matcher.match(trace_along(g, route, 10, 5, trip));
+        const auto result = matcher.match(gps(trace_along(g, route, 10, 5, trip)));
         ASSERT_FALSE(result.spans.empty());
         std::unordered_set<std::uint32_t> got;
         for (const auto& span : result.spans) {
@@ -85,14 +96,14 @@ TEST(MapMatcher, SplitsWhereNoRouteExistsInsteadOfBridging) {
     const auto ce = g.shape_lonlat(*g.find_edge("CE"));
     std::vector<graph::LonLat> pts = {
         wc[0], {(wc[0].lon + wc[1].lon) / 2, wc[0].lat}, ce[1], {ce[1].lon + 0.05, ce[1].lat}};
-    const auto r = matcher.match(pts);
+    const auto r = matcher.match(gps(pts));
     ASSERT_EQ(r.spans.size(), 1u);
     EXPECT_EQ(r.unmatched, std::vector<std::size_t>{3});  // no candidate within the radius
     EXPECT_EQ(r.spans[0].edges, (std::vector<EdgeIndex>{*g.find_edge("WC"), *g.find_edge("CE")}));
     // EC -> ... -> CN: no movement from EC leads to CN (only to CW), so the trace splits
     const auto ec = g.shape_lonlat(*g.find_edge("EC"));
     const auto cn = g.shape_lonlat(*g.find_edge("CN"));
-    const auto r2 = matcher.match({ec[0], cn[1]});
+    const auto r2 = matcher.match(gps({ec[0], cn[1]}));
     EXPECT_EQ(r2.breaks, 1u);
     EXPECT_EQ(r2.spans.size(), 2u);
 }
@@ -106,7 +117,7 @@ TEST(MapMatcher, DropsGpsJumpsThatWouldNeedAnImpossibleSpeed) {
     // 1 s apart; the third point jumps 600 m north (600 m/s) and the fourth is back on CE
     const std::vector<graph::LonLat> pts = {
         wc[0], {(wc[0].lon + wc[1].lon) / 2, wc[0].lat}, {wc[1].lon, wc[1].lat + 0.0054}, ce[1]};
-    const auto with_times = matcher.match(pts, {0, 4, 5, 12});
+    const auto with_times = matcher.match(gps(pts, {0, 4, 5, 12}));
     EXPECT_EQ(with_times.outliers, 1u);
     EXPECT_EQ(with_times.unmatched, std::vector<std::size_t>{2});
     ASSERT_EQ(with_times.spans.size(), 1u);
@@ -144,12 +155,12 @@ TEST(MapMatcher, ConfidenceIsThePosteriorOfTheChosenCandidates) {
     constexpr double kDegPerM = 1 / 111194.93;
     // exactly midway between a1 and b1: both roads explain the points equally well
     const auto mid =
-        matcher.match({{100 * kDegPerM, 10 * kDegPerM}, {300 * kDegPerM, 10 * kDegPerM}});
+        matcher.match(gps({{100 * kDegPerM, 10 * kDegPerM}, {300 * kDegPerM, 10 * kDegPerM}}));
     ASSERT_EQ(mid.spans.size(), 1u);
     EXPECT_NEAR(mid.spans[0].confidence, 0.5, 1e-9);
     // on a1, then on to a2, which only a1 leads to: b1 is ruled out by the route
-    const auto on_a = matcher.match(
-        {{100 * kDegPerM, 6 * kDegPerM}, {900 * kDegPerM, 6 * kDegPerM}, {1500 * kDegPerM, 0}});
+    const auto on_a = matcher.match(gps(
+        {{100 * kDegPerM, 6 * kDegPerM}, {900 * kDegPerM, 6 * kDegPerM}, {1500 * kDegPerM, 0}}));
     ASSERT_EQ(on_a.spans.size(), 1u);
     EXPECT_EQ(on_a.spans[0].edges,
               (std::vector<EdgeIndex>{*g.find_edge("a1"), *g.find_edge("a2")}));
@@ -163,13 +174,14 @@ TEST(MapMatcher, EdgeTimesInterpolateBetweenPointsAtEdgeBoundaries) {
     // 100 m at t=0, 900 m at t=80, 1300 m (300 m into a2) at t=120: 10 m/s throughout
     const std::vector<double> times = {0, 80, 120};
     const auto r =
-        matcher.match({{100 * kDegPerM, 0}, {900 * kDegPerM, 0}, {1300 * kDegPerM, 0}}, times);
+        matcher.match(gps({{100 * kDegPerM, 0}, {900 * kDegPerM, 0}, {1300 * kDegPerM, 0}}, times));
     ASSERT_EQ(r.spans.size(), 1u);
     const auto& span = r.spans[0];
     ASSERT_EQ(span.points.size(), 3u);
     EXPECT_EQ(span.points[2].edge_pos, 1u);
     EXPECT_NEAR(span.points[2].offset_m, 300, 0.5);
-    const auto timed = edge_times(g, span, times);
+    const auto timed = edge_times(
+        g, span, gps({{100 * kDegPerM, 0}, {900 * kDegPerM, 0}, {1300 * kDegPerM, 0}}, times));
     ASSERT_EQ(timed.size(), 2u);
     EXPECT_DOUBLE_EQ(timed[0].entry, 0);   // the first point's time
     EXPECT_NEAR(timed[0].exit, 90, 0.05);  // 1000 m reached at 10 m/s from 900 m at 80 s
@@ -231,7 +243,7 @@ TEST(MapMatcher, AStoppedCarsScatteredFixesBuyNoLapsOfAMiniRoundabout) {
         for (int s = 0; s < 60; ++s) fix(198, 0);
         fix(205, 5);
         for (double x = 210; x <= 400; x += 10) fix(x, 0);
-        const auto r = matcher.match(pts, times);
+        const auto r = matcher.match(gps(pts, times));
         ASSERT_EQ(r.spans.size(), 1u) << "seed " << seed;
         std::string got;
         for (auto e : r.spans[0].edges) got += g.edge_id(e) + " ";
@@ -251,7 +263,7 @@ TEST(MapMatcher, KubickaBenchmarkTracks) {
         std::vector<double> times;
         for (const auto& p : track.points) pts.push_back({p.lon, p.lat}), times.push_back(p.t);
         std::unordered_set<std::uint32_t> got;
-        for (const auto& span : matcher.match(pts, times).spans)
+        for (const auto& span : matcher.match(gps(pts, times)).spans)
             for (auto e : span.edges) got.insert(e.value());
         for (auto e : track.route) {
             total += track.graph.length_m(e);
@@ -264,4 +276,4 @@ TEST(MapMatcher, KubickaBenchmarkTracks) {
 }
 
 }  // namespace
-}  // namespace routepref::importers
+}  // namespace routepref::matching

@@ -24,13 +24,13 @@ const std::vector<VehiclePlan> kPlans = {
     {"b", {"190083618#0", "-190083618#2", "-24214694#5", "-24214694#4"}, 3},
     {"c", {"-26991766#9", "-26991766#8", "-26991766#7", "-142575704#7", "-142575704#5"}, 5}};
 
-double metres(const Fix& a, const Fix& b) {
+double metres(const graph::GpsPoint& a, const graph::GpsPoint& b) {
     const double k = 6371008.8 * M_PI / 180;
     return std::hypot((a.lon - b.lon) * k * std::cos(a.lat * M_PI / 180), (a.lat - b.lat) * k);
 }
 
 struct SumoRun {
-    std::map<std::string, std::map<long, Fix>> fcd;  // vehicle -> time -> position
+    std::map<std::string, std::map<long, graph::GpsPoint>> fcd;  // vehicle -> time -> position
     std::map<std::string, double> depart, arrival;
 };
 
@@ -59,8 +59,8 @@ SumoRun run_sumo_binary(const std::vector<VehiclePlan>& plans) {
     for (auto step : fcd.child("fcd-export").children("timestep"))
         for (auto v : step.children("vehicle"))
             out.fcd[v.attribute("id").value()][std::lround(step.attribute("time").as_double())] = {
-                step.attribute("time").as_double(), v.attribute("x").as_double(),
-                v.attribute("y").as_double()};
+                v.attribute("x").as_double(), v.attribute("y").as_double(),
+                step.attribute("time").as_double()};
     EXPECT_TRUE(trips.load_file((dir / "tripinfo.xml").c_str()));
     for (auto t : trips.child("tripinfos").children("tripinfo")) {
         out.depart[t.attribute("id").value()] = t.attribute("depart").as_double();
@@ -116,7 +116,7 @@ TEST(SimHarness, NoiseModelSigmaPeriodAndDropouts) {
     double sum2 = 0;
     std::size_t n = 0, possible = 0;
     for (std::size_t i = 0; i < records.size(); ++i) {
-        std::map<long, Fix> at;
+        std::map<long, graph::GpsPoint> at;
         for (const auto& f : truth[i].trace) at[std::lround(f.t)] = f;
         for (const auto& [t, f] : at) possible += t % 2 == 0;
         for (const auto& f : records[i].trace) {

@@ -126,7 +126,7 @@ TEST(Store, TraceFilesAreStoredOnceAndMatchesPointBackToThem) {
     TraceRow t;
     t.name = "car 7";
     t.line = 2;
-    t.points = {{0, 8.61, 41.15, 7.5, 90}, {15, 8.6105, 41.1502}, {30, 8.611, 41.1504}};
+    t.points = {{8.61, 41.15, 0, 7.5, 90}, {8.6105, 41.1502, 15}, {8.611, 41.1504, 30}};
     TraceFileRow f{"gps.csv", "abc123", "csv", {"gps.csv:9: bad lat in row: x"}};
     EXPECT_TRUE(db.add_trace_file(f, {t}));
     f.path = "copy-of-gps.csv";  // same content under another name
@@ -179,7 +179,7 @@ TEST(Store, NestedTransactionsCommitOrRollBackAsOne) {
     Database db(fresh_db("nested"));
     TraceRow t;
     t.name = "a";
-    t.points = {{0, 1, 2}};
+    t.points = {{1, 2, 0}};
     EXPECT_THROW(db.transaction([&] {
         db.add_trace_file({"a.gpx", "h1", "gpx", {}}, {t});
         db.add_trace_file({"b.gpx", "h2", "gpx", {}}, {t});

@@ -12,11 +12,12 @@
 #include <unordered_set>
 
 #include "graph/shortest_path.hpp"
-#include "importers/map_matcher.hpp"
 #include "importers/sumo_net.hpp"
 #include "importers/trace_readers.hpp"
+#include "matching/map_matcher.hpp"
 
-namespace routepref::importers {
+namespace routepref::matching {
+using namespace routepref::importers;
 namespace {
 
 using graph::EdgeIndex;
@@ -86,7 +87,7 @@ TEST(SumoTraces, MatchedEdgesAgreeWithSumosRoutes) {
         double len_all = 0, len_hit = 0;
         for (const auto& [id, points, line] : fcd) {
             if (!truth.count(id)) continue;
-            std::vector<graph::LonLat> trace;
+            std::vector<graph::GpsPoint> trace;  // no times: no outlier check
             double first_t = 0, last_t = 0;
             for (std::size_t i = 0; i < points.size(); i += static_cast<std::size_t>(period)) {
                 if (trace.empty()) first_t = points[i].t;
@@ -116,4 +117,4 @@ TEST(SumoTraces, MatchedEdgesAgreeWithSumosRoutes) {
 }
 
 }  // namespace
-}  // namespace routepref::importers
+}  // namespace routepref::matching

@@ -8,11 +8,11 @@ namespace {
 constexpr double kDegPerM = 1 / 111194.93;  // at the equator
 
 // A point x metres east of (0, 0) at time t.
-GpsPoint at(double x, double t) { return {x * kDegPerM, 0, t}; }
+graph::GpsPoint at(double x, double t) { return {x * kDegPerM, 0, t}; }
 
 TEST(SplitTrips, CutsAtGapsLongerThanTheLimit) {
-    const std::vector<GpsPoint> p = {at(0, 0),     at(10, 1),    at(20, 2),  // gap of 200 s
-                                     at(500, 202), at(510, 203), at(520, 204)};
+    const std::vector<graph::GpsPoint> p = {at(0, 0),     at(10, 1),    at(20, 2),  // gap of 200 s
+                                            at(500, 202), at(510, 203), at(520, 204)};
     const auto r = split_trips(p, {.max_gap_s = 120});
     ASSERT_EQ(r.size(), 2u);
     EXPECT_EQ(r[0].first, 0u);
@@ -23,7 +23,7 @@ TEST(SplitTrips, CutsAtGapsLongerThanTheLimit) {
 }
 
 TEST(SplitTrips, CutsAtLongStopsAndKeepsShortOnes) {
-    std::vector<GpsPoint> p = {at(0, 0), at(100, 10), at(200, 20)};
+    std::vector<graph::GpsPoint> p = {at(0, 0), at(100, 10), at(200, 20)};
     for (int k = 1; k <= 30; ++k) p.push_back(at(200 + (k % 3), 20 + 10 * k));  // 300 s stop
     p.push_back(at(300, 330)), p.push_back(at(400, 340));
     const auto r = split_trips(p, {.max_gap_s = 120, .max_stop_s = 180, .stop_radius_m = 30});
@@ -39,7 +39,7 @@ TEST(SplitTrips, CutsAtLongStopsAndKeepsShortOnes) {
 }
 
 TEST(SplitTrips, DropsPiecesOfOnePointAndParkingAtTheStart) {
-    std::vector<GpsPoint> p;
+    std::vector<graph::GpsPoint> p;
     for (int k = 0; k < 40; ++k) p.push_back(at(0, 10 * k));  // parked for 390 s
     p.push_back(at(100, 400)), p.push_back(at(200, 410));
     const auto r = split_trips(p);

@@ -4,7 +4,7 @@
 #include <iomanip>
 #include <iostream>
 
-#include "importers/map_matcher.hpp"
+#include "matching/map_matcher.hpp"
 #include "importers/trace_split.hpp"
 #include "pipeline/kubicka.hpp"
 #include "pipeline/network.hpp"
@@ -20,7 +20,7 @@ struct MatchArgs {
     std::vector<std::string> kubicka;  // benchmark track folders, or:
     NetworkArgs network;               // match the stored traces onto this network
     std::string db = "routepref.db";
-    importers::MatchOptions matcher;
+    matching::MatchOptions matcher;
     importers::SplitOptions split;
     bool json = false;
 };

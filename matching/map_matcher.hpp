@@ -1,25 +1,29 @@
 #pragma once
 // HMM map matching (Newson & Krumm 2009) of GPS points onto the edge-based road graph.
 //
-// Candidates: the edges within `radius_m` of a point (Boost.Geometry R-tree over the edges'
-// segments, metric xy), at most `max_candidates` nearest, each with its offset along the edge.
+// Candidates (matching/candidates.hpp): the edges within `radius_m` of a point, at most
+// `max_candidates` nearest, each with its offset along the edge.
 // Emission: Gaussian in the point-to-edge distance (sigma_m). Transition: exponential in
 // |straight distance between the two candidates' positions - route distance| (beta_m), where
 // the route distance (edge lengths plus the straight distance across each junction) comes from
-// a bounded edge-based Dijkstra that only follows allowed transitions (bound: `route_factor`
-// times the great-circle distance between the points plus `route_slack_m`; each U-turn costs
-// `uturn_penalty_m`). Newson & Krumm compare with the distance between the points themselves.
-// Viterbi in log space. Where a point has no candidate, or no candidate can be reached from the
-// previous point's, the trace is split there and the break is reported; nothing is bridged
+// a bounded edge-based Dijkstra (graph/edge_search.hpp) that only follows allowed transitions
+// (bound: `route_factor` times the great-circle distance between the points plus
+// `route_slack_m`; each U-turn costs `uturn_penalty_m`). Newson & Krumm compare with the
+// distance between the points themselves. Viterbi and forward-backward over a flat lattice
+// (matching/hmm.hpp), in log space. Where a point has no candidate, or no candidate can be reached
+// from the previous point's, the trace is split there and the break is reported; nothing is bridged
 // silently. With times, points that would need an impossible speed (a GPS jump out and back) are
 // dropped first and reported as outliers.
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
+#include "graph/geometry.hpp"
 #include "graph/road_graph.hpp"
+#include "matching/candidates.hpp"
 
-namespace routepref::importers {
+namespace routepref::matching {
 
 struct MatchOptions {
     double sigma_m = 10;   // GPS noise (Newson & Krumm use 4.07 m)
@@ -64,9 +68,9 @@ struct TimedEdge {
 };
 // Entry and exit time per edge of a span, interpolated linearly in distance along the path
 // between the matched points around each edge boundary; the first edge is entered at the
-// first point's time and the last left at the last point's. `times` as given to match().
+// first point's time and the last left at the last point's. `points` as given to match().
 std::vector<TimedEdge> edge_times(const graph::RoadGraph& graph, const MatchedSpan& span,
-                                  const std::vector<double>& times);
+                                  std::span<const graph::GpsPoint> points);
 
 struct MatchResult {
     std::vector<MatchedSpan> spans;      // split where the trace breaks
@@ -82,16 +86,23 @@ class MapMatcher {
     MapMatcher(const MapMatcher&) = delete;
     MapMatcher& operator=(const MapMatcher&) = delete;
 
-    // `times` (seconds, one per point) enable the outlier check; without them every point is used.
-    MatchResult match(const std::vector<graph::LonLat>& points,
-                      const std::vector<double>& times = {}) const;
+    // The points' times enable the outlier check; points without times (all t equal) are
+    // all used.
+    MatchResult match(std::span<const graph::GpsPoint> points) const;
 
   private:
-    struct Index;
+    // Outliers dropped and points too close to the last used one skipped: the point numbers
+    // the HMM runs on, and the outliers.
+    void select_points(std::span<const graph::GpsPoint> points, std::vector<std::size_t>& kept,
+                       std::vector<std::size_t>& dropped) const;
+    struct Trace;  // one match() call's points, candidates and search
+    // The span's path through its chosen candidates, loops of a stopped car cut out.
+    MatchedSpan trace_path(Trace& trace, std::size_t first,
+                           const std::vector<std::size_t>& chosen) const;
+
     const graph::RoadGraph& m_graph;
     MatchOptions m_options;
-    std::unique_ptr<Index> m_index;
-    double m_lon0 = 0, m_lat0 = 0, m_kx = 1, m_ky = 1;  // lon/lat -> local metres
+    CandidateIndex m_index;
 };
 
-}  // namespace routepref::importers
+}  // namespace routepref::matching
