@@ -126,7 +126,11 @@ int main(int argc, char** argv) {
         inst["theta_edge"] = te;
         inst["theta_transition"] = tt;
         inst["trips"] = nlohmann::json::array();
-        for (const auto& t : trips) inst["trips"].push_back(t.edges);
+        for (const auto& t : trips) {
+            nlohmann::json edges = nlohmann::json::array();
+            for (auto e : t.edges) edges.push_back(e.value());
+            inst["trips"].push_back(edges);
+        }
         const std::string text = inst.dump();
         gzFile out = gzopen(instance.c_str(), "wb");
         gzwrite(out, text.data(), static_cast<unsigned>(text.size()));

@@ -124,12 +124,4 @@ class RoadGraphBuilder {
 // the largest strongly connected component). Edge order is preserved.
 RoadGraph induced_subgraph(const RoadGraph& graph, const std::vector<bool>& keep);
 
-// A small text format for hand-drawn test graphs, one statement per line:
-//   junction NAME X Y                 (metres)
-//   edge ID FROM TO [speed=M/S] [lanes=N] [class=NAME] [priority=N] [light=0|1] [length=M]
-//   turn FROM_EDGE TO_EDGE [straight|left|right|uturn]   (class from geometry if omitted)
-// '#' starts a comment. Length defaults to the straight-line distance. Throws
-// std::runtime_error naming the line on any error.
-RoadGraph parse_tiny_graph(std::string_view text);
-
 }  // namespace routepref::graph

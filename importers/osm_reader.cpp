@@ -259,9 +259,10 @@ std::optional<double> parse_maxspeed_kmh(std::string_view v) {
     return std::nullopt;
 }
 
-graph::RoadGraph read_osm(const std::string& path, const OsmOptions& options, Diagnostics& diag) {
-    const auto start = std::chrono::steady_clock::now();
-    Collector collector(path, diag);
+namespace {
+
+// The car ways, their nodes' locations, signals and turn restrictions of an OSM file.
+void collect(const std::string& path, Collector& collector) {
     try {
         using Index =
             osmium::index::map::FlexMem<osmium::unsigned_object_id_type, osmium::Location>;
@@ -274,31 +275,65 @@ graph::RoadGraph read_osm(const std::string& path, const OsmOptions& options, Di
     } catch (const std::exception& e) {
         throw ParseError(path, 0, std::string("cannot read OSM data: ") + e.what());
     }
+}
 
+// Local metric projection around the data's centre (equirectangular: fine at city scale).
+struct Projection {
+    double lon0 = 0, lat0 = 0, kx = 1, ky = 1;
+    graph::XY operator()(LonLat p) const { return {(p.lon - lon0) * kx, (p.lat - lat0) * ky}; }
+};
+
+Projection centred_projection(const std::string& path, const Collector& collector) {
+    Projection pr;
+    double count = 0;
+    for (const auto& w : collector.ways)
+        for (const auto& c : w.coords) pr.lon0 += c.lon, pr.lat0 += c.lat, ++count;
+    if (count == 0) throw ParseError(path, 0, "no roads a car may use");
+    pr.lon0 /= count, pr.lat0 /= count;
+    constexpr double kR = 6371008.8, kRad = std::numbers::pi / 180;
+    pr.kx = kR * kRad * std::cos(pr.lat0 * kRad), pr.ky = kR * kRad;
+    return pr;
+}
+
+// The edges: each way cut at its junctions, one edge per direction it may be driven.
+struct Edges {
+    std::vector<Segment> segments;  // segment i is edge i
+    std::unordered_map<std::int64_t, std::vector<std::uint32_t>> of_way;
+};
+
+graph::EdgeSpec edge_spec(const OsmWay& w, const Segment& s, const Collector& collector,
+                          const Projection& xy) {
+    graph::EdgeSpec e;
+    e.id = (s.forward ? "" : "-") + std::to_string(w.id) + "#" + std::to_string(s.segment);
+    e.name = w.name;
+    e.from_junction = std::to_string(s.from_node);
+    e.to_junction = std::to_string(s.to_node);
+    for (std::size_t j = 1; j < s.coords.size(); ++j)
+        e.length_m += graph::haversine_m(s.coords[j - 1], s.coords[j]);
+    e.length_m = std::max(e.length_m, 0.1);
+    e.speed_mps = s.forward ? w.speed_fwd : w.speed_bwd;
+    e.lanes = s.forward ? w.lanes_fwd : w.lanes_bwd;
+    e.road_class = graph::road_class_from_type(w.highway);
+    e.priority = defaults_for(w.highway).priority;
+    e.traffic_light = collector.signals.count(s.to_node) > 0;
+    e.shape_lonlat = s.coords;
+    for (const auto& c : s.coords) e.shape_xy.push_back(xy(c));
+    return e;
+}
+
+Edges add_edges(const Collector& collector, const Projection& xy,
+                graph::RoadGraphBuilder& builder) {
     // Junctions: nodes used more than once by highway ways (car or not), way ends, and
     // traffic signals (as netconvert does: an edge then ends exactly at its light).
     auto junction = [&](const OsmWay& w, std::size_t i) {
-        return i == 0 || i + 1 == w.nodes.size() || collector.node_uses[w.nodes[i]] > 1 ||
-               collector.signals.count(w.nodes[i]) > 0;
+        if (i == 0 || i + 1 == w.nodes.size() || collector.signals.count(w.nodes[i]) > 0)
+            return true;
+        const auto uses = collector.node_uses.find(w.nodes[i]);
+        return uses != collector.node_uses.end() && uses->second > 1;
     };
-    // Local metric projection around the data's centre (equirectangular: fine at city scale).
-    double lon0 = 0, lat0 = 0, count = 0;
-    for (const auto& w : collector.ways)
-        for (const auto& c : w.coords) lon0 += c.lon, lat0 += c.lat, ++count;
-    if (count == 0) throw ParseError(path, 0, "no roads a car may use");
-    lon0 /= count, lat0 /= count;
-    constexpr double kR = 6371008.8, kRad = std::numbers::pi / 180;
-    const double kx = kR * kRad * std::cos(lat0 * kRad), ky = kR * kRad;
-    auto xy = [&](LonLat p) { return graph::XY{(p.lon - lon0) * kx, (p.lat - lat0) * ky}; };
-
-    graph::RoadGraphBuilder builder;
-    std::vector<Segment> segments;
-    std::unordered_map<std::int64_t, std::vector<std::uint32_t>> edges_of_way;  // segment indices
+    Edges edges;
     for (std::size_t wi = 0; wi < collector.ways.size(); ++wi) {
         const OsmWay& w = collector.ways[wi];
-        const ClassDefaults d = defaults_for(w.highway);
-        bool known = false;
-        const RoadClass cls = graph::road_class_from_type(w.highway, &known);
         std::size_t begin = 0;
         int k = 0;
         for (std::size_t i = 1; i < w.nodes.size(); ++i) {
@@ -316,49 +351,43 @@ graph::RoadGraph read_osm(const std::string& path, const OsmOptions& options, Di
                 }
                 s.from_node = s.nodes.front();
                 s.to_node = s.nodes.back();
-                graph::EdgeSpec e;
-                e.id = (forward ? "" : "-") + std::to_string(w.id) + "#" + std::to_string(k);
-                e.name = w.name;
-                e.from_junction = std::to_string(s.from_node);
-                e.to_junction = std::to_string(s.to_node);
-                for (std::size_t j = 1; j < s.coords.size(); ++j)
-                    e.length_m += graph::haversine_m(s.coords[j - 1], s.coords[j]);
-                e.length_m = std::max(e.length_m, 0.1);
-                e.speed_mps = forward ? w.speed_fwd : w.speed_bwd;
-                e.lanes = forward ? w.lanes_fwd : w.lanes_bwd;
-                e.road_class = cls;
-                e.priority = d.priority;
-                e.traffic_light = collector.signals.count(s.to_node) > 0;
-                e.shape_lonlat = s.coords;
-                for (const auto& c : s.coords) e.shape_xy.push_back(xy(c));
-                builder.add_edge(std::move(e));
-                edges_of_way[w.id].push_back(static_cast<std::uint32_t>(segments.size()));
-                segments.push_back(std::move(s));
+                builder.add_edge(edge_spec(w, s, collector, xy));
+                edges.of_way[w.id].push_back(static_cast<std::uint32_t>(edges.segments.size()));
+                edges.segments.push_back(std::move(s));
             }
             begin = i;
             ++k;
         }
     }
+    return edges;
+}
 
-    // Movements at every junction; then turn restrictions remove some.
+bool reverses(const Segment& in, const Segment& out) {
+    return out.way == in.way && out.segment == in.segment && out.forward != in.forward;
+}
+
+// Movements at every junction (U-turns only at dead ends unless allowed), less those the
+// turn restrictions forbid.
+std::set<std::pair<std::uint32_t, std::uint32_t>> movements(const Collector& collector,
+                                                            const Edges& edges,
+                                                            const OsmOptions& options,
+                                                            Diagnostics& diag) {
+    const auto& segments = edges.segments;
     std::unordered_map<std::int64_t, std::vector<std::uint32_t>> starting_at;
     for (std::uint32_t s = 0; s < segments.size(); ++s)
         starting_at[segments[s].from_node].push_back(s);
     std::set<std::pair<std::uint32_t, std::uint32_t>> moves;
     for (std::uint32_t s = 0; s < segments.size(); ++s) {
-        const auto& in = segments[s];
-        const auto& outs = starting_at[in.to_node];
+        const auto& outs = starting_at[segments[s].to_node];
         for (auto a : outs) {
-            const auto& out = segments[a];
-            const bool reverse =
-                out.way == in.way && out.segment == in.segment && out.forward != in.forward;
-            if (reverse && !options.allow_uturns && outs.size() > 1) continue;  // not a dead end
+            if (reverses(segments[s], segments[a]) && !options.allow_uturns && outs.size() > 1)
+                continue;  // not a dead end
             moves.emplace(s, a);
         }
     }
     for (const auto& r : collector.restrictions) {
-        const auto from = edges_of_way.find(r.from_way), to = edges_of_way.find(r.to_way);
-        if (from == edges_of_way.end() || to == edges_of_way.end()) {
+        const auto from = edges.of_way.find(r.from_way), to = edges.of_way.find(r.to_way);
+        if (from == edges.of_way.end() || to == edges.of_way.end()) {
             diag.warn("restriction " + std::to_string(r.id) +
                       ": its ways are not car roads here, skipped");
             continue;
@@ -375,17 +404,29 @@ graph::RoadGraph read_osm(const std::string& path, const OsmOptions& options, Di
             diag.warn("restriction " + std::to_string(r.id) + ": no movement at node " +
                       std::to_string(r.via_node) + " matched");
     }
-    for (const auto& [s, a] : moves) {
-        const auto& in = segments[s];
-        const auto& out = segments[a];
-        std::vector<graph::XY> p = {xy(in.coords[in.coords.size() - 2]), xy(in.coords.back())};
-        std::vector<graph::XY> q = {xy(out.coords[0]), xy(out.coords[1])};
+    return moves;
+}
+
+}  // namespace
+
+graph::RoadGraph read_osm(const std::string& path, const OsmOptions& options, Diagnostics& diag) {
+    const auto start = std::chrono::steady_clock::now();
+    Collector collector(path, diag);
+    collect(path, collector);
+    const Projection xy = centred_projection(path, collector);
+    graph::RoadGraphBuilder builder;
+    const Edges edges = add_edges(collector, xy, builder);
+    for (const auto& [s, a] : movements(collector, edges, options, diag)) {
+        const auto& in = edges.segments[s];
+        const auto& out = edges.segments[a];
+        const std::vector<graph::XY> p = {xy(in.coords[in.coords.size() - 2]),
+                                          xy(in.coords.back())};
+        const std::vector<graph::XY> q = {xy(out.coords[0]), xy(out.coords[1])};
         const double angle = graph::turn_angle_deg(p, q);
-        const bool reverse =
-            out.way == in.way && out.segment == in.segment && out.forward != in.forward;
         builder.add_transition(
             graph::EdgeIndex(s), graph::EdgeIndex(a),
-            reverse ? graph::TurnClass::uturn : graph::turn_class_from_angle(angle), angle);
+            reverses(in, out) ? graph::TurnClass::uturn : graph::turn_class_from_angle(angle),
+            angle);
     }
     if (collector.ways.size() > 100000)  // large files: say what took the time
         std::cerr << path << ": " << collector.ways.size() << " car ways, "

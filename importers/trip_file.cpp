@@ -29,12 +29,11 @@ EdgeSequence resolve(const std::vector<std::string>& ids, const graph::RoadGraph
         if (!e)
             throw ParseError(path, line,
                              "unknown edge '" + id + "' (not a car edge of the network)");
-        if (!seq.edges.empty() && !g.find_transition(graph::EdgeIndex(seq.edges.back()), *e))
-            throw ParseError(path, line,
-                             "no transition from '" +
-                                 g.edge_id(graph::EdgeIndex(seq.edges.back())) + "' to '" + id +
-                                 "'");
-        seq.edges.push_back(e->value());
+        if (!seq.edges.empty() && !g.find_transition(seq.edges.back(), *e))
+            throw ParseError(
+                path, line,
+                "no transition from '" + g.edge_id(seq.edges.back()) + "' to '" + id + "'");
+        seq.edges.push_back(*e);
     }
     if (seq.edges.empty()) throw ParseError(path, line, "empty trip");
     if (std::find(seq.edges.begin(), seq.edges.end() - 1, seq.edges.back()) != seq.edges.end() - 1)

@@ -13,7 +13,7 @@
 namespace routepref::importers {
 
 struct EdgeSequence {
-    std::vector<std::uint32_t> edges;
+    std::vector<graph::EdgeIndex> edges;
     std::size_t line = 0;
 };
 

@@ -14,17 +14,15 @@
 namespace routepref::maxent {
 
 Eigen::VectorXd path_features(const graph::RoadGraph& graph, const graph::FeatureMatrices& f,
-                              std::span<const std::uint32_t> edges) {
+                              std::span<const graph::EdgeIndex> edges) {
     Eigen::VectorXd counts = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(f.size()));
     for (std::size_t i = 1; i < edges.size(); ++i) {
-        const auto t =
-            graph.find_transition(graph::EdgeIndex(edges[i - 1]), graph::EdgeIndex(edges[i]));
+        const auto t = graph.find_transition(edges[i - 1], edges[i]);
         if (!t)
-            throw std::invalid_argument("no transition from edge '" +
-                                        graph.edge_id(graph::EdgeIndex(edges[i - 1])) + "' to '" +
-                                        graph.edge_id(graph::EdgeIndex(edges[i])) + "'");
+            throw std::invalid_argument("no transition from edge '" + graph.edge_id(edges[i - 1]) +
+                                        "' to '" + graph.edge_id(edges[i]) + "'");
         for (std::size_t c = 0; c < f.edge_columns.size(); ++c)
-            counts[f.edge_columns[c]] += f.edge(edges[i], static_cast<Eigen::Index>(c));
+            counts[f.edge_columns[c]] += f.edge(edges[i].value(), static_cast<Eigen::Index>(c));
         for (std::size_t c = 0; c < f.transition_columns.size(); ++c)
             counts[f.transition_columns[c]] +=
                 f.transition(t->value(), static_cast<Eigen::Index>(c));
@@ -42,12 +40,12 @@ Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatric
         const auto& edges = trips[i].edges;
         if (edges.empty()) throw std::invalid_argument("trip " + std::to_string(i) + " is empty");
         for (auto e : edges)
-            if (e >= graph.num_edges())
+            if (e.value() >= graph.num_edges())
                 throw std::invalid_argument("trip " + std::to_string(i) +
                                             ": edge index out of range");
         if (edges.size() < 2) continue;  // origin == destination: probability 1, no information
-        const auto d = edges.back();
-        if (std::find(edges.begin(), edges.end() - 1, d) != edges.end() - 1)
+        const auto d = edges.back().value();
+        if (std::find(edges.begin(), edges.end() - 1, edges.back()) != edges.end() - 1)
             throw std::invalid_argument("trip " + std::to_string(i) +
                                         " passes its destination before the end");
         Eigen::VectorXd counts;
@@ -64,9 +62,9 @@ Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatric
         ++dest.trips;
         ++m_num_trips;
         auto it = std::find_if(dest.origins.begin(), dest.origins.end(),
-                               [&](const auto& o) { return o.first == edges.front(); });
+                               [&](const auto& o) { return o.first == edges.front().value(); });
         if (it == dest.origins.end())
-            dest.origins.emplace_back(edges.front(), 1.0);
+            dest.origins.emplace_back(edges.front().value(), 1.0);
         else
             it->second += 1;
     }

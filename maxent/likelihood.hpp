@@ -29,7 +29,7 @@
 namespace routepref::maxent {
 
 struct Trip {
-    std::vector<std::uint32_t> edges;  // edge indices, origin first, destination last
+    std::vector<graph::EdgeIndex> edges;  // origin first, destination last
 };
 
 struct Evaluation {
@@ -88,6 +88,6 @@ class Likelihood {
 // Feature counts of one path (edge features of every edge after the first, transition
 // features of every move). Throws std::invalid_argument if a move is not a transition.
 Eigen::VectorXd path_features(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
-                              std::span<const std::uint32_t> edges);
+                              std::span<const graph::EdgeIndex> edges);
 
 }  // namespace routepref::maxent

@@ -11,16 +11,16 @@
 
 namespace routepref::maxent {
 
-std::vector<std::uint32_t> sample_path(const graph::RoadGraph& graph, const PathSums& sums,
-                                       const LongBlock& to_destination, std::size_t column,
-                                       std::uint32_t origin, std::uint32_t destination,
-                                       std::mt19937_64& rng, std::size_t max_edges) {
+std::vector<graph::EdgeIndex> sample_path(const graph::RoadGraph& graph, const PathSums& sums,
+                                          const LongBlock& to_destination, std::size_t column,
+                                          graph::EdgeIndex origin, graph::EdgeIndex destination,
+                                          std::mt19937_64& rng, std::size_t max_edges) {
     std::uniform_real_distribution<double> u(0.0, 1.0);
     const auto first_out = graph.first_out();
     const auto targets = graph.transition_targets();
     const auto& m = sums.move_weights();
-    std::vector<std::uint32_t> path = {origin};
-    for (std::uint32_t e = origin; e != destination;) {
+    std::vector<graph::EdgeIndex> path = {origin};
+    for (std::uint32_t e = origin.value(); e != destination.value();) {
         // inverse CDF over the outgoing moves (their weights sum to z(e)); the last move with
         // mass takes the rest
         long double total = 0;
@@ -37,7 +37,7 @@ std::vector<std::uint32_t> sample_path(const graph::RoadGraph& graph, const Path
         }
         if (path.size() >= max_edges) return {};
         e = next;
-        path.push_back(e);
+        path.push_back(graph::EdgeIndex(e));
     }
     return path;
 }
@@ -101,7 +101,8 @@ std::vector<Trip> sample_trips(const graph::RoadGraph& graph,
                 const auto [o, d] = od[c];
                 for (int attempt = 0; attempt < (options.loop_free ? 1000 : 1); ++attempt) {
                     trips[i].edges =
-                        sample_path(graph, sums, z, c, o, d, rngs[c], 100 * graph.num_edges());
+                        sample_path(graph, sums, z, c, graph::EdgeIndex(o), graph::EdgeIndex(d),
+                                    rngs[c], 100 * graph.num_edges());
                     auto sorted = trips[i].edges;
                     std::sort(sorted.begin(), sorted.end());
                     if (std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end()) break;

@@ -29,10 +29,10 @@ struct SampleOptions {
 // One path drawn from the policy towards `destination`, whose path sums to it are column
 // `column` of `to_destination` (G e_d, any positive scale), from `origin` until the
 // destination is reached; empty if it has not arrived after `max_edges` edges.
-std::vector<std::uint32_t> sample_path(const graph::RoadGraph& graph, const PathSums& sums,
-                                       const LongBlock& to_destination, std::size_t column,
-                                       std::uint32_t origin, std::uint32_t destination,
-                                       std::mt19937_64& rng, std::size_t max_edges);
+std::vector<graph::EdgeIndex> sample_path(const graph::RoadGraph& graph, const PathSums& sums,
+                                          const LongBlock& to_destination, std::size_t column,
+                                          graph::EdgeIndex origin, graph::EdgeIndex destination,
+                                          std::mt19937_64& rng, std::size_t max_edges);
 
 // Throws std::runtime_error if theta makes the passes diverge. Trip i depends only on
 // (seed, i), so the result is the same for any thread count.

@@ -13,14 +13,6 @@ std::uint64_t content_hash(std::string_view bytes) {
     return h;
 }
 
-std::vector<std::string> edge_ids(const graph::RoadGraph& g,
-                                  const std::vector<std::uint32_t>& edges) {
-    std::vector<std::string> ids;
-    ids.reserve(edges.size());
-    for (auto e : edges) ids.push_back(g.edge_id(EdgeIndex(e)));
-    return ids;
-}
-
 std::vector<std::string> edge_ids(const graph::RoadGraph& g, const std::vector<EdgeIndex>& edges) {
     std::vector<std::string> ids;
     ids.reserve(edges.size());
@@ -28,15 +20,15 @@ std::vector<std::string> edge_ids(const graph::RoadGraph& g, const std::vector<E
     return ids;
 }
 
-std::vector<std::uint32_t> edge_indices(const graph::RoadGraph& g,
-                                        const std::vector<std::string>& ids) {
-    std::vector<std::uint32_t> out;
+std::vector<EdgeIndex> edge_indices(const graph::RoadGraph& g,
+                                    const std::vector<std::string>& ids) {
+    std::vector<EdgeIndex> out;
     out.reserve(ids.size());
     for (const auto& id : ids) {
         const auto e = g.find_edge(id);
         if (!e)
             throw std::runtime_error("stored trip uses edge '" + id + "', which the network lacks");
-        out.push_back(e->value());
+        out.push_back(*e);
     }
     return out;
 }

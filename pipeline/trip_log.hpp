@@ -18,12 +18,10 @@ namespace routepref::pipeline {
 std::uint64_t content_hash(std::string_view bytes);
 
 std::vector<std::string> edge_ids(const graph::RoadGraph& g,
-                                  const std::vector<std::uint32_t>& edges);
-std::vector<std::string> edge_ids(const graph::RoadGraph& g,
                                   const std::vector<graph::EdgeIndex>& edges);
 // Edge ids of stored trips -> edge indices of `g`. Throws if an id is missing.
-std::vector<std::uint32_t> edge_indices(const graph::RoadGraph& g,
-                                        const std::vector<std::string>& ids);
+std::vector<graph::EdgeIndex> edge_indices(const graph::RoadGraph& g,
+                                           const std::vector<std::string>& ids);
 
 // Stored trips as MaxEnt trips, whole.
 std::vector<maxent::Trip> to_trips(const graph::RoadGraph& g,

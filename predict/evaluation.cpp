@@ -22,14 +22,6 @@ double distance_match(const graph::RoadGraph& g, const std::vector<EdgeIndex>& t
     return total > 0 ? matched / total : 1.0;
 }
 
-namespace {
-std::vector<EdgeIndex> edges_of(const maxent::Trip& t) {
-    std::vector<EdgeIndex> out;
-    for (auto e : t.edges) out.push_back(EdgeIndex(e));
-    return out;
-}
-}  // namespace
-
 RouteMetrics evaluate_routes(const graph::RoadGraph& g, const std::string& method,
                              const RoutePredictor& predict, const std::vector<maxent::Trip>& test,
                              const RouteModel* model_for_nll) {
@@ -38,7 +30,7 @@ RouteMetrics evaluate_routes(const graph::RoadGraph& g, const std::string& metho
     double nll = 0;
     for (const auto& trip : test) {
         if (trip.edges.size() < 2) continue;
-        const auto truth = edges_of(trip);
+        const auto& truth = trip.edges;
         const auto p = predict(truth.front(), truth.back());
         const double match = p ? distance_match(g, truth, p->edges) : 0.0;
         m.distance_match += match;
@@ -60,12 +52,12 @@ RouteMetrics evaluate_routes(const graph::RoadGraph& g, const std::string& metho
 std::vector<EdgeIndex> observed_prefix(const graph::RoadGraph& g, const maxent::Trip& trip,
                                        double fraction) {
     double total = 0;
-    for (auto e : trip.edges) total += g.length_m(EdgeIndex(e));
+    for (auto e : trip.edges) total += g.length_m(e);
     std::vector<EdgeIndex> prefix;
     double covered = 0;
     for (std::size_t i = 0; i + 1 < trip.edges.size(); ++i) {
-        prefix.push_back(EdgeIndex(trip.edges[i]));
-        covered += g.length_m(EdgeIndex(trip.edges[i]));
+        prefix.push_back(trip.edges[i]);
+        covered += g.length_m(trip.edges[i]);
         if (covered >= fraction * total) break;
     }
     return prefix;
@@ -85,7 +77,7 @@ std::vector<DestinationMetrics> evaluate_destinations(const graph::RoadGraph& g,
         DestinationMetrics model{"model", f}, base{"prior", f};
         for (const auto& trip : test) {
             if (trip.edges.size() < 2) continue;
-            const EdgeIndex truth(trip.edges.back());
+            const EdgeIndex truth = trip.edges.back();
             const auto truth_xy = predictor.midpoint_xy(truth);
             const auto p = predictor.posterior(observed_prefix(g, trip, f));
             const auto top = DestinationPredictor::top_k(p, 5);

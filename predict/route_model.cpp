@@ -124,12 +124,9 @@ std::vector<ScoredRoute> RouteModel::alternatives(EdgeIndex from, EdgeIndex to, 
     // alternatives are drawn early and often, so the ranking is stable.
     const int budget = std::max(200, 50 * k);
     for (int draws = 0; k > 1 && draws < budget; ++draws) {
-        const auto drawn = maxent::sample_path(m_graph, path_sums(), z, 0, from.value(), to.value(),
-                                               rng, 20 * m_graph.num_edges());
-        if (drawn.empty()) continue;
-        std::vector<EdgeIndex> path;
-        for (auto e : drawn) path.push_back(EdgeIndex(e));
-        if (!seen.insert(path).second) continue;
+        auto path = maxent::sample_path(m_graph, path_sums(), z, 0, from, to, rng,
+                                        20 * m_graph.num_edges());
+        if (path.empty() || !seen.insert(path).second) continue;
         out.push_back(score(std::move(path)));
     }
     std::stable_sort(out.begin() + 1, out.end(),

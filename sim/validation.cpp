@@ -92,7 +92,7 @@ std::vector<maxent::Trip> true_test_routes(const store::Database& db, const pipe
         const auto truth = pipeline::edge_indices(g, t.truth_edges);
         const auto& got = matched_edges[t.id];
         for (std::size_t i = 0; i < truth.size(); ++i) {
-            const double len = g.length_m(EdgeIndex(truth[i]));
+            const double len = g.length_m(truth[i]);
             true_length += len;
             if (std::find(got.begin(), got.end(), t.truth_edges[i]) != got.end()) covered += len;
         }
@@ -151,13 +151,11 @@ void drive_test_routes(const pipeline::Network& net, const std::vector<maxent::T
                                       Eigen::VectorXd::Ones(1));
     std::vector<std::vector<EdgeIndex>> demos, by_model, by_time;
     for (const auto& t : test) {
-        const EdgeIndex from(t.edges.front()), to(t.edges.back());
+        const EdgeIndex from = t.edges.front(), to = t.edges.back();
         const auto a = learned_model.most_likely(from, to);
         const auto b = fastest.most_likely(from, to);
         if (!a || !b) continue;
-        std::vector<EdgeIndex> d;
-        for (auto e : t.edges) d.push_back(EdgeIndex(e));
-        demos.push_back(d), by_model.push_back(a->edges), by_time.push_back(b->edges);
+        demos.push_back(t.edges), by_model.push_back(a->edges), by_time.push_back(b->edges);
     }
     // the test vehicles keep their share of the original departures' spacing
     const double every = plan.depart_every_s * static_cast<double>(plan.vehicles) /

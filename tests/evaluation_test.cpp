@@ -51,7 +51,7 @@ TEST(Evaluation, DrtLearnedRoutesAndDestinations) {
     EXPECT_NEAR(*r_learned.nll_per_trip, *r_truth.nll_per_trip, 0.01 * *r_truth.nll_per_trip);
 
     std::vector<double> counts(g.num_edges(), 0.0);
-    for (const auto& t : train) counts[t.edges.back()] += 1;
+    for (const auto& t : train) counts[t.edges.back().value()] += 1;
     const auto prior = DestinationPrior::from_counts(counts);
     DestinationPredictor predictor(g, learned.path_sums(), prior);
     const auto dest = evaluate_destinations(g, predictor, prior, test, {0.2, 0.4, 0.6, 0.8});

@@ -7,9 +7,12 @@
 #include "graph/features.hpp"
 #include "graph/shortest_path.hpp"
 #include "tests/test_graphs.hpp"
+#include "tests/tiny_graph.hpp"
 
 namespace routepref::graph {
 namespace {
+
+using testing::parse_tiny_graph;
 
 // a T junction:     N
 //                   |

@@ -21,11 +21,12 @@ using graph::TurnClass;
 
 // A boustrophedon: straight on to the end of the row, two lefts, straight back, two rights...
 Trip snake(const graph::RoadGraph& g, std::uint32_t start, std::size_t min_edges) {
-    Trip trip{{start}};
+    Trip trip{{graph::EdgeIndex(start)}};
     bool left = true;
-    auto next = [&](std::uint32_t e, TurnClass want) -> std::optional<std::uint32_t> {
-        for (auto t = g.first_out()[e]; t < g.first_out()[e + 1]; ++t)
-            if (g.turn(graph::TransitionIndex(t)) == want) return g.transition_targets()[t];
+    auto next = [&](graph::EdgeIndex e, TurnClass want) -> std::optional<graph::EdgeIndex> {
+        for (auto t = g.first_out()[e.value()]; t < g.first_out()[e.value() + 1]; ++t)
+            if (g.turn(graph::TransitionIndex(t)) == want)
+                return graph::EdgeIndex(g.transition_targets()[t]);
         return std::nullopt;
     };
     while (trip.edges.size() < min_edges) {
@@ -100,9 +101,9 @@ TEST_P(LongTrips, EqualTheScaledReferenceFarBelowTheDoubleRange) {
     double nll = 0, min_log_z = 0;
     Eigen::VectorXd grad = Eigen::VectorXd::Zero(theta.size());
     for (const auto& trip : trips) {
-        const auto ref =
-            testing::reference_passes(g, f, theta, {trip.edges.front()}, trip.edges.back());
-        const double log_z = ref.log_z[trip.edges.front()];
+        const auto ref = testing::reference_passes(g, f, theta, {trip.edges.front().value()},
+                                                   trip.edges.back().value());
+        const double log_z = ref.log_z[trip.edges.front().value()];
         min_log_z = std::min(min_log_z, log_z);
         // the trip's features, counted here: every edge entered and every move taken
         Eigen::VectorXd obs = Eigen::VectorXd::Zero(theta.size());
@@ -149,7 +150,7 @@ TEST(LongTripsBeyondRange, ReportedAsOutOfRangeNotAsANumber) {
     ASSERT_TRUE(path);
     ASSERT_GT(path->cost, 12000);
     std::vector<Trip> trips = {{}};
-    for (auto e : path->edges) trips[0].edges.push_back(e.value());
+    trips[0].edges = path->edges;
     const Evaluation ev = Likelihood(g, f, trips).evaluate(theta);
     EXPECT_FALSE(ev.diverged);
     EXPECT_EQ(ev.out_of_range, 1u);

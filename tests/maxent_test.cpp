@@ -79,11 +79,11 @@ Case make_case(unsigned seed) {
     for (int i = 0; i < 12; ++i) {
         // a random walk without revisiting the destination
         std::uint32_t e = rng() % n;
-        Trip trip{{e}};
+        Trip trip{{graph::EdgeIndex(e)}};
         for (int step = 0; step < 6; ++step) {
             const auto b = c.graph.first_out()[e], end = c.graph.first_out()[e + 1];
             e = c.graph.transition_targets()[b + rng() % (end - b)];
-            trip.edges.push_back(e);
+            trip.edges.push_back(graph::EdgeIndex(e));
         }
         const auto d = trip.edges.back();
         const auto first = std::find(trip.edges.begin(), trip.edges.end(), d);
@@ -96,13 +96,13 @@ Case make_case(unsigned seed) {
 // The features of a trip counted here, not by path_features: every move charges its
 // transition's features and those of the edge it enters.
 Eigen::VectorXd counted_features(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
-                                 const std::vector<std::uint32_t>& edges) {
+                                 const std::vector<graph::EdgeIndex>& edges) {
     Eigen::VectorXd counts = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(f.size()));
     for (std::size_t i = 1; i < edges.size(); ++i) {
-        std::size_t t = g.first_out()[edges[i - 1]];
-        while (g.transition_targets()[t] != edges[i]) ++t;
+        std::size_t t = g.first_out()[edges[i - 1].value()];
+        while (g.transition_targets()[t] != edges[i].value()) ++t;
         for (std::size_t c = 0; c < f.edge_columns.size(); ++c)
-            counts[f.edge_columns[c]] += f.edge(edges[i], c);
+            counts[f.edge_columns[c]] += f.edge(edges[i].value(), c);
         for (std::size_t c = 0; c < f.transition_columns.size(); ++c)
             counts[f.transition_columns[c]] += f.transition(t, c);
     }
@@ -123,11 +123,11 @@ TEST(Likelihood, EqualsBruteForceEnumeration) {
         graph::costs(c.features, c.theta, ec, tc);
         for (const auto& trip : c.trips) {
             const auto best =
-                graph::shortest_path(c.graph, ec, tc, graph::EdgeIndex(trip.edges.front()),
-                                     graph::EdgeIndex(trip.edges.back()));
+                graph::shortest_path(c.graph, ec, tc, trip.edges.front(), trip.edges.back());
             ASSERT_TRUE(best);
-            const Enumerated en = enumerate(c.graph, c.features, c.theta, trip.edges.front(),
-                                            trip.edges.back(), best->cost);
+            const Enumerated en =
+                enumerate(c.graph, c.features, c.theta, trip.edges.front().value(),
+                          trip.edges.back().value(), best->cost);
             const Eigen::VectorXd obs = counted_features(c.graph, c.features, trip.edges);
             nll += c.theta.dot(obs) + en.log_z;
             grad += obs - en.expected;
@@ -162,11 +162,11 @@ TEST(Likelihood, SameBitsForAnyThreadCount) {
     std::vector<Trip> trips;
     for (int i = 0; i < 60; ++i) {
         std::uint32_t e = rng() % g.num_edges();
-        Trip t{{e}};
+        Trip t{{graph::EdgeIndex(e)}};
         for (int s = 0; s < 10; ++s) {
             const auto b = g.first_out()[e], end = g.first_out()[e + 1];
             e = g.transition_targets()[b + rng() % (end - b)];
-            t.edges.push_back(e);
+            t.edges.push_back(graph::EdgeIndex(e));
         }
         t.edges.erase(std::find(t.edges.begin(), t.edges.end(), t.edges.back()) + 1, t.edges.end());
         if (t.edges.size() > 1) trips.push_back(t);
@@ -199,7 +199,9 @@ TEST(Likelihood, RejectsInvalidTrips) {
     std::uint32_t a = 0, b = 0;
     for (; b < c.graph.num_edges(); ++b)
         if (!c.graph.find_transition(graph::EdgeIndex(a), graph::EdgeIndex(b)) && b != a) break;
-    EXPECT_THROW(Likelihood(c.graph, c.features, {Trip{{a, b}}}), std::invalid_argument);
+    EXPECT_THROW(
+        Likelihood(c.graph, c.features, {Trip{{graph::EdgeIndex(a), graph::EdgeIndex(b)}}}),
+        std::invalid_argument);
 }
 
 }  // namespace

@@ -60,8 +60,8 @@ TEST(TripLog, DemonstrationsEndAtTheirFirstArrivalAndTripsStayWhole) {
     ASSERT_EQ(whole.size(), 1u);
     EXPECT_EQ(whole[0].edges.size(), 4u);
     ASSERT_EQ(cut[0].edges.size(), 2u);
-    EXPECT_EQ(g.edge_id(graph::EdgeIndex(cut[0].edges[0])), "j0_0-j0_1");
-    EXPECT_EQ(g.edge_id(graph::EdgeIndex(cut[0].edges[1])), "j0_1-j1_1");
+    EXPECT_EQ(g.edge_id(cut[0].edges[0]), "j0_0-j0_1");
+    EXPECT_EQ(g.edge_id(cut[0].edges[1]), "j0_1-j1_1");
     EXPECT_EQ(edge_ids(g, whole[0].edges), row.edges);
     try {
         edge_indices(g, {"j0_0-j0_1", "nope"});
@@ -255,15 +255,13 @@ TEST_F(Trained, OpenModelLoadsItsNetworkAndEvaluationMatchesAPlainDijkstra) {
     double sum = 0;
     for (const auto& row : test_rows) {
         const auto truth = edge_indices(g, row.edges);
-        const auto p = graph::shortest_path(g, time, no_turn_cost, graph::EdgeIndex(truth.front()),
-                                            graph::EdgeIndex(truth.back()));
+        const auto p = graph::shortest_path(g, time, no_turn_cost, truth.front(), truth.back());
         ASSERT_TRUE(p);
         double length = 0, shared = 0;
         for (auto e : truth) {
-            const double l = g.length_m(graph::EdgeIndex(e));
+            const double l = g.length_m(e);
             length += l;
-            if (std::find(p->edges.begin(), p->edges.end(), graph::EdgeIndex(e)) != p->edges.end())
-                shared += l;
+            if (std::find(p->edges.begin(), p->edges.end(), e) != p->edges.end()) shared += l;
         }
         sum += shared / length;
     }

@@ -12,7 +12,7 @@
 namespace routepref::maxent {
 namespace {
 
-bool repeats_an_edge(std::vector<std::uint32_t> edges) {
+bool repeats_an_edge(std::vector<graph::EdgeIndex> edges) {
     std::sort(edges.begin(), edges.end());
     return std::adjacent_find(edges.begin(), edges.end()) != edges.end();
 }

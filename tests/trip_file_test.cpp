@@ -20,7 +20,7 @@ graph::RoadGraph cross() {
 
 std::vector<std::string> ids(const graph::RoadGraph& g, const EdgeSequence& s) {
     std::vector<std::string> out;
-    for (auto e : s.edges) out.push_back(g.edge_id(graph::EdgeIndex(e)));
+    for (auto e : s.edges) out.push_back(g.edge_id(e));
     return out;
 }
 

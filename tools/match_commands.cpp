@@ -4,8 +4,8 @@
 #include <iomanip>
 #include <iostream>
 
-#include "matching/map_matcher.hpp"
 #include "importers/trace_split.hpp"
+#include "matching/map_matcher.hpp"
 #include "pipeline/kubicka.hpp"
 #include "pipeline/network.hpp"
 #include "pipeline/steps.hpp"

@@ -80,8 +80,7 @@ int trips_export(const TripsExportArgs& o) {
     std::size_t n = 0;
     for (const auto& t : trips) {
         if (n++ == o.limit) break;
-        std::vector<graph::EdgeIndex> edges;
-        for (auto e : pipeline::edge_indices(g, t.edges)) edges.push_back(graph::EdgeIndex(e));
+        const auto edges = pipeline::edge_indices(g, t.edges);
         json props = {{"kind", "matched"}, {"trip", t.id}, {"source", t.source}};
         if (t.trace_id) {
             props["confidence"] = t.confidence;
