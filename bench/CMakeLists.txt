@@ -1,12 +1,12 @@
 add_executable(import_bench import_bench.cpp)
-target_link_libraries(import_bench PRIVATE routepref_importers pugixml::pugixml)
+target_link_libraries(import_bench PRIVATE routepref::importers pugixml::pugixml)
 
 add_executable(gradient_bench gradient_bench.cpp)
-target_link_libraries(gradient_bench PRIVATE routepref_maxent routepref_importers
+target_link_libraries(gradient_bench PRIVATE routepref::maxent routepref::importers
   nlohmann_json::nlohmann_json ZLIB::ZLIB)
 
 add_executable(query_bench query_bench.cpp)
-target_link_libraries(query_bench PRIVATE routepref_predict routepref_importers nlohmann_json::nlohmann_json)
+target_link_libraries(query_bench PRIVATE routepref::predict routepref::importers nlohmann_json::nlohmann_json)
 
 add_executable(porto_match porto_match.cpp)
-target_link_libraries(porto_match PRIVATE routepref_matching routepref_importers nlohmann_json::nlohmann_json)
+target_link_libraries(porto_match PRIVATE routepref::matching routepref::importers nlohmann_json::nlohmann_json)

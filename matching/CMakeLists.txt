@@ -5,4 +5,4 @@ add_library(routepref_matching
   hmm.cpp
   map_matcher.cpp)
 add_library(routepref::matching ALIAS routepref_matching)
-target_link_libraries(routepref_matching PUBLIC routepref_graph Boost::headers)
+target_link_libraries(routepref_matching PUBLIC routepref::graph Boost::headers)

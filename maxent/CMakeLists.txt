@@ -4,5 +4,6 @@ add_library(routepref_maxent
   path_sums.cpp
   sampler.cpp
   trainer.cpp)
+add_library(routepref::maxent ALIAS routepref_maxent)
 target_include_directories(routepref_maxent PRIVATE ${LBFGSPP_INCLUDE_DIR})
-target_link_libraries(routepref_maxent PUBLIC routepref_graph PRIVATE OpenMP::OpenMP_CXX)
+target_link_libraries(routepref_maxent PUBLIC routepref::graph PRIVATE OpenMP::OpenMP_CXX)

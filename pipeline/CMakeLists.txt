@@ -12,5 +12,5 @@ add_library(routepref_pipeline
   trip_log.cpp)
 add_library(routepref::pipeline ALIAS routepref_pipeline)
 target_link_libraries(routepref_pipeline PUBLIC
-  routepref_importers routepref_matching routepref_maxent routepref_predict routepref_store
+  routepref::importers routepref::matching routepref::maxent routepref::predict routepref::store
   nlohmann_json::nlohmann_json)

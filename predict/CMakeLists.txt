@@ -3,4 +3,5 @@ add_library(routepref_predict
   evaluation.cpp
   route_model.cpp
   sumo_weights.cpp)
-target_link_libraries(routepref_predict PUBLIC routepref_maxent routepref_graph)
+add_library(routepref::predict ALIAS routepref_predict)
+target_link_libraries(routepref_predict PUBLIC routepref::maxent routepref::graph)

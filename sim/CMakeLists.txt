@@ -7,4 +7,4 @@ add_library(routepref::sim ALIAS routepref_sim)
 # The validation experiment: simulation, the pipeline's steps and the verdict.
 add_library(routepref_validation validation.cpp)
 add_library(routepref::validation ALIAS routepref_validation)
-target_link_libraries(routepref_validation PUBLIC routepref_sim routepref_pipeline)
+target_link_libraries(routepref_validation PUBLIC routepref::sim routepref::pipeline)

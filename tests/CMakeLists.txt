@@ -12,22 +12,99 @@ function(routepref_test name)
                        DISCOVERY_TIMEOUT 30)
 endfunction()
 
-routepref_test(graph_test graph_test.cpp)
-target_link_libraries(graph_test PRIVATE routepref_graph)
 
+# ---- graph/
+routepref_test(graph_test graph_test.cpp)
+target_link_libraries(graph_test PRIVATE routepref::graph)
+
+# ---- importers/
 routepref_test(sumo_net_test sumo_net_test.cpp)
-target_link_libraries(sumo_net_test PRIVATE routepref_importers ZLIB::ZLIB nlohmann_json::nlohmann_json)
+target_link_libraries(sumo_net_test PRIVATE routepref::importers ZLIB::ZLIB nlohmann_json::nlohmann_json)
 
 routepref_test(duarouter_test duarouter_test.cpp)
-target_link_libraries(duarouter_test PRIVATE routepref_importers pugixml::pugixml)
+target_link_libraries(duarouter_test PRIVATE routepref::importers pugixml::pugixml)
 
-# CLI smoke tests: the real binary on real files.
+routepref_test(osm_reader_test osm_reader_test.cpp)
+target_include_directories(osm_reader_test PRIVATE ${OSMIUM_INCLUDE_DIR})
+target_link_libraries(osm_reader_test PRIVATE routepref::importers EXPAT::EXPAT BZip2::BZip2 ZLIB::ZLIB Threads::Threads)
+
+routepref_test(porto_osm_test porto_osm_test.cpp)
+target_link_libraries(porto_osm_test PRIVATE routepref::importers pugixml::pugixml)
+
+routepref_test(trip_file_test trip_file_test.cpp)
+target_link_libraries(trip_file_test PRIVATE routepref::importers)
+
+routepref_test(trace_readers_test trace_readers_test.cpp)
+target_link_libraries(trace_readers_test PRIVATE routepref::importers)
+
+routepref_test(trace_split_test trace_split_test.cpp)
+target_link_libraries(trace_split_test PRIVATE routepref::importers)
+
+# ---- matching/
+routepref_test(hmm_test hmm_test.cpp)
+target_link_libraries(hmm_test PRIVATE routepref::matching)
+
+routepref_test(map_matcher_test map_matcher_test.cpp)
+target_link_libraries(map_matcher_test PRIVATE routepref::matching routepref::importers)
+
+routepref_test(sumo_traces_test sumo_traces_test.cpp)
+target_link_libraries(sumo_traces_test PRIVATE routepref::matching routepref::importers pugixml::pugixml)
+
+# ---- maxent/
+routepref_test(maxent_test maxent_test.cpp)
+target_link_libraries(maxent_test PRIVATE routepref::maxent)
+
+routepref_test(path_sums_test path_sums_test.cpp)
+target_link_libraries(path_sums_test PRIVATE routepref::maxent)
+
+routepref_test(long_trips_test long_trips_test.cpp)
+target_link_libraries(long_trips_test PRIVATE routepref::maxent routepref::importers)
+
+routepref_test(sampler_test sampler_test.cpp)
+target_link_libraries(sampler_test PRIVATE routepref::maxent)
+
+routepref_test(recovery_test recovery_test.cpp)
+target_link_libraries(recovery_test PRIVATE routepref::maxent routepref::importers)
+
+# ---- predict/
+routepref_test(predict_test predict_test.cpp)
+target_link_libraries(predict_test PRIVATE routepref::predict)
+
+routepref_test(evaluation_test evaluation_test.cpp)
+target_link_libraries(evaluation_test PRIVATE routepref::predict routepref::importers)
+
+routepref_test(sumo_weights_test sumo_weights_test.cpp)
+target_link_libraries(sumo_weights_test PRIVATE routepref::predict routepref::importers pugixml::pugixml)
+
+# ---- store/
+routepref_test(store_test store_test.cpp)
+target_link_libraries(store_test PRIVATE routepref::store SQLite::SQLite3)
+
+# ---- pipeline/
+routepref_test(pipeline_test pipeline_test.cpp)
+target_link_libraries(pipeline_test PRIVATE routepref::pipeline)
+
+# ---- sim/ (the only test binaries that link libsumo, through routepref::sim)
+routepref_test(validation_test validation_test.cpp)
+target_link_libraries(validation_test PRIVATE routepref::validation)
+
+routepref_test(sim_harness_test sim_harness_test.cpp)
+target_link_libraries(sim_harness_test PRIVATE routepref::sim pugixml::pugixml)
+
+# ---- tools/: the command line
+# The real binary on real files (sections below add their commands' tests).
 set(RP $<TARGET_FILE:routepref>)
 set(DRT /usr/share/sumo/tools/game/DRT/osm.net.xml)
 set(A10KW /usr/share/sumo/tools/game/A10KW/osm.net.xml)
+set(CROSS ${PROJECT_SOURCE_DIR}/data/cross.net.xml)
+set(PROFILE ${PROJECT_SOURCE_DIR}/data/profiles/cautious.json)
+
+# net-info, route
 add_test(NAME cli.net_info_json COMMAND ${RP} net-info --net ${PROJECT_SOURCE_DIR}/data/cross.net.xml --json)
 set_tests_properties(cli.net_info_json PROPERTIES
   PASS_REGULAR_EXPRESSION "\"edges\": 9,.*\"total_length_m\": 894.4")
+add_test(NAME cli.net_info_exclude_class COMMAND ${RP} net-info --net ${CROSS} --exclude-class service --json)
+set_tests_properties(cli.net_info_exclude_class PROPERTIES PASS_REGULAR_EXPRESSION "\"edges\": 8,")
 add_test(NAME cli.route_time COMMAND ${RP} route --net ${PROJECT_SOURCE_DIR}/data/cross.net.xml
   --cost time --from WC --to CN)
 set_tests_properties(cli.route_time PROPERTIES
@@ -41,20 +118,7 @@ add_test(NAME cli.malformed_net_message COMMAND ${RP} net-info --net ${PROJECT_S
 set_tests_properties(cli.malformed_net_message PROPERTIES
   PASS_REGULAR_EXPRESSION "bad_length.net.xml:5: <lane> attribute length=\"abc\" is not a number")
 
-routepref_test(maxent_test maxent_test.cpp)
-target_link_libraries(maxent_test PRIVATE routepref_maxent)
-
-routepref_test(path_sums_test path_sums_test.cpp)
-target_link_libraries(path_sums_test PRIVATE routepref_maxent)
-
-routepref_test(recovery_test recovery_test.cpp)
-target_link_libraries(recovery_test PRIVATE routepref_maxent routepref_importers)
-
-routepref_test(store_test store_test.cpp)
-target_link_libraries(store_test PRIVATE routepref_store SQLite::SQLite3)
-
-set(CROSS ${PROJECT_SOURCE_DIR}/data/cross.net.xml)
-set(PROFILE ${PROJECT_SOURCE_DIR}/data/profiles/cautious.json)
+# trips, traces, match
 add_test(NAME cli.trips_import COMMAND sh -c
   "rm -f $<TARGET_FILE_DIR:routepref>/cli_trips.db* && ${RP} trips import --net ${CROSS} --db $<TARGET_FILE_DIR:routepref>/cli_trips.db ${PROJECT_SOURCE_DIR}/tests/fixtures/cross_trips.txt && ${RP} trips import --net ${CROSS} --db $<TARGET_FILE_DIR:routepref>/cli_trips.db ${PROJECT_SOURCE_DIR}/tests/fixtures/cross_trips.txt")
 set_tests_properties(cli.trips_import PROPERTIES
@@ -66,6 +130,11 @@ set_tests_properties(cli.trips_import_bad PROPERTIES
 add_test(NAME cli.trips_import_bad_exit COMMAND ${RP} trips import --net ${CROSS}
   --db ${CMAKE_CURRENT_BINARY_DIR}/cli_bad_exit.db ${PROJECT_SOURCE_DIR}/tests/fixtures/cross_trips_bad.txt)
 set_tests_properties(cli.trips_import_bad_exit PROPERTIES WILL_FAIL TRUE)
+add_test(NAME cli.trace_pipeline COMMAND ${PROJECT_SOURCE_DIR}/tests/trace_pipeline.sh ${RP}
+  ${PROJECT_SOURCE_DIR}/tests/fixtures)
+set_tests_properties(cli.trace_pipeline PROPERTIES PASS_REGULAR_EXPRESSION "trace pipeline ok")
+
+# train, model, route/destination/eval with a model
 add_test(NAME cli.interrupted_training COMMAND ${PROJECT_SOURCE_DIR}/tests/interrupted_training.sh ${RP} ${PROFILE})
 set_tests_properties(cli.interrupted_training PROPERTIES
   ENVIRONMENT SUMO_HOME=/usr/share/sumo PASS_REGULAR_EXPRESSION "database valid, model intact")
@@ -73,79 +142,25 @@ add_test(NAME cli.model_other_network_refused COMMAND sh -c
   "D=$<TARGET_FILE_DIR:routepref>/cli_refuse.db; rm -f $D*; ${RP} sample --net ${A10KW} --profile ${PROFILE} --trips 100 --db $D && ${RP} train --net ${A10KW} --model x --l2 0 --db $D && ${RP} route --net ${DRT} --model x --db $D --from 13.52,52.43 --to 13.54,52.435")
 set_tests_properties(cli.model_other_network_refused PROPERTIES
   PASS_REGULAR_EXPRESSION "model 'x' was trained on network [0-9a-f]+ \\(.*A10KW/osm.net.xml\\) for vClass passenger, not on")
-
-routepref_test(long_trips_test long_trips_test.cpp)
-target_link_libraries(long_trips_test PRIVATE routepref_maxent routepref_importers)
-add_test(NAME cli.demo COMMAND ${RP} demo --profile ${PROFILE} --vehicles 600
-  --db ${CMAKE_CURRENT_BINARY_DIR}/cli_demo.db)
-set_tests_properties(cli.demo PROPERTIES ENVIRONMENT SUMO_HOME=/usr/share/sumo
-  PASS_REGULAR_EXPRESSION "simulated in SUMO.*matching found 0\\.99.*training: converged.*cosine\\(learned, true\\) +0\\.9[5-9]")
-
-routepref_test(trip_file_test trip_file_test.cpp)
-target_link_libraries(trip_file_test PRIVATE routepref_importers)
-
-routepref_test(predict_test predict_test.cpp)
-target_link_libraries(predict_test PRIVATE routepref_predict)
-
-routepref_test(evaluation_test evaluation_test.cpp)
-target_link_libraries(evaluation_test PRIVATE routepref_predict routepref_importers)
 add_test(NAME cli.predict_commands COMMAND sh -c
   "D=$<TARGET_FILE_DIR:routepref>/cli_predict.db; rm -f $D*; ${RP} sample --net ${DRT} --profile ${PROFILE} --trips 300 --db $D >/dev/null && ${RP} train --net ${DRT} --model p --l2 0 --db $D >/dev/null && ${RP} route --model p --db $D --from 13.5200,52.4300 --to 13.5400,52.4350 -k 3 --format geojson && ${RP} destination --model p --db $D --trace ${PROJECT_SOURCE_DIR}/tests/fixtures/drt_trace.txt -k 3 && ${RP} eval --model p --db $D --out $D.eval.json && cat $D.eval.json")
 set_tests_properties(cli.predict_commands PROPERTIES
   PASS_REGULAR_EXPRESSION "\"probability\".*\"LineString\".*\"areas\".*\"top\".*dist.match.*\"destinations\".*\"shortest_time\"")
-
-routepref_test(osm_reader_test osm_reader_test.cpp)
-target_include_directories(osm_reader_test PRIVATE ${OSMIUM_INCLUDE_DIR})
-target_link_libraries(osm_reader_test PRIVATE routepref_importers EXPAT::EXPAT BZip2::BZip2 ZLIB::ZLIB Threads::Threads)
-
-routepref_test(porto_osm_test porto_osm_test.cpp)
-target_link_libraries(porto_osm_test PRIVATE routepref_importers pugixml::pugixml)
-add_test(NAME cli.net_info_exclude_class COMMAND ${RP} net-info --net ${CROSS} --exclude-class service --json)
-set_tests_properties(cli.net_info_exclude_class PROPERTIES PASS_REGULAR_EXPRESSION "\"edges\": 8,")
-
-routepref_test(hmm_test hmm_test.cpp)
-target_link_libraries(hmm_test PRIVATE routepref_matching)
-routepref_test(map_matcher_test map_matcher_test.cpp)
-target_link_libraries(map_matcher_test PRIVATE routepref_matching routepref_importers)
-
-routepref_test(sumo_traces_test sumo_traces_test.cpp)
-target_link_libraries(sumo_traces_test PRIVATE routepref_matching routepref_importers pugixml::pugixml)
-
-routepref_test(trace_readers_test trace_readers_test.cpp)
-target_link_libraries(trace_readers_test PRIVATE routepref_importers)
-
-routepref_test(sumo_weights_test sumo_weights_test.cpp)
-target_link_libraries(sumo_weights_test PRIVATE routepref_predict routepref_importers pugixml::pugixml)
-
-routepref_test(trace_split_test trace_split_test.cpp)
-target_link_libraries(trace_split_test PRIVATE routepref_importers)
-add_test(NAME cli.trace_pipeline COMMAND ${PROJECT_SOURCE_DIR}/tests/trace_pipeline.sh ${RP}
-  ${PROJECT_SOURCE_DIR}/tests/fixtures)
-set_tests_properties(cli.trace_pipeline PROPERTIES PASS_REGULAR_EXPRESSION "trace pipeline ok")
-
 add_test(NAME cli.vclass_model COMMAND ${PROJECT_SOURCE_DIR}/tests/vclass_model.sh ${RP}
   ${PROJECT_SOURCE_DIR}/tests/fixtures)
 set_tests_properties(cli.vclass_model PROPERTIES PASS_REGULAR_EXPRESSION "bus: [0-9]+ test trips")
-
 add_test(NAME cli.porto_real_trips COMMAND ${PROJECT_SOURCE_DIR}/tests/porto_real_trips.sh ${RP}
   ${PROJECT_SOURCE_DIR}/../shared)
 set_tests_properties(cli.porto_real_trips PROPERTIES
   PASS_REGULAR_EXPRESSION "porto real trips (ok|skipped)")
 
-routepref_test(pipeline_test pipeline_test.cpp)
-target_link_libraries(pipeline_test PRIVATE routepref_pipeline)
-
-# the only test binaries that link libsumo (through routepref_sim)
-routepref_test(validation_test validation_test.cpp)
-target_link_libraries(validation_test PRIVATE routepref_validation)
-routepref_test(sim_harness_test sim_harness_test.cpp)
-target_link_libraries(sim_harness_test PRIVATE routepref_sim pugixml::pugixml)
-
+# simulate, validate, demo
 # simulate twice: the second adds nothing; validate's verdict on a small run of decisive drivers
 add_test(NAME cli.simulate_validate COMMAND sh -c
   "D=$<TARGET_FILE_DIR:routepref>/cli_validate.db; rm -f $D*; ${RP} simulate --net ${DRT} --profile ${PROJECT_SOURCE_DIR}/data/profiles/decisive.json --vehicles 50 --db $D 2>/dev/null && ${RP} simulate --net ${DRT} --profile ${PROJECT_SOURCE_DIR}/data/profiles/decisive.json --vehicles 50 --db $D 2>/dev/null && ${RP} validate --net ${DRT} --profile ${PROJECT_SOURCE_DIR}/data/profiles/decisive.json --vehicles 500 --db $D --out $D.json 2>/dev/null")
 set_tests_properties(cli.simulate_validate PROPERTIES ENVIRONMENT SUMO_HOME=/usr/share/sumo
   PASS_REGULAR_EXPRESSION "\"already_stored\": false.*\"already_stored\": true.*driven in SUMO.*verdict: the learned preferences reproduce the drivers'")
-
-routepref_test(sampler_test sampler_test.cpp)
-target_link_libraries(sampler_test PRIVATE routepref_maxent)
+add_test(NAME cli.demo COMMAND ${RP} demo --profile ${PROFILE} --vehicles 600
+  --db ${CMAKE_CURRENT_BINARY_DIR}/cli_demo.db)
+set_tests_properties(cli.demo PROPERTIES ENVIRONMENT SUMO_HOME=/usr/share/sumo
+  PASS_REGULAR_EXPRESSION "simulated in SUMO.*matching found 0\\.99.*training: converged.*cosine\\(learned, true\\) +0\\.9[5-9]")

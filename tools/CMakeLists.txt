@@ -6,7 +6,7 @@ add_library(routepref_commands OBJECT
   net_commands.cpp
   predict_commands.cpp
   trip_commands.cpp)
-target_link_libraries(routepref_commands PUBLIC routepref_pipeline CLI11::CLI11)
+target_link_libraries(routepref_commands PUBLIC routepref::pipeline CLI11::CLI11)
 
 # routepref: everything that does not run SUMO; hands simulate/validate/demo to routepref-sim.
 add_executable(routepref main.cpp)
@@ -15,4 +15,4 @@ target_link_libraries(routepref PRIVATE routepref_commands)
 # routepref-sim: the same command line plus the sub-commands that run SUMO (links libsumo).
 add_executable(routepref-sim main.cpp sim_commands.cpp)
 target_compile_definitions(routepref-sim PRIVATE ROUTEPREF_SIMULATION)
-target_link_libraries(routepref-sim PRIVATE routepref_commands routepref_validation)
+target_link_libraries(routepref-sim PRIVATE routepref_commands routepref::validation)

@@ -95,7 +95,7 @@ int net_info(const NetInfoArgs& o) {
     }
     std::cout << std::fixed << std::setprecision(1);
     std::cout << "network        " << o.network.net << "\n"
-              << "car edges      " << g.num_edges() << " (vClass " << o.network.vclass << ")\n"
+              << "edges          " << g.num_edges() << " (vClass " << o.network.vclass << ")\n"
               << "transitions    " << g.num_transitions() << "\n"
               << "junctions      " << g.num_junctions() << "\n"
               << "total length   " << total / 1000 << " km\n";
