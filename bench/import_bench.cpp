@@ -1,10 +1,10 @@
 // Import benchmark: time to read a SUMO network into RoadGraph next to pugixml merely parsing
-// the same file (pugixml load_file: read + parse, no walk; plain files only), measured side by
-// side, medians of N runs. Usage: import_bench NET.net.xml [runs]   -> one JSON line on stdout
-// (warm: repeated runs
-//                                            in one process, memory already mapped)
+// the same file (pugixml load_file: read + parse, no walk; plain files only), side by side.
+// Usage: import_bench NET.net.xml [runs]  -> Google Benchmark JSON (warm: repeated runs in one
+//                                            process, memory already mapped; median aggregates)
 //        import_bench --once parse|import NET -> seconds, peak MB, edges of one cold run
 //        import_bench MAP.osm.pbf            -> time and peak memory of one OSM import
+#include <benchmark/benchmark.h>
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -54,30 +54,34 @@ int main(int argc, char** argv) {
                   << "}\n";
         return 0;
     }
-    std::vector<double> ours, parse_only;
-    std::size_t edges = 0;
-    for (int r = 0; r < runs; ++r) {
-        auto t0 = clock::now();
-        {
-            pugi::xml_document doc;
-            if (!doc.load_file(path.c_str())) return 1;
-        }
-        auto t1 = clock::now();
-        routepref::importers::Diagnostics diag;
-        edges = routepref::importers::read_sumo_net(path, {}, diag).num_edges();
-        auto t2 = clock::now();
-        parse_only.push_back(std::chrono::duration<double>(t1 - t0).count());
-        ours.push_back(std::chrono::duration<double>(t2 - t1).count());
-    }
-    auto median = [](std::vector<double> v) {
-        std::sort(v.begin(), v.end());
-        return v[v.size() / 2];
-    };
-    rusage ru{};
-    getrusage(RUSAGE_SELF, &ru);
-    std::cout << "{\"net\": \"" << path << "\", \"edges\": " << edges
-              << ", \"import_s\": " << median(ours)
-              << ", \"pugixml_parse_s\": " << median(parse_only)
-              << ", \"ratio\": " << median(ours) / median(parse_only)
-              << ", \"peak_rss_mb\": " << ru.ru_maxrss / 1024.0 << "}\n";
+    // Warm: Google Benchmark, the two side by side in one process, `runs` repetitions each;
+    // the script takes the ratio of the medians.
+    benchmark::RegisterBenchmark("pugixml_parse",
+                                 [path](benchmark::State& st) {
+                                     for (auto _ : st) {
+                                         pugi::xml_document doc;
+                                         if (!doc.load_file(path.c_str()))
+                                             st.SkipWithError("pugixml cannot parse the file");
+                                     }
+                                 })
+        ->Iterations(1)
+        ->Repetitions(runs)
+        ->ReportAggregatesOnly(true);
+    benchmark::RegisterBenchmark(
+        "import",
+        [path](benchmark::State& st) {
+            for (auto _ : st) {
+                routepref::importers::Diagnostics diag;
+                benchmark::DoNotOptimize(routepref::importers::read_sumo_net(path, {}, diag));
+            }
+        })
+        ->Iterations(1)
+        ->Repetitions(runs)
+        ->ReportAggregatesOnly(true);
+    int bargc = 2;
+    char format[] = "--benchmark_format=json";
+    char* bargv[] = {argv[0], format, nullptr};
+    benchmark::Initialize(&bargc, bargv);
+    benchmark::RunSpecifiedBenchmarks();
+    benchmark::Shutdown();
 }

@@ -2,7 +2,7 @@
 # Import benchmark on the DRT network and a netgenerate 100x100 grid (about 40k edges): our
 # SUMO import next to pugixml merely parsing the same file, side by side in one run.
 #  - cold: a fresh process per run (what one CLI call pays), 7 runs of each alternating, medians
-#  - warm: 7 runs of each in one process (allocations already mapped), medians
+#  - warm: 7 runs of each in one process (allocations already mapped; Google Benchmark), medians
 # Then the Porto OSM import (time and peak memory) when ../shared/data is present.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -23,7 +23,12 @@ print(json.dumps({"net": sys.argv[1], "mode": "cold", "edges": int(rows[1][3]),
   "import_s": med("import", 1), "pugixml_parse_s": med("parse", 1),
   "ratio": med("import", 1) / med("parse", 1), "peak_rss_mb": med("import", 2),
   "pugixml_peak_rss_mb": med("parse", 2)}))' "$net"
-  $B "$net" 7
+  $B "$net" 7 | /usr/bin/python3 -c '
+import json, sys
+med = {b["run_name"].split("/")[0]: b["real_time"] * {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1}[b["time_unit"]]
+       for b in json.load(sys.stdin)["benchmarks"] if b.get("aggregate_name") == "median"}
+print(json.dumps({"net": sys.argv[1], "mode": "warm", "import_s": med["import"],
+  "pugixml_parse_s": med["pugixml_parse"], "ratio": med["import"] / med["pugixml_parse"]}))' "$net"
 done
 porto=../shared/data/porto/porto_drive.osm.pbf
 if [ -f "$porto" ]; then
