@@ -1,5 +1,6 @@
 #include "pipeline/imports.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -21,12 +22,22 @@ TripImportReport import_trip_files(store::Database& db, const Network& net,
     const auto& g = net.graph;
     TripImportReport report;
     std::vector<store::TripRow> rows;
+    std::vector<std::string> keys;  // of the files read so far: the same file twice in one call
+    auto already = [&](const std::string& key) {
+        if (std::find(keys.begin(), keys.end(), key) != keys.end()) return true;
+        keys.push_back(key);
+        return false;
+    };
     for (const auto& file : files) {
         const auto trips = importers::read_trip_file(file, g);
-        std::string all;
+        // Known by content on this network, whatever the path it is given under: the source
+        // is file:HASH:PATH, and any source with file:HASH: means these trips are stored.
+        std::string all = net.fingerprint + "\n";
         for (const auto& t : trips) all += json(edge_ids(g, t.edges)).dump() + "\n";
-        const std::string source = "file:" + file + "#" + std::to_string(content_hash(all));
-        if (db.has_source(source)) {
+        std::ostringstream key;
+        key << "file:" << std::hex << content_hash(all) << ":";
+        const std::string source = key.str() + file;
+        if (db.has_source_prefix(key.str()) || already(key.str())) {
             std::cerr << file << ": already imported, skipped\n";
             ++report.skipped_files;
             continue;

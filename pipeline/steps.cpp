@@ -39,8 +39,9 @@ SampleReport sample_into(store::Database& db, const Network& net, const Profile&
     so.seed = seed;
     so.min_distance_m = min_distance_m;
     SampleReport report;
-    report.source =
-        "sample:" + p.name + ":seed=" + std::to_string(seed) + ":n=" + std::to_string(n);
+    // the network in the key: the same profile and seed on another network are other trips
+    report.source = "sample:" + p.name + ":net=" + net.fingerprint +
+                    ":seed=" + std::to_string(seed) + ":n=" + std::to_string(n);
     if (db.has_source(report.source)) {
         std::cerr << "these trips (" << report.source << ") are already stored, nothing added\n";
         return report;

@@ -54,11 +54,15 @@ std::vector<double> DestinationPredictor::posterior(const std::vector<EdgeIndex>
     rows(a.value(), 0) = 1;
     rows(b.value(), 1) = 1;
     m_sums.solve_transposed(rows);
+    // A MaxEnt trip ends on its first arrival at its destination: an edge the trip has passed
+    // before its current one cannot be where it is going.
+    std::vector<char> passed(n, 0);
+    for (std::size_t i = 0; i + 1 < partial.size(); ++i) passed[partial[i].value()] = 1;
     std::vector<double> logp(n, kNegInf);
     double top = kNegInf;
     for (std::size_t d = 0; d < n; ++d) {
         const long double from_a = rows(d, 0), from_b = rows(d, 1);
-        if (!(from_a > 0) || !(from_b > 0)) continue;
+        if (passed[d] || !(from_a > 0) || !(from_b > 0)) continue;
         logp[d] = m_prior.log_prior[d] + static_cast<double>(std::log(from_b) - std::log(from_a));
         top = std::max(top, logp[d]);
     }

@@ -32,7 +32,9 @@ class DestinationPredictor {
     DestinationPredictor(const graph::RoadGraph& graph, const maxent::PathSums& sums,
                          DestinationPrior prior);
 
-    // Posterior over destination edges given the trip so far (at least its first edge).
+    // Posterior over destination edges given the trip so far (at least its first edge):
+    // prior(d) Z(B, d) / Z(A, d) for A its first and B its current edge, and zero for the edges
+    // it passed before B (a trip ends on its first arrival).
     std::vector<double> posterior(const std::vector<graph::EdgeIndex>& partial) const;
 
     // The k most probable destination edges of a posterior.

@@ -429,6 +429,17 @@ void Database::add_matches(std::int64_t network_id, const std::vector<MatchRow>&
     });
 }
 
+bool Database::has_source_prefix(const std::string& prefix) const {
+    if (prefix.empty() || static_cast<unsigned char>(prefix.back()) == 0xff)
+        throw StoreError("has_source_prefix: a prefix needs a last byte below 0xff");
+    // sources in [prefix, prefix with its last byte + 1): a range on trips_by_source
+    std::string upper = prefix;
+    upper.back() = static_cast<char>(upper.back() + 1);
+    Statement q(m_db, "SELECT 1 FROM trips WHERE source >= ? AND source < ? LIMIT 1");
+    q.bind(1, prefix).bind(2, upper);
+    return q.step();
+}
+
 bool Database::has_source(const std::string& source) const {
     Statement q(m_db, "SELECT 1 FROM trips WHERE source = ? LIMIT 1");
     q.bind(1, source);

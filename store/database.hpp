@@ -104,6 +104,8 @@ class Database {
     std::vector<TripRow> trips(const std::string& fingerprint, const std::string& split = "") const;
     // Whether any trip with this source is stored (imports are idempotent by source).
     bool has_source(const std::string& source) const;
+    // Whether any trip's source starts with `prefix` (non-empty).
+    bool has_source_prefix(const std::string& prefix) const;
 
     // Adds a trace file and its traces in the current or a new transaction. Returns false and
     // adds nothing when a file with the same content hash is already stored.

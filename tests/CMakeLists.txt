@@ -119,10 +119,11 @@ set_tests_properties(cli.malformed_net_message PROPERTIES
   PASS_REGULAR_EXPRESSION "bad_length.net.xml:5: <lane> attribute length=\"abc\" is not a number")
 
 # trips, traces, match
+# the same file under three paths: its three trips are stored once
 add_test(NAME cli.trips_import COMMAND sh -c
-  "rm -f $<TARGET_FILE_DIR:routepref>/cli_trips.db* && ${RP} trips import --net ${CROSS} --db $<TARGET_FILE_DIR:routepref>/cli_trips.db ${PROJECT_SOURCE_DIR}/tests/fixtures/cross_trips.txt && ${RP} trips import --net ${CROSS} --db $<TARGET_FILE_DIR:routepref>/cli_trips.db ${PROJECT_SOURCE_DIR}/tests/fixtures/cross_trips.txt")
+  "D=$<TARGET_FILE_DIR:routepref>/cli_trips.db; rm -f $D*; cd ${PROJECT_SOURCE_DIR}/tests/fixtures && ${RP} trips import --net ${CROSS} --db $D ${PROJECT_SOURCE_DIR}/tests/fixtures/cross_trips.txt && ${RP} trips import --net ${CROSS} --db $D cross_trips.txt ./cross_trips.txt && sqlite3 $D 'SELECT COUNT(*) FROM trips'")
 set_tests_properties(cli.trips_import PROPERTIES
-  PASS_REGULAR_EXPRESSION "\"imported\":3.*\"imported\":0,\"skipped_files\":1")
+  PASS_REGULAR_EXPRESSION "\"imported\":3,\"skipped_files\":0}.*\"imported\":0,\"skipped_files\":2}.*\n3\n")
 add_test(NAME cli.trips_import_bad COMMAND ${RP} trips import --net ${CROSS}
   --db ${CMAKE_CURRENT_BINARY_DIR}/cli_bad.db ${PROJECT_SOURCE_DIR}/tests/fixtures/cross_trips_bad.txt)
 set_tests_properties(cli.trips_import_bad PROPERTIES

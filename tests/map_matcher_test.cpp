@@ -167,6 +167,45 @@ TEST(MapMatcher, ConfidenceIsThePosteriorOfTheChosenCandidates) {
     EXPECT_NEAR(on_a.spans[0].confidence, 1.0, 1e-6);
 }
 
+// Hand-computed: road a along y = 0 and road b along y = 6 + x / 10, not connected. Two fixes
+// that move 200 m east and 16 m north. On each road the candidates move along one straight
+// edge, so the route distance equals the straight distance between the candidates' positions
+// and both transitions are exp(0): the posterior is the emissions' alone. Measured between the
+// raw fixes (200.64 m apart) instead, the transitions would differ by road (a's candidates are
+// 200 m apart, b's 200.6 m) and so would the posterior.
+TEST(MapMatcher, TransitionsCompareTheCandidatesPositionsNotTheRawFixes) {
+    constexpr double kDegPerM = 1 / 111194.93;
+    graph::RoadGraphBuilder b;
+    auto road = [&](const std::string& id, graph::XY from, graph::XY to) {
+        graph::EdgeSpec e;
+        e.id = id;
+        e.from_junction = id + "0";
+        e.to_junction = id + "1";
+        e.length_m = std::hypot(to.x - from.x, to.y - from.y);
+        e.speed_mps = 10;
+        e.shape_xy = {from, to};
+        e.shape_lonlat = {{from.x * kDegPerM, from.y * kDegPerM},
+                          {to.x * kDegPerM, to.y * kDegPerM}};
+        b.add_edge(e);
+    };
+    road("a", {0, 0}, {1000, 0});
+    road("b", {0, 6}, {1000, 106});
+    const auto g = std::move(b).build();
+    const MapMatcher matcher(g);  // sigma 10 m
+    const graph::XY fixes[] = {{100, 2}, {300, 18}};
+    const auto r = matcher.match(gps({{fixes[0].x * kDegPerM, fixes[0].y * kDegPerM},
+                                      {fixes[1].x * kDegPerM, fixes[1].y * kDegPerM}}));
+    ASSERT_EQ(r.spans.size(), 1u);
+    EXPECT_EQ(r.spans[0].edges, std::vector<EdgeIndex>{*g.find_edge("a")});
+    // emissions -d^2 / (2 sigma^2), d the distance from the fix to the road's line
+    auto emission = [](double d) { return -0.5 * (d / 10) * (d / 10); };
+    auto to_b = [](graph::XY p) { return std::abs(0.1 * p.x - p.y + 6) / std::sqrt(1.01); };
+    const double on_a = emission(fixes[0].y) + emission(fixes[1].y);
+    const double on_b = emission(to_b(fixes[0])) + emission(to_b(fixes[1]));
+    const double p_a = 1 / (1 + std::exp(on_b - on_a));  // the same at both points
+    EXPECT_NEAR(r.spans[0].confidence, p_a, 1e-6);
+}
+
 TEST(MapMatcher, EdgeTimesInterpolateBetweenPointsAtEdgeBoundaries) {
     const auto g = parallel_roads();
     const MapMatcher matcher(g);

@@ -111,11 +111,18 @@ TEST(Imports, ABadTripFileImportsNothingAndTheSameFileTwiceAddsNothing) {
     const auto first = import_trip_files(db, net, {good});
     EXPECT_EQ(first.imported, 2u);
     EXPECT_EQ(first.skipped_files, 0u);
-    const auto again = import_trip_files(db, net, {good});
+    // the same file under two other paths, and twice in one call: known by its content
+    const auto dir = fs::path(good).parent_path().string();
+    const auto name = fs::path(good).filename().string();
+    const auto again =
+        import_trip_files(db, net, {dir + "/./" + name, dir + "//" + name, good, good});
     EXPECT_EQ(again.imported, 0u);
-    EXPECT_EQ(again.skipped_files, 1u);
+    EXPECT_EQ(again.skipped_files, 4u);
+    // the same trips on another network are other trips
+    const auto other = grid_network(3, 4, 1);
+    EXPECT_EQ(import_trip_files(db, other, {good}).imported, 2u);
     const auto trips = store::Database(path).trips(net.fingerprint);
-    ASSERT_EQ(trips.size(), 2u);
+    ASSERT_EQ(trips.size(), 2u);  // once, whatever the path
     EXPECT_EQ(trips[1].edges, (std::vector<std::string>{"j1_0-j1_1", "j1_1-j1_2", "j1_2-j2_2"}));
 }
 
@@ -187,6 +194,10 @@ TEST_F(Trained, SamplingStoresOnceWithSplitsByTheirKey) {
     }
     EXPECT_EQ(train_report->train_trips, train);
     EXPECT_EQ(sample_into(db, *net, profile(), 400, 5, 300).added, 0u);  // the same sample again
+    // the same profile and seed on another network: its own trips
+    const auto a10kw = load_network(kA10kw, "passenger");
+    EXPECT_EQ(sample_into(db, a10kw, profile(), 400, 5, 300).added, 400u);
+    EXPECT_EQ(db.trips(a10kw.fingerprint).size(), 400u);
 }
 
 TEST_F(Trained, StoredMetricsAreTheReportAndTheValidationNllIsRecomputable) {

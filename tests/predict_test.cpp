@@ -117,26 +117,42 @@ TEST(RouteModel, AStarEqualsDijkstraOnLearnedCosts) {
     }
 }
 
-TEST(Destinations, PosteriorEqualsPriorTimesPartitionRatio) {
+TEST(Destinations, PosteriorEqualsEnumeratedPathsAndPassedEdgesGetNone) {
     Fixture fx;
     const auto n = fx.g.num_edges();
     std::vector<double> counts(n, 0.0);
     counts[5] = 3, counts[9] = 1;
     const auto prior = DestinationPrior::from_counts(counts, 0.5);
     DestinationPredictor pred(fx.g, fx.model.path_sums(), prior);
-    // a partial trip A -> ... -> B
-    const std::vector<EdgeIndex> partial = {
-        EdgeIndex(0), EdgeIndex(fx.g.transition_targets()[fx.g.first_out()[0]])};
+    // a partial trip of three edges A -> X -> B from edge 0, no U-turns
+    const auto next = [&](EdgeIndex e) {
+        auto t = fx.g.first_out()[e.value()];
+        while (fx.g.turn(graph::TransitionIndex(t)) == graph::TurnClass::uturn) ++t;
+        return EdgeIndex(fx.g.transition_targets()[t]);
+    };
+    const std::vector<EdgeIndex> partial = {EdgeIndex(0), next(EdgeIndex(0)),
+                                            next(next(EdgeIndex(0)))};
+    ASSERT_NE(partial[2], partial[0]);
     const auto p = pred.posterior(partial);
-    // oracle: the absorbing partition functions Z(B, d) / Z(A, d) of independent passes
+    // Oracle: Bayes over enumerated paths. P(partial | A, d) is the weight of the paths from A
+    // to their first arrival at d that begin with the partial trip, over the weight of all.
     std::vector<double> expected(n, 0.0);
     double sum = 0;
     for (std::uint32_t d = 0; d < n; ++d) {
-        const auto ref = testing::reference_passes(fx.g, fx.f, fx.theta, {0}, d);
-        expected[d] = std::exp(prior.log_prior[d] + ref.log_z[partial.back().value()] -
-                               ref.log_z[partial.front().value()]);
+        double all = 0, begin_so = 0;
+        for (const auto& [path, cost] : enumerate(fx.model, partial.front(), EdgeIndex(d))) {
+            all += std::exp(-cost);
+            if (path.size() >= partial.size() &&
+                std::equal(partial.begin(), partial.end(), path.begin()))
+                begin_so += std::exp(-cost);
+        }
+        expected[d] = std::exp(prior.log_prior[d]) * begin_so / all;
         sum += expected[d];
     }
+    // the edges passed before the current one: no mass at all
+    EXPECT_EQ(p[partial[0].value()], 0.0);
+    EXPECT_EQ(p[partial[1].value()], 0.0);
+    EXPECT_GT(p[partial[2].value()], 0.0);  // the trip may end where it is
     double total = 0;
     for (std::uint32_t d = 0; d < n; ++d) {
         EXPECT_NEAR(p[d], expected[d] / sum, 1e-10) << d;

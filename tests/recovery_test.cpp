@@ -15,6 +15,15 @@
 namespace routepref::maxent {
 namespace {
 
+// Each learned weight within `tolerance` of the truth, relative: a cosine alone forgives one
+// weight off by 20 % (0.999 with turn_right 20 % high).
+void expect_each_weight_near(const Eigen::VectorXd& learned, const Eigen::VectorXd& truth,
+                             double tolerance) {
+    ASSERT_EQ(learned.size(), truth.size());
+    for (Eigen::Index k = 0; k < truth.size(); ++k)
+        EXPECT_NEAR(learned[k], truth[k], tolerance * truth[k]) << "weight " << k;
+}
+
 TEST(Recovery, DrtNetworkTwoThousandTrips) {
     ASSERT_TRUE(std::filesystem::exists(testing::kDrtNet)) << "run scripts/setup.sh";
     const auto g = testing::drt_graph();
@@ -38,6 +47,7 @@ TEST(Recovery, DrtNetworkTwoThousandTrips) {
     std::cerr << std::setprecision(6) << "learned " << r.theta.transpose() << "\ntruth   "
               << truth.transpose() << "\ncosine " << cosine << "\n";
     EXPECT_GE(cosine, 0.98);
+    expect_each_weight_near(r.theta, truth, 0.1);  // measured: all within 4.4 %
 
     const double learned_nll = test_lik.evaluate(r.theta).nll / 400;
     const double truth_nll = test_lik.evaluate(truth).nll / 400;
@@ -68,6 +78,7 @@ void expect_cheap_cycle_profile_recovered(const graph::RoadGraph& g, std::size_t
     std::cerr << "move cost " << f.move_cost << ", learned " << r.theta.transpose() << ", cosine "
               << cosine << "\n";
     EXPECT_GE(cosine, 0.99);
+    expect_each_weight_near(r.theta, truth, 0.1);
 }
 
 TEST(Recovery, TimeAndLeftTurnsOnDrtThanksToTheMoveCost) {

@@ -34,7 +34,7 @@ TEST(Validation, ASmallDrtRunMatchesItsStoreAndRepeatsWithoutAddingAnything) {
                               {"travel_time", "traffic_light", "turn_left", "turn_uturn"},
                               {0.1, 1.0, 1.2, 3.0}};
     ValidationSettings s;
-    s.simulation.vehicles = 500;
+    s.simulation.vehicles = 1000;
     s.simulation.seed = 9;
     s.l2 = 0;
     store::Database db(db_path);
@@ -44,13 +44,22 @@ TEST(Validation, ASmallDrtRunMatchesItsStoreAndRepeatsWithoutAddingAnything) {
     std::size_t stored = 0;
     for (const auto& t : db.traces(0, false)) stored += t.file == r.simulation.file.path;
     EXPECT_EQ(r.simulation.stored, stored);
-    EXPECT_EQ(r.simulation.stored + r.simulation.not_arrived + r.simulation.teleported, 500u);
+    EXPECT_EQ(r.simulation.stored + r.simulation.not_arrived + r.simulation.teleported, 1000u);
     EXPECT_EQ(r.matching.traces, stored);
     // 5 m noise at 1 Hz: the matcher recovers nearly all of the true routes (the demo: 0.99)
     EXPECT_GT(r.true_length_matched, 0.97);
     EXPECT_LE(r.true_length_matched, 1.0);
     EXPECT_EQ(r.training.model.name, "validate-cautious");
     EXPECT_EQ(r.learned, r.training.model.weights);
+    // Each weight near the truth (measured: travel_time -10 %, traffic_light -3 %, turn_left
+    // -7 %, turn_uturn +20 %). U-turns are rare in 1000 trips and the matched U-turns are the
+    // noisiest part of a trace, so that weight is looser.
+    const double tolerance[] = {0.15, 0.15, 0.15, 0.25};
+    for (std::size_t k = 0; k < r.learned.size(); ++k)
+        EXPECT_NEAR(r.learned[k], r.truth[k], tolerance[k] * r.truth[k]) << r.features[k];
+    // and the learned weights explain the held-out true routes about as well as the truth
+    // (learned from matched traces, not the true routes: measured 5.1 % above)
+    EXPECT_LE(*r.routes[0].nll_per_trip, *r.routes[1].nll_per_trip * 1.08);
     ASSERT_EQ(r.routes.size(), 3u);
     EXPECT_EQ(r.routes[1].method, "true_profile");
     EXPECT_TRUE(r.routes[0].nll_per_trip && r.routes[1].nll_per_trip);
