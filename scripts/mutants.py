@@ -1,0 +1,155 @@
+#!/usr/bin/env python3
+"""A mutation run: curated plausible bugs, each planted alone in a copy of the source, the
+affected targets rebuilt and their tests run. A mutant is killed when a test fails (or times
+out). Writes the table to build/mutants/results.md (and prints it); docs/testing.md quotes it.
+
+Usage: scripts/mutants.py [ID ...]   (default: all). Slow: not part of the test command."""
+import os, shutil, subprocess, sys, time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+WORK = os.path.join(ROOT, "build", "mutants")
+SRC, BUILD = os.path.join(WORK, "src"), os.path.join(WORK, "build")
+
+# (id, file, original text (must occur exactly once), replacement, test binaries, ctest regex,
+#  what the bug is)
+M = [
+ ("G1", "graph/geometry.cpp", "return angle_deg > 0 ? TurnClass::left : TurnClass::right;",
+  "return angle_deg < 0 ? TurnClass::left : TurnClass::right;", ["graph_test", "osm_reader_test"], "", "left and right swapped"),
+ ("G2", "graph/geometry.cpp", "std::sin(dlat / 2) * std::sin(dlat / 2) +", "std::sin(dlat) * std::sin(dlat / 2) +",
+  ["graph_test", "trace_split_test", "map_matcher_test"], "", "haversine: a wrong half angle"),
+ ("G3", "graph/features.cpp", "    edge_cost.array() += features.move_cost;\n", "",
+  ["maxent_test", "predict_test", "recovery_test"], "", "the move cost dropped from edge costs"),
+ ("G4", "graph/shortest_path.cpp", "return transition_cost[t] + edge_cost[a];", "return edge_cost[a];",
+  ["graph_test", "predict_test"], "", "shortest paths ignore turn costs"),
+ ("G5", "graph/fingerprint.cpp", "        h.add_raw(static_cast<int>(g.turn(ti)));\n", "",
+  ["graph_test", "store_test", "pipeline_test"], "", "the fingerprint ignores turn classes"),
+ ("G6", "graph/shortest_path.cpp", "[&](auto a, auto b) { return size[a] > size[b]; }",
+  "[&](auto a, auto b) { return size[a] < size[b]; }", ["graph_test", "sampler_test"], "", "component 0 is the smallest"),
+ ("G7", "graph/edge_search.hpp", "if (key > m_dist[e] + heuristic(e)) continue;  // stale entry",
+  "if (key > m_dist[e] + 2 * heuristic(e)) continue;  // stale entry", ["graph_test", "predict_test", "hmm_test"], "",
+  "A*: stale entries kept"),
+ ("I1", "importers/sumo_net.cpp", 'if (dir == "l" || dir == "L")', 'if (dir == "l")',
+  ["sumo_net_test"], "", "SUMO partial left turns read as straight"),
+ ("I2", "importers/sumo_net.cpp", "spec.lanes = static_cast<int>(usable.size());",
+  "spec.lanes = static_cast<int>(usable.size()) + 1;", ["sumo_net_test"], "", "lanes off by one"),
+ ("I3", "importers/osm_reader.cpp", "            way.oneway = -1;", "            way.oneway = 1;",
+  ["osm_reader_test"], "", "oneway=-1 driven along the way"),
+ ("I4", "importers/osm_reader.cpp", 'if (unit == "mph") return *n * 1.609344;', 'if (unit == "mph") return *n;',
+  ["osm_reader_test"], "", "maxspeed in mph read as km/h"),
+ ("I5", "importers/trace_readers.cpp", "h * 3600 + mi * 60 + se;", "h * 3600 + mi * 60;",
+  ["trace_readers_test"], "", "ISO 8601 seconds dropped"),
+ ("I6", "importers/trace_readers.cpp", "(s[i] == '+' ? 1 : -1)", "(s[i] == '+' ? -1 : 1)",
+  ["trace_readers_test"], "", "time zone offset of the wrong sign"),
+ ("I7", "importers/trace_split.cpp", "if (i + 1 < n && p[i + 1].t - p[i].t > o.max_gap_s) {",
+  "if (i + 1 < n && p[i + 1].t - p[i].t > 2 * o.max_gap_s) {", ["trace_split_test"], "", "gaps cut at twice the limit"),
+ ("I8", "importers/trip_file.cpp", "std::find(seq.edges.begin(), seq.edges.end() - 1, seq.edges.back()) != seq.edges.end() - 1",
+  "false", ["trip_file_test"], "", "trips that pass their destination accepted"),
+ ("M1", "matching/map_matcher.cpp", "const auto &p = before[i].at, &q = cands[j].at;",
+  "const auto p = tr.xy[t - 1], q = tr.xy[t];", ["map_matcher_test", "sumo_traces_test"], "cli.trace_pipeline",
+  "transition between the raw fixes, not the candidates"),
+ ("M2", "matching/map_matcher.cpp", "return a.edge == b.edge && b.offset >= a.offset - 2 * sigma_m;",
+  "return a.edge == b.edge && b.offset >= a.offset;", ["map_matcher_test"], "", "a stopped car's backward scatter is a loop"),
+ ("M3", "matching/map_matcher.cpp", "? uturn_penalty_m", "? 0.0", ["map_matcher_test", "sumo_traces_test"], "",
+  "U-turns cost nothing extra"),
+ ("M4", "matching/map_matcher.cpp", "return graph.length_m(EdgeIndex(a)) + index.junction_m(t) +",
+  "return graph.length_m(EdgeIndex(a)) +", ["map_matcher_test", "sumo_traces_test"], "", "junction distance left out"),
+ ("M5", "matching/map_matcher.cpp", "emission.push_back(-0.5 * (c.distance / o.sigma_m) * (c.distance / o.sigma_m));",
+  "emission.push_back(-0.5 * (c.distance / o.sigma_m));", ["map_matcher_test", "sumo_traces_test"], "",
+  "emission linear, not Gaussian"),
+ ("M6", "matching/hmm.cpp", "            alpha[k][j] = a + m_emission[at(k, j)];", "            alpha[k][j] = a;",
+  ["hmm_test", "map_matcher_test"], "", "forward pass without emissions"),
+ ("M7", "matching/map_matcher.cpp", "if (dt > 0 && d / dt > o.max_speed_mps && d > o.radius_m) {",
+  "if (dt > 0 && d / dt > 10 * o.max_speed_mps && d > o.radius_m) {", ["map_matcher_test"], "", "outlier speed limit 10x"),
+ ("M8", "matching/map_matcher.cpp", "k-- > 0 && loop <= o.max_loop_m;", "k-- > 0 && loop < 0;",
+  ["map_matcher_test"], "", "loops of a stopped car never cut"),
+ ("X1", "maxent/likelihood.cpp", "counts[f.edge_columns[c]] += f.edge(edges[i].value(), static_cast<Eigen::Index>(c));",
+  "counts[f.edge_columns[c]] += f.edge(edges[i - 1].value(), static_cast<Eigen::Index>(c));",
+  ["maxent_test", "recovery_test"], "", "features of the edge left, not entered"),
+ ("X2", "maxent/likelihood.cpp", "        r.counts -= expected;", "        r.counts += expected;",
+  ["maxent_test"], "", "gradient: expected counts added"),
+ ("X3", "maxent/likelihood.cpp", "r.nll += theta.dot(dest.observed) + lik.m_features.move_cost * dest.moves;",
+  "r.nll += theta.dot(dest.observed);", ["maxent_test", "long_trips_test"], "", "NLL without the move cost"),
+ ("X4", "maxent/trainer.cpp", "grad = ((ev.gradient + 2 * m_options.l2 * theta) / n).cwiseQuotient(m_scale);",
+  "grad = ((ev.gradient + m_options.l2 * theta) / n).cwiseQuotient(m_scale);", ["maxent_test", "pipeline_test"], "",
+  "L2 gradient halved"),
+ ("X5", "maxent/sampler.cpp", "if ((r -= w) < 0) break;", "if ((r -= w) < 0) continue;",
+  ["sampler_test", "maxent_test", "recovery_test"], "", "sampler takes the last move with mass"),
+ ("X6", "maxent/path_sums.cpp", "m_convergent = positive;", "m_convergent = true;",
+  ["path_sums_test", "maxent_test"], "", "divergent weights reported convergent"),
+ ("X7", "maxent/likelihood.cpp", "dest.origins.emplace_back(edges.front().value(), 1.0);",
+  "dest.origins.emplace_back(edges.front().value(), 2.0);", ["maxent_test"], "", "a new origin counted twice"),
+ ("P1", "predict/destination.cpp", "if (passed[d] || !(from_a > 0) || !(from_b > 0)) continue;",
+  "if (!(from_a > 0) || !(from_b > 0)) continue;", ["predict_test"], "", "mass on passed edges"),
+ ("P2", "predict/destination.cpp", "alpha * static_cast<double>(counts.size());", "0.0;",
+  ["predict_test", "pipeline_test", "evaluation_test"], "", "prior without smoothing in its total"),
+ ("P3", "predict/route_model.cpp", "c += m_transition_cost[t->value()] + m_edge_cost[edges[i].value()];",
+  "c += m_edge_cost[edges[i].value()];", ["predict_test", "evaluation_test"], "", "route cost without turns"),
+ ("P4", "predict/evaluation.cpp", "if (used.count(e)) matched += g.length_m(e);", "if (used.count(e)) matched += 1;",
+  ["evaluation_test", "pipeline_test"], "", "distance match counts edges, not metres"),
+ ("S1", "store/database.cpp", 'sqlite3_exec(m_db, "ROLLBACK", nullptr, nullptr, nullptr);',
+  'sqlite3_exec(m_db, "COMMIT", nullptr, nullptr, nullptr);', ["store_test", "pipeline_test"], "",
+  "a failed write committed (no transaction)"),
+ ("S2", "store/database.cpp", 'return bucket < 8 ? "train"', 'return bucket < 9 ? "train"', ["store_test"], "",
+  "split 90/0/10"),
+ ("S3", "store/database.cpp", "add.bind_blob(6, m.weights.data(), m.weights.size() * sizeof(double));",
+  "add.bind_blob(6, m.weights.data(), m.weights.size() * sizeof(float));", ["store_test"], "", "weights truncated"),
+ ("S4", "store/database.cpp", "    upper.back() = static_cast<char>(upper.back() + 1);\n", "",
+  ["store_test", "pipeline_test"], "cli.trips_import", "source prefix range empty: no dedupe"),
+ ("L1", "pipeline/steps.cpp", '":net=" + net.fingerprint +', '":net=" +',
+  ["pipeline_test"], "", "the sample key without its network"),
+]
+
+def run(cmd, cwd, timeout):
+    try:
+        p = subprocess.run(cmd, cwd=cwd, shell=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                           timeout=timeout, env=dict(os.environ, SUMO_HOME="/usr/share/sumo"))
+        return p.returncode
+    except subprocess.TimeoutExpired:
+        return "timeout"
+
+def main():
+    chosen = [m for m in M if len(sys.argv) == 1 or m[0] in sys.argv[1:]]
+    for mid, path, old, new, *_ in M:  # every mutant names one place exactly
+        text = open(os.path.join(ROOT, path)).read()
+        if text.count(old) != 1:
+            sys.exit(f"{mid}: the original text occurs {text.count(old)} times in {path}")
+    if os.path.exists(SRC):
+        shutil.rmtree(SRC)
+    os.makedirs(WORK, exist_ok=True)
+    subprocess.run(f"git -C {ROOT} archive HEAD | tar -x -C {WORK} --one-top-level=src", shell=True, check=True)
+    if run(f"cmake -S {SRC} -B {BUILD} -DCMAKE_BUILD_TYPE=Release -DROUTEPREF_BUILD_BENCH=OFF", WORK, 600) != 0:
+        sys.exit("configure failed")
+    print("building the unmutated copy ...", file=sys.stderr)
+    if run(f"cmake --build {BUILD} -j2", WORK, 3600) != 0:
+        sys.exit("the unmutated copy does not build")
+    rows = []
+    for mid, path, old, new, tests, cli, what in chosen:
+        f = os.path.join(SRC, path)
+        original = open(f).read()
+        open(f, "w").write(original.replace(old, new))
+        t0 = time.time()
+        targets = " ".join(tests + (["routepref"] if cli else []))
+        built = run(f"cmake --build {BUILD} -j2 --target {targets}", WORK, 1200) == 0
+        failed = []
+        if built:
+            for t in tests:
+                if run(f"{BUILD}/tests/{t}", os.path.join(BUILD, "tests"), 600) != 0:
+                    failed.append(t)
+            if cli and run(f"ctest --test-dir {BUILD} -R '{cli}'", BUILD, 600) != 0:
+                failed.append(cli)
+        open(f, "w").write(original)
+        verdict = "does not compile" if not built else "killed" if failed else "SURVIVED"
+        rows.append((mid, path, what, verdict, ", ".join(failed) or "-", time.time() - t0))
+        print(f"{mid} {verdict:9} {what} ({', '.join(failed) or 'no test failed'})", file=sys.stderr, flush=True)
+    run(f"cmake --build {BUILD} -j2", WORK, 3600)  # leave the copy built unmutated
+    killed = sum(r[3] == "killed" for r in rows)
+    valid = sum(r[3] != "does not compile" for r in rows)
+    lines = [f"{killed} of {valid} mutants killed ({100 * killed / max(valid, 1):.0f} %)", "",
+             "| mutant | file | the bug planted | verdict | failing tests |", "| --- | --- | --- | --- | --- |"]
+    lines += [f"| {r[0]} | `{r[1]}` | {r[2]} | {r[3]} | {r[4]} |" for r in rows]
+    out = "\n".join(lines) + "\n"
+    open(os.path.join(WORK, "results.md"), "w").write(out)
+    print(out)
+
+if __name__ == "__main__":
+    main()
