@@ -105,13 +105,16 @@ set_tests_properties(cli.net_info_json PROPERTIES
   PASS_REGULAR_EXPRESSION "\"edges\": 9,.*\"total_length_m\": 894.4")
 add_test(NAME cli.net_info_exclude_class COMMAND ${RP} net-info --net ${CROSS} --exclude-class service --json)
 set_tests_properties(cli.net_info_exclude_class PROPERTIES PASS_REGULAR_EXPRESSION "\"edges\": 8,")
-add_test(NAME cli.route_time COMMAND ${RP} route --net ${PROJECT_SOURCE_DIR}/data/cross.net.xml
-  --cost time --from WC --to CN)
-set_tests_properties(cli.route_time PROPERTIES
-  PASS_REGULAR_EXPRESSION "\"edges\": \\[[^]]*\"WC\",[^]]*\"CN\"[^]]*\\].*\"type\": \"FeatureCollection\"")
-add_test(NAME cli.route_lonlat COMMAND ${RP} route --net ${DRT} --from 13.5200,52.4300
-  --to 13.5400,52.4350 --format geojson)
-set_tests_properties(cli.route_lonlat PROPERTIES PASS_REGULAR_EXPRESSION "\"LineString\"")
+# values and the exit code (tests/cli_expect.sh), not a word in the output: on the hand-written
+# cross the fastest route from WC to CN is the left turn, 95 m + 95 m
+set(EXPECT ${PROJECT_SOURCE_DIR}/tests/cli_expect.sh)
+add_test(NAME cli.route_time COMMAND ${EXPECT}
+  "r['routes'][0]['edges'] == ['WC', 'CN'] and abs(r['routes'][0]['length_m'] - 190) < 1e-9 and r['from'] == {'edge': 'WC', 'snap_m': 0.0} and r['geojson']['type'] == 'FeatureCollection'"
+  ${RP} route --net ${PROJECT_SOURCE_DIR}/data/cross.net.xml --cost time --from WC --to CN)
+# snapped to the points it was given (within 150 m), at least the straight-line 1.47 km long
+add_test(NAME cli.route_lonlat COMMAND ${EXPECT}
+  "len(r['features']) == 1 and r['features'][0]['geometry']['type'] == 'LineString' and abs(r['features'][0]['geometry']['coordinates'][0][0] - 13.52) < 0.002 and abs(r['features'][0]['geometry']['coordinates'][0][1] - 52.43) < 0.0014 and abs(r['features'][0]['geometry']['coordinates'][-1][0] - 13.54) < 0.002 and abs(r['features'][0]['geometry']['coordinates'][-1][1] - 52.435) < 0.0014 and 1470 < r['features'][0]['properties']['length_m'] < 4000"
+  ${RP} route --net ${DRT} --from 13.5200,52.4300 --to 13.5400,52.4350 --format geojson)
 add_test(NAME cli.malformed_net COMMAND ${RP} net-info --net ${PROJECT_SOURCE_DIR}/tests/fixtures/bad_length.net.xml)
 set_tests_properties(cli.malformed_net PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.malformed_net_message COMMAND ${RP} net-info --net ${PROJECT_SOURCE_DIR}/tests/fixtures/bad_length.net.xml)

@@ -9,6 +9,7 @@
 #include "graph/shortest_path.hpp"
 #include "importers/kubicka.hpp"
 #include "importers/sumo_net.hpp"
+#include "tests/shared_data.hpp"
 
 namespace routepref::matching {
 namespace {
@@ -63,7 +64,7 @@ TEST(MapMatcher, RecoversASimulatedRouteOnDrt) {
     for (std::uint32_t e = 0; e < g.num_edges(); ++e) time[e] = g.travel_time_s(EdgeIndex(e));
     const Eigen::VectorXd no_turns = Eigen::VectorXd::Zero(g.num_transitions());
     std::mt19937 rng(3);
-    double total = 0, matched = 0;
+    double total = 0, matched = 0, got_all = 0, got_true = 0;
     for (int trip = 0; trip < 20; ++trip) {
         EdgeIndex a(0), b(0);
         do {
@@ -83,8 +84,16 @@ TEST(MapMatcher, RecoversASimulatedRouteOnDrt) {
             total += g.length_m(route[i]);
             if (got.count(route[i].value())) matched += g.length_m(route[i]);
         }
+        // precision: matched length that is on the route driven
+        for (auto e : got) {
+            got_all += g.length_m(EdgeIndex(e));
+            if (std::find(route.begin(), route.end(), EdgeIndex(e)) != route.end())
+                got_true += g.length_m(EdgeIndex(e));
+        }
     }
+    std::cerr << "recall " << matched / total << ", precision " << got_true / got_all << "\n";
     EXPECT_GE(matched / total, 0.98);
+    EXPECT_GE(got_true / got_all, 0.98);
 }
 
 TEST(MapMatcher, SplitsWhereNoRouteExistsInsteadOfBridging) {
@@ -292,26 +301,35 @@ TEST(MapMatcher, AStoppedCarsScatteredFixesBuyNoLapsOfAMiniRoundabout) {
 
 TEST(MapMatcher, KubickaBenchmarkTracks) {
     const std::string root = std::string(ROUTEPREF_SHARED_DIR) + "/data/kubicka-mm";
-    if (!std::filesystem::exists(root)) GTEST_SKIP() << root << " is absent";
-    double total = 0, matched = 0;
+    ROUTEPREF_REQUIRE_SHARED(root);
+    double total = 0, matched = 0, matched_all = 0, matched_true = 0;
     for (const auto& dir : std::filesystem::directory_iterator(root)) {
         if (!dir.is_directory()) continue;
         const auto track = read_kubicka(dir.path().string());
         const MapMatcher matcher(track.graph);
-        std::vector<graph::LonLat> pts;
-        std::vector<double> times;
-        for (const auto& p : track.points) pts.push_back({p.lon, p.lat}), times.push_back(p.t);
         std::unordered_set<std::uint32_t> got;
-        for (const auto& span : matcher.match(gps(pts, times)).spans)
+        for (const auto& span : matcher.match(track.points).spans)
             for (auto e : span.edges) got.insert(e.value());
         for (auto e : track.route) {
             total += track.graph.length_m(e);
             if (got.count(e.value())) matched += track.graph.length_m(e);
         }
+        // precision: the matched edges' length that lies on the true route
+        const std::unordered_set<std::uint32_t> truth_set = [&] {
+            std::unordered_set<std::uint32_t> s;
+            for (auto e : track.route) s.insert(e.value());
+            return s;
+        }();
+        for (auto e : got) {
+            matched_all += track.graph.length_m(EdgeIndex(e));
+            if (truth_set.count(e)) matched_true += track.graph.length_m(EdgeIndex(e));
+        }
     }
     ASSERT_GT(total, 0);
-    std::cerr << "Kubicka: " << matched / total << " of the ground-truth length matched\n";
+    std::cerr << "Kubicka: recall " << matched / total << ", precision "
+              << matched_true / matched_all << " (by length)\n";
     EXPECT_GE(matched / total, 0.97);
+    EXPECT_GE(matched_true / matched_all, 0.97);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 
 #include "graph/shortest_path.hpp"
 #include "importers/network.hpp"
+#include "tests/shared_data.hpp"
 
 namespace routepref::importers {
 namespace {
@@ -49,8 +50,7 @@ std::optional<EdgeIndex> same_way(const graph::RoadGraph& g, const graph::RoadGr
 }
 
 TEST(PortoOsm, ShortestTimesMatchDuarouterOnNetconvertsNetwork) {
-    if (!std::filesystem::exists(kPorto + "/porto_drive.osm.pbf"))
-        GTEST_SKIP() << kPorto << " is absent";
+    ROUTEPREF_REQUIRE_SHARED(kPorto + "/porto_drive.osm.pbf");
     const auto dir = std::filesystem::temp_directory_path() / "routepref_porto";
     std::filesystem::create_directories(dir);
     const auto net = (dir / "porto.net.xml").string();

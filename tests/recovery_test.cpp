@@ -11,6 +11,7 @@
 #include "maxent/sampler.hpp"
 #include "maxent/trainer.hpp"
 #include "tests/drt_profile.hpp"
+#include "tests/shared_data.hpp"
 
 namespace routepref::maxent {
 namespace {
@@ -88,10 +89,7 @@ TEST(Recovery, TimeAndLeftTurnsOnDrtThanksToTheMoveCost) {
 
 TEST(Recovery, TimeAndLeftTurnsOnPortoThanksToTheMoveCost) {
     const std::string net = std::string(ROUTEPREF_SHARED_DIR) + "/data/porto/porto_drive.osm.pbf";
-    if (!std::filesystem::exists(net)) {
-        if (std::getenv("CI")) FAIL() << net << " is missing (CI always has ../shared)";
-        GTEST_SKIP() << net << " not found";
-    }
+    ROUTEPREF_REQUIRE_SHARED(net);
     importers::Diagnostics diag;
     expect_cheap_cycle_profile_recovered(importers::load_network(net, {"passenger"}, diag), 1000);
 }

@@ -3,6 +3,7 @@
 // exit times, the oracle); the test adds 5 m Gaussian noise and samples every 1 s and 15 s.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -84,7 +85,7 @@ TEST(SumoTraces, MatchedEdgesAgreeWithSumosRoutes) {
         std::mt19937 rng(period);
         std::normal_distribution<double> noise(0, 5.0);  // metres
         std::size_t edges = 0, hits = 0;
-        double len_all = 0, len_hit = 0;
+        double len_all = 0, len_hit = 0, got_all = 0, got_true = 0;
         for (const auto& [id, points, line] : fcd) {
             if (!truth.count(id)) continue;
             std::vector<graph::GpsPoint> trace;  // no times: no outlier check
@@ -108,11 +109,19 @@ TEST(SumoTraces, MatchedEdgesAgreeWithSumosRoutes) {
                 len_all += g.length_m(e);
                 if (got.count(e.value())) len_hit += g.length_m(e);
             }
+            // precision: the matched length on edges the vehicle drove
+            for (auto e : got) {
+                got_all += g.length_m(graph::EdgeIndex(e));
+                if (std::find(d.edges.begin(), d.edges.end(), graph::EdgeIndex(e)) != d.edges.end())
+                    got_true += g.length_m(graph::EdgeIndex(e));
+            }
         }
         const double accuracy = static_cast<double>(hits) / static_cast<double>(edges);
         std::cerr << "sampling every " << period << " s: " << accuracy << " of " << edges
-                  << " edges matched (" << len_hit / len_all << " by length)\n";
+                  << " edges matched (" << len_hit / len_all << " by length), precision "
+                  << got_true / got_all << " by length\n";
         EXPECT_GE(accuracy, period == 1 ? 0.98 : 0.95);
+        EXPECT_GE(got_true / got_all, 0.98);
     }
 }
 

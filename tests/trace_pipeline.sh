@@ -37,8 +37,12 @@ for name, edges, exits in rows:
     edges, exits = json.loads(edges), json.loads(exits)
     te, tx = truth[name]
     ops = difflib.SequenceMatcher(None, te, edges, autojunk=False).get_opcodes()
-    # the first and last edge are ambiguous (a trace starts at a junction); the rest must agree
-    inner_ok += all(o[0] == "equal" or o[1] == 0 or o[2] == len(te) for o in ops)
+    # the first and last edge are ambiguous (a trace starts at a junction): a difference may
+    # touch only the first or the last edge, on either side; the rest must agree
+    def at_an_end(o):
+        one_edge = o[2] - o[1] <= 1 and o[4] - o[3] <= 1
+        return one_edge and (o[1] == 0 or o[2] == len(te))
+    inner_ok += all(o[0] == "equal" or at_an_end(o) for o in ops)
     common += len(set(te) & set(edges)); matched += len(edges); true_len += len(te)
     for o in ops:
         if o[0] == "equal":
