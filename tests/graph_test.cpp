@@ -5,6 +5,7 @@
 #include <random>
 
 #include "graph/features.hpp"
+#include "graph/fingerprint.hpp"
 #include "graph/shortest_path.hpp"
 #include "tests/test_graphs.hpp"
 #include "tests/tiny_graph.hpp"
@@ -189,6 +190,28 @@ turn ab bc
     EXPECT_EQ(c.largest_size, 2u);
     EXPECT_EQ(c.component[g.find_edge("ab")->value()], 0u);
     EXPECT_EQ(c.component[g.find_edge("bc")->value()], 1u);
+}
+
+// The store knows a network by its fingerprint: every part of the content a model depends on
+// must change it, and nothing else may.
+TEST(Fingerprint, ChangesWithEveryPartOfTheContentAndOnlyWithIt) {
+    const std::string base = graph::fingerprint(parse_tiny_graph(kTee));
+    EXPECT_EQ(graph::fingerprint(parse_tiny_graph(kTee)), base);  // same text, same print
+    auto changed = [&](const std::string& from, const std::string& to) {
+        std::string text = kTee;
+        const auto at = text.find(from);
+        EXPECT_NE(at, std::string::npos) << from;
+        text.replace(at, from.size(), to);
+        return graph::fingerprint(parse_tiny_graph(text));
+    };
+    EXPECT_NE(changed("turn nc ce right", "turn nc ce left"), base);          // a turn class
+    EXPECT_NE(changed("turn wc cw\n", ""), base);                              // a transition
+    EXPECT_NE(changed("edge cn C N speed=5", "edge cn C N speed=6"), base);    // a speed
+    EXPECT_NE(changed("length=150", "length=151"), base);                      // a length
+    EXPECT_NE(changed("class=primary lanes=2", "class=primary lanes=3"), base);  // lanes
+    EXPECT_NE(changed("light=1", "light=0"), base);                            // a light
+    EXPECT_NE(changed("class=primary", "class=secondary"), base);              // a class
+    EXPECT_EQ(changed("# stated explicitly", "# a comment"), base);            // not content
 }
 
 }  // namespace
