@@ -123,9 +123,10 @@ TEST(MapMatcher, DropsGpsJumpsThatWouldNeedAnImpossibleSpeed) {
     const MapMatcher matcher(g);
     const auto wc = g.shape_lonlat(*g.find_edge("WC"));
     const auto ce = g.shape_lonlat(*g.find_edge("CE"));
-    // 1 s apart; the third point jumps 600 m north (600 m/s) and the fourth is back on CE
+    // 1 s apart; the third point jumps 200 m north, onto CN (200 m/s), and the fourth is back
+    // on CE: kept, it would make the route turn north
     const std::vector<graph::LonLat> pts = {
-        wc[0], {(wc[0].lon + wc[1].lon) / 2, wc[0].lat}, {wc[1].lon, wc[1].lat + 0.0054}, ce[1]};
+        wc[0], {(wc[0].lon + wc[1].lon) / 2, wc[0].lat}, {wc[1].lon, wc[1].lat + 0.0018}, ce[1]};
     const auto with_times = matcher.match(gps(pts, {0, 4, 5, 12}));
     EXPECT_EQ(with_times.outliers, 1u);
     EXPECT_EQ(with_times.unmatched, std::vector<std::size_t>{2});
@@ -213,6 +214,60 @@ TEST(MapMatcher, TransitionsCompareTheCandidatesPositionsNotTheRawFixes) {
     const double on_b = emission(to_b(fixes[0])) + emission(to_b(fixes[1]));
     const double p_a = 1 / (1 + std::exp(on_b - on_a));  // the same at both points
     EXPECT_NEAR(r.spans[0].confidence, p_a, 1e-6);
+}
+
+// A stopped car: its second fix lies 21 m to the side (so it is used: more than min_move from
+// the first) and projects 5 m behind the first onto the one-way road a1, which has no way back.
+// Within 2 sigma that is the car standing still (route distance 0), not a move backwards that
+// only a loop could explain: one span on a1, no break. (Road b1, 2 m from that fix, loses on
+// the other two fixes.)
+TEST(MapMatcher, AStoppedCarsBackwardScatterIsStandingStill) {
+    const auto g = parallel_roads();
+    const MapMatcher matcher(g);
+    constexpr double kDegPerM = 1 / 111194.93;
+    const auto r = matcher.match(gps({{100 * kDegPerM, 1 * kDegPerM},
+                                      {95 * kDegPerM, 22 * kDegPerM},
+                                      {400 * kDegPerM, 1 * kDegPerM}}));
+    EXPECT_EQ(r.breaks, 0u);
+    ASSERT_EQ(r.spans.size(), 1u);
+    EXPECT_EQ(r.spans[0].edges, std::vector<EdgeIndex>{*g.find_edge("a1")});
+    EXPECT_TRUE(r.unmatched.empty());
+}
+
+// A U-turn out and back costs its penalty. A dead-end stub: ab east from (0, 0) to (100, 0),
+// ba back 3 m north of it, U-turns at both ends. The car drives east on ab; its second fix
+// lies nearer ba. Staying on ab: route distance 40 = the candidates' distance, transition
+// exp(0). Via the U-turn at b: route 50 + 3 (junction) + 10 + 50 (penalty) = 113 against 40.1 m
+// between the candidates, exp(-72.9 / 5); without the penalty exp(-22.9 / 5) = 1 %. The
+// emissions differ by under 0.03 in log, so the chosen chain's posterior is above 1 - 1e-5
+// only when the penalty is charged.
+TEST(MapMatcher, AUTurnOutAndBackPaysItsPenalty) {
+    constexpr double kDegPerM = 1 / 111194.93;
+    graph::RoadGraphBuilder b;
+    auto road = [&](const std::string& id, graph::XY from, graph::XY to, const std::string& j0,
+                    const std::string& j1) {
+        graph::EdgeSpec e;
+        e.id = id;
+        e.from_junction = j0;
+        e.to_junction = j1;
+        e.length_m = std::hypot(to.x - from.x, to.y - from.y);
+        e.speed_mps = 10;
+        e.shape_xy = {from, to};
+        e.shape_lonlat = {{from.x * kDegPerM, from.y * kDegPerM},
+                          {to.x * kDegPerM, to.y * kDegPerM}};
+        return b.add_edge(e);
+    };
+    const auto ab = road("ab", {0, 0}, {100, 0}, "a", "b");
+    const auto ba = road("ba", {100, 3}, {0, 3}, "b", "a");
+    b.add_transition(ab, ba, graph::TurnClass::uturn);
+    b.add_transition(ba, ab, graph::TurnClass::uturn);
+    const auto g = std::move(b).build();
+    const MapMatcher matcher(g);
+    const auto r =
+        matcher.match(gps({{50 * kDegPerM, 0.5 * kDegPerM}, {90 * kDegPerM, 2.5 * kDegPerM}}));
+    ASSERT_EQ(r.spans.size(), 1u);
+    EXPECT_EQ(r.spans[0].edges, std::vector<EdgeIndex>{ab});
+    EXPECT_GT(r.spans[0].confidence, 1 - 1e-5);
 }
 
 TEST(MapMatcher, EdgeTimesInterpolateBetweenPointsAtEdgeBoundaries) {

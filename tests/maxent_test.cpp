@@ -6,6 +6,7 @@
 
 #include "graph/shortest_path.hpp"
 #include "maxent/likelihood.hpp"
+#include "maxent/trainer.hpp"
 #include "tests/test_graphs.hpp"
 
 namespace routepref::maxent {
@@ -110,8 +111,10 @@ Eigen::VectorXd counted_features(const graph::RoadGraph& g, const graph::Feature
 }
 
 TEST(Likelihood, EqualsBruteForceEnumeration) {
-    for (unsigned seed : {1u, 2u, 3u}) {
+    // without and with a move cost (charged on every move of every path, the trips' too)
+    for (const auto& [seed, kappa] : {std::pair{1u, 0.0}, {2u, 0.0}, {3u, 0.0}, {1u, 0.7}}) {
         Case c = make_case(seed);
+        c.features.move_cost = kappa;
         ASSERT_GE(c.trips.size(), 5u);
         Likelihood lik(c.graph, c.features, c.trips);
         const Evaluation ev = lik.evaluate(c.theta, 1);
@@ -129,7 +132,7 @@ TEST(Likelihood, EqualsBruteForceEnumeration) {
                 enumerate(c.graph, c.features, c.theta, trip.edges.front().value(),
                           trip.edges.back().value(), best->cost);
             const Eigen::VectorXd obs = counted_features(c.graph, c.features, trip.edges);
-            nll += c.theta.dot(obs) + en.log_z;
+            nll += c.theta.dot(obs) + kappa * static_cast<double>(trip.edges.size() - 1) + en.log_z;
             grad += obs - en.expected;
             EXPECT_GT(en.paths, 1000u);  // cycles: far more paths than simple ones
         }
@@ -202,6 +205,39 @@ TEST(Likelihood, RejectsInvalidTrips) {
     EXPECT_THROW(
         Likelihood(c.graph, c.features, {Trip{{graph::EdgeIndex(a), graph::EdgeIndex(b)}}}),
         std::invalid_argument);
+}
+
+// With L2, the trained weights are where the regularised loss NLL(theta) + l2 |theta|^2 is
+// stationary: its central differences, computed from evaluations alone, vanish at every
+// weight above its bound (and point up at a weight on the bound).
+TEST(Trainer, L2OptimumIsStationaryByFiniteDifferences) {
+    Case c = make_case(4);
+    Likelihood lik(c.graph, c.features, c.trips);
+    TrainOptions to;
+    to.l2 = 2.0;
+    to.relative_decrease = 0;  // to the gradient test alone, and a tight one
+    to.epsilon = 1e-9;
+    to.max_iterations = 1000;
+    const TrainResult r = train(lik, to);
+    ASSERT_EQ(r.status, TrainStatus::converged) << r.message;
+    auto loss = [&](const Eigen::VectorXd& th) {
+        return lik.evaluate(th, 1).nll + to.l2 * th.squaredNorm();
+    };
+    // the step shrinks with the feature's size: length is in metres, its curvature large
+    Eigen::VectorXd largest = Eigen::VectorXd::Ones(r.theta.size());
+    for (std::size_t k = 0; k < c.features.edge_columns.size(); ++k)
+        largest[c.features.edge_columns[k]] =
+            std::max(1.0, c.features.edge.col(static_cast<Eigen::Index>(k)).cwiseAbs().maxCoeff());
+    for (Eigen::Index j = 0; j < r.theta.size(); ++j) {
+        const double h = 1e-5 / largest[j];
+        Eigen::VectorXd up = r.theta, down = r.theta;
+        up[j] += h, down[j] = std::max(0.0, down[j] - h);
+        const double slope = (loss(up) - loss(down)) / (up[j] - down[j]);
+        if (r.theta[j] > 1e-6)
+            EXPECT_NEAR(slope, 0.0, 1e-3) << kFeatures[j];  // half the L2 term: l2 theta_j >= 0.02
+        else
+            EXPECT_GT(slope, -1e-3) << kFeatures[j];
+    }
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -74,6 +75,50 @@ TEST(TripFile, BadTripsNameFileAndLine) {
                  ":3: unknown edge 'CB'");
     expect_error("<routes>\n<vehicle id=\"a\">\n<route edges=\"WC CN\"/>\n</vehicle>\n",
                  ":4: malformed XML");
+}
+
+// A MaxEnt trip ends on its first arrival: a line that reaches its last edge earlier is refused.
+// The loop is found by a breadth-first search over the network's transitions.
+TEST(TripFile, ATripThatPassesItsDestinationEarlierIsRefused) {
+    Diagnostics d;
+    const auto g = read_sumo_net("/usr/share/sumo/tools/game/DRT/osm.net.xml", {}, d);
+    std::vector<std::string> loop;
+    for (std::uint32_t start = 0; start < g.num_edges() && loop.empty(); ++start) {
+        std::vector<std::uint32_t> parent(g.num_edges(), graph::EdgeIndex::kInvalid);
+        std::vector<std::uint32_t> queue = {start};
+        for (std::size_t q = 0; q < queue.size() && loop.empty(); ++q) {
+            const auto e = queue[q];
+            for (auto t = g.first_out()[e]; t < g.first_out()[e + 1]; ++t) {
+                const auto a = g.transition_targets()[t];
+                if (a == start) {  // back at the start: start ... e start
+                    for (auto x = e; x != start; x = parent[x])
+                        loop.push_back(g.edge_id(graph::EdgeIndex(x)));
+                    loop.push_back(g.edge_id(graph::EdgeIndex(start)));
+                    std::reverse(loop.begin(), loop.end());
+                    loop.push_back(g.edge_id(graph::EdgeIndex(start)));
+                    break;
+                }
+                if (parent[a] == graph::EdgeIndex::kInvalid && a != start)
+                    parent[a] = e, queue.push_back(a);
+            }
+        }
+    }
+    ASSERT_GE(loop.size(), 3u);
+    const auto path = (std::filesystem::temp_directory_path() / "routepref_loop_trip.txt").string();
+    {
+        std::ofstream out(path);
+        for (const auto& id : loop) out << id << " ";
+        out << "\n";
+    }
+    try {
+        read_trip_file(path, g);
+        FAIL() << "a trip through its destination was read";
+    } catch (const ParseError& e) {
+        EXPECT_NE(
+            std::string(e.what()).find(":1: the trip passes its destination edge before the end"),
+            std::string::npos)
+            << e.what();
+    }
 }
 
 }  // namespace
