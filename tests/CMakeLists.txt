@@ -164,7 +164,5 @@ add_test(NAME cli.simulate_validate COMMAND sh -c
   "D=$<TARGET_FILE_DIR:routepref>/cli_validate.db; rm -f $D*; ${RP} simulate --net ${DRT} --profile ${PROJECT_SOURCE_DIR}/data/profiles/decisive.json --vehicles 50 --db $D 2>/dev/null && ${RP} simulate --net ${DRT} --profile ${PROJECT_SOURCE_DIR}/data/profiles/decisive.json --vehicles 50 --db $D 2>/dev/null && ${RP} validate --net ${DRT} --profile ${PROJECT_SOURCE_DIR}/data/profiles/decisive.json --vehicles 500 --db $D --out $D.json 2>/dev/null")
 set_tests_properties(cli.simulate_validate PROPERTIES ENVIRONMENT SUMO_HOME=/usr/share/sumo
   PASS_REGULAR_EXPRESSION "\"already_stored\": false.*\"already_stored\": true.*driven in SUMO.*verdict: the learned preferences reproduce the drivers'")
-add_test(NAME cli.demo COMMAND ${RP} demo --profile ${PROFILE} --vehicles 600
-  --db ${CMAKE_CURRENT_BINARY_DIR}/cli_demo.db)
-set_tests_properties(cli.demo PROPERTIES ENVIRONMENT SUMO_HOME=/usr/share/sumo
-  PASS_REGULAR_EXPRESSION "simulated in SUMO.*matching found 0\\.99.*training: converged.*cosine\\(learned, true\\) +0\\.9[5-9]")
+add_test(NAME cli.demo COMMAND ${PROJECT_SOURCE_DIR}/tests/demo_check.sh ${RP} ${PROFILE})
+set_tests_properties(cli.demo PROPERTIES ENVIRONMENT SUMO_HOME=/usr/share/sumo)
