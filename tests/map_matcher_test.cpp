@@ -270,6 +270,40 @@ TEST(MapMatcher, AUTurnOutAndBackPaysItsPenalty) {
     EXPECT_GT(r.spans[0].confidence, 1 - 1e-5);
 }
 
+// Hand-computed: the junction between a1 (0..100 m) and a2 (110..300 m) is 10 m wide, and road
+// c runs 8 m north of both, unconnected. Fixes at x = 50 and x = 200, 3 m north. Along a the
+// route is 50 + 10 + 90 = 150 m, the candidates' distance, so its transition is exp(0), as is
+// c's (one straight edge); the posterior is the emissions' alone: P(a) = 1 / (1 + e^-0.16).
+// Leave the junction out and a's route is 140 m: exp(-2), and c would win.
+TEST(MapMatcher, RoutesCountTheDistanceAcrossAJunction) {
+    constexpr double kDegPerM = 1 / 111194.93;
+    graph::RoadGraphBuilder b;
+    auto road = [&](const std::string& id, graph::XY from, graph::XY to) {
+        graph::EdgeSpec e;
+        e.id = id;
+        e.from_junction = id + "0";
+        e.to_junction = id + "1";
+        e.length_m = std::hypot(to.x - from.x, to.y - from.y);
+        e.speed_mps = 10;
+        e.shape_xy = {from, to};
+        e.shape_lonlat = {{from.x * kDegPerM, from.y * kDegPerM},
+                          {to.x * kDegPerM, to.y * kDegPerM}};
+        return b.add_edge(e);
+    };
+    const auto a1 = road("a1", {0, 0}, {100, 0});
+    const auto a2 = road("a2", {110, 0}, {300, 0});
+    road("c", {0, 8}, {300, 8});
+    b.add_transition(a1, a2, graph::TurnClass::straight);
+    const auto g = std::move(b).build();
+    const MapMatcher matcher(g);  // sigma 10 m
+    const auto r =
+        matcher.match(gps({{50 * kDegPerM, 3 * kDegPerM}, {200 * kDegPerM, 3 * kDegPerM}}));
+    ASSERT_EQ(r.spans.size(), 1u);
+    EXPECT_EQ(r.spans[0].edges, (std::vector<EdgeIndex>{a1, a2}));
+    const double on_a = 2 * -0.5 * 0.3 * 0.3, on_c = 2 * -0.5 * 0.5 * 0.5;  // (d / sigma)^2
+    EXPECT_NEAR(r.spans[0].confidence, 1 / (1 + std::exp(on_c - on_a)), 1e-6);
+}
+
 TEST(MapMatcher, EdgeTimesInterpolateBetweenPointsAtEdgeBoundaries) {
     const auto g = parallel_roads();
     const MapMatcher matcher(g);
