@@ -177,6 +177,22 @@ TEST(MapMatcher, ConfidenceIsThePosteriorOfTheChosenCandidates) {
     EXPECT_NEAR(on_a.spans[0].confidence, 1.0, 1e-6);
 }
 
+// A straight edge from `from` to `to` (metres; lon/lat placed at the equator, 0/0), its length
+// the distance, between junctions j0 and j1 (default: its id with 0 and 1).
+graph::EdgeIndex straight_road(graph::RoadGraphBuilder& b, const std::string& id, graph::XY from,
+                               graph::XY to, std::string j0 = "", std::string j1 = "") {
+    constexpr double kDegPerM = 1 / 111194.93;
+    graph::EdgeSpec e;
+    e.id = id;
+    e.from_junction = j0.empty() ? id + "0" : j0;
+    e.to_junction = j1.empty() ? id + "1" : j1;
+    e.length_m = std::hypot(to.x - from.x, to.y - from.y);
+    e.speed_mps = 10;
+    e.shape_xy = {from, to};
+    e.shape_lonlat = {{from.x * kDegPerM, from.y * kDegPerM}, {to.x * kDegPerM, to.y * kDegPerM}};
+    return b.add_edge(e);
+}
+
 // Hand-computed: road a along y = 0 and road b along y = 6 + x / 10, not connected. Two fixes
 // that move 200 m east and 16 m north. On each road the candidates move along one straight
 // edge, so the route distance equals the straight distance between the candidates' positions
@@ -186,20 +202,8 @@ TEST(MapMatcher, ConfidenceIsThePosteriorOfTheChosenCandidates) {
 TEST(MapMatcher, TransitionsCompareTheCandidatesPositionsNotTheRawFixes) {
     constexpr double kDegPerM = 1 / 111194.93;
     graph::RoadGraphBuilder b;
-    auto road = [&](const std::string& id, graph::XY from, graph::XY to) {
-        graph::EdgeSpec e;
-        e.id = id;
-        e.from_junction = id + "0";
-        e.to_junction = id + "1";
-        e.length_m = std::hypot(to.x - from.x, to.y - from.y);
-        e.speed_mps = 10;
-        e.shape_xy = {from, to};
-        e.shape_lonlat = {{from.x * kDegPerM, from.y * kDegPerM},
-                          {to.x * kDegPerM, to.y * kDegPerM}};
-        b.add_edge(e);
-    };
-    road("a", {0, 0}, {1000, 0});
-    road("b", {0, 6}, {1000, 106});
+    straight_road(b, "a", {0, 0}, {1000, 0});
+    straight_road(b, "b", {0, 6}, {1000, 106});
     const auto g = std::move(b).build();
     const MapMatcher matcher(g);  // sigma 10 m
     const graph::XY fixes[] = {{100, 2}, {300, 18}};
@@ -244,21 +248,8 @@ TEST(MapMatcher, AStoppedCarsBackwardScatterIsStandingStill) {
 TEST(MapMatcher, AUTurnOutAndBackPaysItsPenalty) {
     constexpr double kDegPerM = 1 / 111194.93;
     graph::RoadGraphBuilder b;
-    auto road = [&](const std::string& id, graph::XY from, graph::XY to, const std::string& j0,
-                    const std::string& j1) {
-        graph::EdgeSpec e;
-        e.id = id;
-        e.from_junction = j0;
-        e.to_junction = j1;
-        e.length_m = std::hypot(to.x - from.x, to.y - from.y);
-        e.speed_mps = 10;
-        e.shape_xy = {from, to};
-        e.shape_lonlat = {{from.x * kDegPerM, from.y * kDegPerM},
-                          {to.x * kDegPerM, to.y * kDegPerM}};
-        return b.add_edge(e);
-    };
-    const auto ab = road("ab", {0, 0}, {100, 0}, "a", "b");
-    const auto ba = road("ba", {100, 3}, {0, 3}, "b", "a");
+    const auto ab = straight_road(b, "ab", {0, 0}, {100, 0}, "a", "b");
+    const auto ba = straight_road(b, "ba", {100, 3}, {0, 3}, "b", "a");
     b.add_transition(ab, ba, graph::TurnClass::uturn);
     b.add_transition(ba, ab, graph::TurnClass::uturn);
     const auto g = std::move(b).build();
@@ -278,21 +269,9 @@ TEST(MapMatcher, AUTurnOutAndBackPaysItsPenalty) {
 TEST(MapMatcher, RoutesCountTheDistanceAcrossAJunction) {
     constexpr double kDegPerM = 1 / 111194.93;
     graph::RoadGraphBuilder b;
-    auto road = [&](const std::string& id, graph::XY from, graph::XY to) {
-        graph::EdgeSpec e;
-        e.id = id;
-        e.from_junction = id + "0";
-        e.to_junction = id + "1";
-        e.length_m = std::hypot(to.x - from.x, to.y - from.y);
-        e.speed_mps = 10;
-        e.shape_xy = {from, to};
-        e.shape_lonlat = {{from.x * kDegPerM, from.y * kDegPerM},
-                          {to.x * kDegPerM, to.y * kDegPerM}};
-        return b.add_edge(e);
-    };
-    const auto a1 = road("a1", {0, 0}, {100, 0});
-    const auto a2 = road("a2", {110, 0}, {300, 0});
-    road("c", {0, 8}, {300, 8});
+    const auto a1 = straight_road(b, "a1", {0, 0}, {100, 0});
+    const auto a2 = straight_road(b, "a2", {110, 0}, {300, 0});
+    straight_road(b, "c", {0, 8}, {300, 8});
     b.add_transition(a1, a2, graph::TurnClass::straight);
     const auto g = std::move(b).build();
     const MapMatcher matcher(g);  // sigma 10 m
