@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <sstream>
 
 #include "importers/network.hpp"
@@ -74,6 +75,7 @@ struct ReadFile {
     store::TraceFileRow file;
     std::vector<store::TraceRow> traces;
     std::size_t points = 0;
+    std::vector<std::string> warnings;
 };
 
 ReadFile read_trace_file(const std::string& path, const TraceImportSettings& s) {
@@ -84,10 +86,21 @@ ReadFile read_trace_file(const std::string& path, const TraceImportSettings& s) 
     ReadFile d;
     d.file = {path, file_hash(path), format, {}};
     for (const auto& e : skipped) d.file.skipped.push_back(e.what());
+    // Real files repeat trace ids (the public Porto data does): every trace is kept, a repeat
+    // named apart by its line, with a warning naming both lines.
+    std::map<std::string, std::size_t> first_line;  // of each name stored
     for (const auto& t : traces) {
         if (t.points.empty()) continue;
         store::TraceRow row;
         row.name = t.id;
+        if (const auto [at, fresh] = first_line.emplace(t.id, t.line); !fresh) {
+            row.name = t.id + "#line" + std::to_string(t.line);
+            while (first_line.count(row.name)) row.name += "'";  // that name taken as well
+            d.warnings.push_back(path + ":" + std::to_string(t.line) + ": trace id '" + t.id +
+                                 "' repeats the one at line " + std::to_string(at->second) +
+                                 "; stored as '" + row.name + "'");
+            first_line.emplace(row.name, t.line);
+        }
         row.line = t.line;
         row.points = t.points;
         d.points += row.points.size();
@@ -99,6 +112,8 @@ ReadFile read_trace_file(const std::string& path, const TraceImportSettings& s) 
     std::cerr << "\n";
     for (std::size_t i = 0; i < std::min<std::size_t>(skipped.size(), 5); ++i)
         std::cerr << "  skipped " << skipped[i].what() << "\n";
+    for (std::size_t i = 0; i < std::min<std::size_t>(d.warnings.size(), 5); ++i)
+        std::cerr << "  warning: " << d.warnings[i] << "\n";
     return d;
 }
 
@@ -112,6 +127,7 @@ json TraceImportReport::to_json() const {
                         {"traces", f.traces},
                         {"points", f.points},
                         {"skipped_rows", f.skipped_rows},
+                        {"warnings", f.warnings},
                         {"status", f.imported ? "imported" : "already imported"}});
     return {{"files", list}, {"imported_traces", imported_traces}};
 }
@@ -123,7 +139,7 @@ TraceImportReport import_trace_files(store::Database& db, const std::vector<std:
     TraceImportReport report;
     db.transaction([&] {
         for (const auto& d : files) {
-            TraceFileReport f{d.file.path, d.file.reader, 0, 0, d.file.skipped, false};
+            TraceFileReport f{d.file.path, d.file.reader, 0, 0, d.file.skipped, d.warnings, false};
             f.imported = db.add_trace_file(d.file, d.traces);
             if (f.imported) {
                 f.traces = d.traces.size(), f.points = d.points;

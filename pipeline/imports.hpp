@@ -28,6 +28,7 @@ struct TraceFileReport {
     std::string file, format;
     std::size_t traces = 0, points = 0;  // 0 when already imported
     std::vector<std::string> skipped_rows;
+    std::vector<std::string> warnings;  // "FILE:LINE: what", e.g. a repeated trace id renamed
     bool imported = false;
 };
 struct TraceImportReport {

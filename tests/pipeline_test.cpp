@@ -152,6 +152,32 @@ TEST(Imports, TraceFilesAreOneTransactionAndCountedAsStored) {
     EXPECT_EQ(import_trace_files(db, {fixtures + "traces_good.csv"}, csv).imported_traces, 0u);
 }
 
+// The public Porto data repeats trip ids: every trace is stored, the repeat named by its line,
+// and the warning names both lines. (It used to fail the import with a raw SQL error.)
+TEST(Imports, ARepeatedTraceIdKeepsEveryTrace) {
+    const auto path = fresh_db("repeated_ids");
+    const auto file = write(
+        "repeated.csv",
+        "TRIP_ID,CALL_TYPE,ORIGIN_CALL,ORIGIN_STAND,TAXI_ID,TIMESTAMP,DAY_TYPE,MISSING_DATA,"
+        "POLYLINE\n"
+        "7,C,,,1,1372636858,A,False,\"[[-8.6186,41.1414],[-8.6185,41.1413]]\"\n"
+        "8,C,,,1,1372636900,A,False,\"[[-8.6100,41.1500],[-8.6101,41.1501]]\"\n"
+        "7,C,,,2,1372637000,A,False,\"[[-8.6200,41.1600],[-8.6201,41.1601],[-8.6202,41.1602]]\"\n");
+    store::Database db(path);
+    const auto r = import_trace_files(db, {file}, {});
+    ASSERT_EQ(r.files.size(), 1u);
+    EXPECT_EQ(r.files[0].format, "porto");
+    EXPECT_EQ(r.imported_traces, 3u);
+    ASSERT_EQ(r.files[0].warnings.size(), 1u);
+    EXPECT_EQ(r.files[0].warnings[0],
+              file + ":4: trace id '7' repeats the one at line 2; stored as '7#line4'");
+    const auto traces = store::Database(path).traces();
+    ASSERT_EQ(traces.size(), 3u);
+    EXPECT_EQ(traces[0].name, "7");
+    EXPECT_EQ(traces[2].name, "7#line4");
+    EXPECT_EQ(traces[2].points.size(), 3u);
+}
+
 // Trips sampled from a profile, a model trained on them and opened again from the store.
 class Trained : public ::testing::Test {
   protected:
