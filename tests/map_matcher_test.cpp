@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <random>
+#include <tuple>
 #include <unordered_set>
 
 #include "graph/shortest_path.hpp"
@@ -367,38 +368,51 @@ TEST(MapMatcher, AStoppedCarsScatteredFixesBuyNoLapsOfAMiniRoundabout) {
     }
 }
 
-TEST(MapMatcher, KubickaBenchmarkTracks) {
+// The Kubicka tracks (1 Hz, each on its own map) against their true routes, as recorded and
+// thinned to one fix every 15 s and every 30 s (a fix kept once 15 / 30 s have passed since the
+// last kept): the share of the true route's length matched (recall) and of the matched length
+// on the true route (precision). Measured: 0.992 / 0.985 at 1 s, 0.992 / 0.989 at 15 s,
+// 0.989 / 0.989 at 30 s.
+class KubickaThinned : public ::testing::TestWithParam<std::tuple<double, double>> {};
+
+TEST_P(KubickaThinned, RecoversTheTrueRoutes) {
+    const auto [every_s, least] = GetParam();
     const std::string root = std::string(ROUTEPREF_SHARED_DIR) + "/data/kubicka-mm";
     ROUTEPREF_REQUIRE_SHARED(root);
     double total = 0, matched = 0, matched_all = 0, matched_true = 0;
     for (const auto& dir : std::filesystem::directory_iterator(root)) {
         if (!dir.is_directory()) continue;
         const auto track = read_kubicka(dir.path().string());
+        std::vector<graph::GpsPoint> points;
+        for (const auto& p : track.points)
+            if (points.empty() || p.t - points.back().t >= every_s) points.push_back(p);
+        if (points.back().t != track.points.back().t) points.push_back(track.points.back());
         const MapMatcher matcher(track.graph);
         std::unordered_set<std::uint32_t> got;
-        for (const auto& span : matcher.match(track.points).spans)
+        for (const auto& span : matcher.match(points).spans)
             for (auto e : span.edges) got.insert(e.value());
+        std::unordered_set<std::uint32_t> truth;
         for (auto e : track.route) {
+            truth.insert(e.value());
             total += track.graph.length_m(e);
             if (got.count(e.value())) matched += track.graph.length_m(e);
         }
-        // precision: the matched edges' length that lies on the true route
-        const std::unordered_set<std::uint32_t> truth_set = [&] {
-            std::unordered_set<std::uint32_t> s;
-            for (auto e : track.route) s.insert(e.value());
-            return s;
-        }();
         for (auto e : got) {
             matched_all += track.graph.length_m(EdgeIndex(e));
-            if (truth_set.count(e)) matched_true += track.graph.length_m(EdgeIndex(e));
+            if (truth.count(e)) matched_true += track.graph.length_m(EdgeIndex(e));
         }
     }
     ASSERT_GT(total, 0);
-    std::cerr << "Kubicka: recall " << matched / total << ", precision "
+    std::cerr << "Kubicka every " << every_s << " s: recall " << matched / total << ", precision "
               << matched_true / matched_all << " (by length)\n";
-    EXPECT_GE(matched / total, 0.97);
-    EXPECT_GE(matched_true / matched_all, 0.97);
+    EXPECT_GE(matched / total, least);
+    EXPECT_GE(matched_true / matched_all, least - 0.01);
 }
+
+// the targets: 99 % at 1 Hz, 95 % at 15 s, 90 % at 30 s
+INSTANTIATE_TEST_SUITE_P(Rates, KubickaThinned,
+                         ::testing::Values(std::tuple{1.0, 0.99}, std::tuple{15.0, 0.95},
+                                           std::tuple{30.0, 0.90}));
 
 }  // namespace
 }  // namespace routepref::matching
