@@ -102,31 +102,41 @@ std::vector<maxent::Trip> true_test_routes(const store::Database& db, const pipe
     return test;
 }
 
+// What the test trips are evaluated and driven with: the learned and the true weights on the
+// trained features (with the move cost the training charged), and the fastest routes.
+struct TestModels {
+    TestModels(const graph::RoadGraph& g, const ValidationReport& r)
+        : features(maxent::model_features(g, r.features, r.training.move_cost)),
+          learned(Eigen::Map<const Eigen::VectorXd>(r.learned.data(),
+                                                    static_cast<Eigen::Index>(r.learned.size()))),
+          truth(Eigen::Map<const Eigen::VectorXd>(r.truth.data(),
+                                                  static_cast<Eigen::Index>(r.truth.size()))),
+          learned_model(g, features, learned),
+          true_model(g, features, truth),
+          fastest(g, graph::compute_features(g, {"travel_time"}), Eigen::VectorXd::Ones(1)) {}
+    graph::FeatureMatrices features;
+    Eigen::VectorXd learned, truth;
+    predict::RouteModel learned_model, true_model, fastest;
+};
+
 // Routes, NLL and destinations of the test trips under the learned and the true weights.
 void evaluate_on_test(const store::Database& db, const pipeline::Network& net,
-                      const std::vector<maxent::Trip>& test, ValidationReport& r) {
+                      const std::vector<maxent::Trip>& test, const TestModels& m,
+                      ValidationReport& r) {
     const auto& g = net.graph;
-    const auto f = maxent::model_features(g, r.features, maxent::convergent_move_cost(g));
-    const Eigen::Map<const Eigen::VectorXd> learned(r.learned.data(),
-                                                    static_cast<Eigen::Index>(r.learned.size()));
-    const Eigen::Map<const Eigen::VectorXd> truth(r.truth.data(),
-                                                  static_cast<Eigen::Index>(r.truth.size()));
-    const predict::RouteModel learned_model(g, f, learned);
-    const predict::RouteModel true_model(g, f, truth);
-    const predict::RouteModel fastest(g, graph::compute_features(g, {"travel_time"}),
-                                      Eigen::VectorXd::Ones(1));
     r.routes = {
-        predict::evaluate_routes(g, "learned", predict::most_likely_routes(learned_model), test),
-        predict::evaluate_routes(g, "true_profile", predict::most_likely_routes(true_model), test),
-        predict::evaluate_routes(g, "shortest_time", predict::most_likely_routes(fastest), test)};
+        predict::evaluate_routes(g, "learned", predict::most_likely_routes(m.learned_model), test),
+        predict::evaluate_routes(g, "true_profile", predict::most_likely_routes(m.true_model),
+                                 test),
+        predict::evaluate_routes(g, "shortest_time", predict::most_likely_routes(m.fastest), test)};
     // NLL through the likelihood: one factorisation for all test trips.
-    const maxent::Likelihood test_likelihood(g, f, test);
+    const maxent::Likelihood test_likelihood(g, m.features, test);
     const double n_test = static_cast<double>(test.size());
-    r.routes[0].nll_per_trip = test_likelihood.evaluate(learned).nll / n_test;
-    r.routes[1].nll_per_trip = test_likelihood.evaluate(truth).nll / n_test;
+    r.routes[0].nll_per_trip = test_likelihood.evaluate(m.learned).nll / n_test;
+    r.routes[1].nll_per_trip = test_likelihood.evaluate(m.truth).nll / n_test;
     const auto prior = pipeline::prior_from_log(db, net);
     try {
-        predict::DestinationPredictor predictor(g, learned_model.path_sums(), prior);
+        predict::DestinationPredictor predictor(g, m.learned_model.path_sums(), prior);
         r.destinations = predict::evaluate_destinations(g, predictor, prior, test, {0.5});
         for (auto& d : r.destinations)
             if (d.method == "model") d.method = "learned";
@@ -138,22 +148,14 @@ void evaluate_on_test(const store::Database& db, const pipeline::Network& net,
 
 // Drives the test trips' demonstrations, learned and shortest-time routes in SUMO.
 void drive_test_routes(const pipeline::Network& net, const std::vector<maxent::Trip>& test,
-                       const SimulationPlan& plan, ValidationReport& r) {
+                       const SimulationPlan& plan, const TestModels& m, ValidationReport& r) {
     std::cerr << "driving the demonstrations, the learned and the shortest-time routes of the "
                  "test trips in SUMO ...\n";
-    const auto& g = net.graph;
-    const auto f = maxent::model_features(g, r.features, maxent::convergent_move_cost(g));
-    const predict::RouteModel learned_model(
-        g, f,
-        Eigen::Map<const Eigen::VectorXd>(r.learned.data(),
-                                          static_cast<Eigen::Index>(r.learned.size())));
-    const predict::RouteModel fastest(g, graph::compute_features(g, {"travel_time"}),
-                                      Eigen::VectorXd::Ones(1));
     std::vector<std::vector<EdgeIndex>> demos, by_model, by_time;
     for (const auto& t : test) {
         const EdgeIndex from = t.edges.front(), to = t.edges.back();
-        const auto a = learned_model.most_likely(from, to);
-        const auto b = fastest.most_likely(from, to);
+        const auto a = m.learned_model.most_likely(from, to);
+        const auto b = m.fastest.most_likely(from, to);
         if (!a || !b) continue;
         demos.push_back(t.edges), by_model.push_back(a->edges), by_time.push_back(b->edges);
     }
@@ -271,8 +273,9 @@ ValidationReport validate(store::Database& db, const pipeline::Network& net,
 
     if (test.empty()) throw std::runtime_error("no test trips: simulate more vehicles");
     std::cerr << "evaluating on the true routes of " << test.size() << " test trips ...\n";
-    evaluate_on_test(db, net, test, r);
-    if (s.drive_again) drive_test_routes(net, test, s.simulation, r);
+    const TestModels models(net.graph, r);
+    evaluate_on_test(db, net, test, models, r);
+    if (s.drive_again) drive_test_routes(net, test, s.simulation, models, r);
     r.reasons = verdict_reasons(r.cosine, r.routes[0].distance_match, r.routes[2].distance_match);
     r.reproduces_drivers = r.reasons.empty();
     r.seconds = seconds();
