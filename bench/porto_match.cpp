@@ -1,9 +1,15 @@
-// Map matching of the real Porto taxi trips (../shared/data/porto) on the OSM graph of Porto:
-// share of trips matched end to end (one span, every point matched), points per second, peak
-// memory, and a GeoJSON of a few trips (matched route and raw points side by side).
+// Map matching of the real Porto taxi trips (../shared/data/porto, one fix every 15 s) on the
+// OSM graph of Porto. The measures of the real-GPS issue:
+//  - fixes: beyond the network's area (outside), inside, and inside within radius_m of a road;
+//    of the last, the share matched (on a span, not skipped and not an outlier);
+//  - trips that stay inside the area: the share matched end to end (one span from the first
+//    matched fix to the last, no break; single fixes near no road may be skipped inside it);
+//  - points per second on one core, peak memory, and a GeoJSON of a few trips (matched route
+//    and raw points side by side).
 // Usage: porto_match OSM.pbf TRIPS.csv OUT.geojson [sigma beta radius candidates] -> JSON
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -28,8 +34,11 @@ int main(int argc, char** argv) {
     if (argc > 6) mo.radius_m = std::atof(argv[6]);
     if (argc > 7) mo.max_candidates = std::atoi(argv[7]);
     const matching::MapMatcher matcher(g, mo);
+    const auto& index = matcher.index();
     const auto trips = importers::read_porto_csv(argv[2]);
-    std::size_t points = 0, whole = 0, with_points = 0, breaks = 0, unmatched = 0, outliers = 0;
+    std::size_t points = 0, outside = 0, near_road = 0, near_road_matched = 0;
+    std::size_t with_points = 0, inside_trips = 0, end_to_end = 0, breaks = 0, outliers = 0;
+    std::size_t skipped = 0;  // inside, no road within the radius
     double seconds = 0;
     nlohmann::json features = nlohmann::json::array();
     for (const auto& trip : trips) {
@@ -40,9 +49,24 @@ int main(int argc, char** argv) {
         const auto r = matcher.match(pts);
         seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         points += pts.size();
-        breaks += r.breaks, unmatched += r.unmatched.size() - r.outliers, outliers += r.outliers;
-        whole += r.spans.size() == 1 &&
-                 r.unmatched.size() == r.outliers;  // outliers dropped, rest one span
+        outside += r.outside.size();
+        breaks += r.breaks, outliers += r.outliers;
+        skipped += r.unmatched.size() - r.outliers;
+        // the oracle for "near a road" is the candidate index's own geometry, not the HMM
+        for (std::size_t i = 0; i < pts.size(); ++i) {
+            const auto xy = index.to_local(pts[i].position());
+            if (!index.inside_area(xy) || index.near(xy, mo.radius_m, 1).empty()) continue;
+            ++near_road;
+            const bool on_span = std::any_of(r.spans.begin(), r.spans.end(), [&](const auto& s) {
+                return s.first_point <= i && i <= s.last_point;
+            });
+            near_road_matched +=
+                on_span && !std::binary_search(r.unmatched.begin(), r.unmatched.end(), i);
+        }
+        if (r.outside.empty()) {
+            ++inside_trips;
+            end_to_end += r.spans.size() == 1;
+        }
         if (features.size() < 20 && with_points % 50 == 1) {
             nlohmann::json raw = nlohmann::json::array(), route = nlohmann::json::array();
             for (const auto& p : pts) raw.push_back({p.lon, p.lat});
@@ -67,12 +91,17 @@ int main(int argc, char** argv) {
         << nlohmann::json{{"type", "FeatureCollection"}, {"features", features}}.dump() << "\n";
     rusage ru{};
     getrusage(RUSAGE_SELF, &ru);
+    auto share = [](std::size_t a, std::size_t b) { return b ? static_cast<double>(a) / b : 0.0; };
     std::cout << nlohmann::json{{"trips", with_points},
-                                {"matched_end_to_end", static_cast<double>(whole) / with_points},
-                                {"breaks", breaks},
-                                {"unmatched_points", unmatched},
-                                {"outliers", outliers},
+                                {"inside_trips", inside_trips},
+                                {"inside_trips_end_to_end", share(end_to_end, inside_trips)},
                                 {"points", points},
+                                {"outside_points", outside},
+                                {"near_road_points", near_road},
+                                {"near_road_matched", share(near_road_matched, near_road)},
+                                {"skipped_points", skipped},
+                                {"outliers", outliers},
+                                {"breaks", breaks},
                                 {"points_per_second", points / seconds},
                                 {"peak_rss_mb", ru.ru_maxrss / 1024.0}}
                      .dump()

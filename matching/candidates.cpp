@@ -7,7 +7,6 @@
 #include <limits>
 #include <numbers>
 #include <stdexcept>
-#include <unordered_map>
 
 namespace routepref::matching {
 
@@ -43,6 +42,7 @@ CandidateIndex::CandidateIndex(const graph::RoadGraph& graph) : m_tree(std::make
         m_shapes.push_back(std::move(xy));
     }
     m_tree->rtree = bgi::rtree<Value, bgi::quadratic<16>>(values.begin(), values.end());
+    build_area();
     for (std::uint32_t t = 0; t < graph.num_transitions(); ++t) {
         const auto& a = m_shapes[graph.transition_source(graph::TransitionIndex(t)).value()];
         const auto& b = m_shapes[graph.transition_target(graph::TransitionIndex(t)).value()];
@@ -54,17 +54,79 @@ CandidateIndex::CandidateIndex(const graph::RoadGraph& graph) : m_tree(std::make
 
 CandidateIndex::~CandidateIndex() = default;
 
+void CandidateIndex::build_area() {
+    double x0 = std::numeric_limits<double>::infinity(), y0 = x0, x1 = -x0, y1 = -x0;
+    for (const auto& shape : m_shapes)
+        for (const auto& p : shape)
+            x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x),
+            y1 = std::max(y1, p.y);
+    if (!(x0 <= x1)) return;  // no shapes: nothing is inside
+    constexpr double c = kAreaCell_m;
+    // two cells of margin: one for the roads' neighbourhood, one for the outside to flood from
+    m_area_x0 = x0 - 2 * c, m_area_y0 = y0 - 2 * c;
+    m_area_nx = static_cast<int>((x1 - m_area_x0) / c) + 3;
+    m_area_ny = static_cast<int>((y1 - m_area_y0) / c) + 3;
+    const auto cells = static_cast<std::size_t>(m_area_nx) * static_cast<std::size_t>(m_area_ny);
+    auto at = [&](int i, int j) { return static_cast<std::size_t>(j) * m_area_nx + i; };
+    std::vector<bool> road(cells, false);  // within one cell of a road
+    for (const auto& shape : m_shapes)
+        for (std::size_t s = 0; s + 1 < shape.size(); ++s) {
+            const double len = std::hypot(shape[s + 1].x - shape[s].x, shape[s + 1].y - shape[s].y);
+            const int steps = static_cast<int>(len / (c / 2)) + 1;
+            for (int k = 0; k <= steps; ++k) {
+                const double u = static_cast<double>(k) / steps;
+                const int i = static_cast<int>(
+                    (shape[s].x + u * (shape[s + 1].x - shape[s].x) - m_area_x0) / c);
+                const int j = static_cast<int>(
+                    (shape[s].y + u * (shape[s + 1].y - shape[s].y) - m_area_y0) / c);
+                for (int di = -1; di <= 1; ++di)
+                    for (int dj = -1; dj <= 1; ++dj) road[at(i + di, j + dj)] = true;
+            }
+        }
+    // flood the outside from the grid's border through cells without a road
+    std::vector<bool> outside(cells, false);
+    std::vector<std::pair<int, int>> stack = {{0, 0}};
+    outside[at(0, 0)] = true;
+    while (!stack.empty()) {
+        const auto [i, j] = stack.back();
+        stack.pop_back();
+        const std::pair<int, int> next[] = {{i + 1, j}, {i - 1, j}, {i, j + 1}, {i, j - 1}};
+        for (const auto& [a, b] : next) {
+            if (a < 0 || b < 0 || a >= m_area_nx || b >= m_area_ny) continue;
+            if (road[at(a, b)] || outside[at(a, b)]) continue;
+            outside[at(a, b)] = true;
+            stack.emplace_back(a, b);
+        }
+    }
+    m_area.resize(cells);
+    for (std::size_t k = 0; k < cells; ++k) m_area[k] = !outside[k];
+}
+
+bool CandidateIndex::inside_area(graph::XY p) const {
+    const double fi = std::floor((p.x - m_area_x0) / kAreaCell_m);
+    const double fj = std::floor((p.y - m_area_y0) / kAreaCell_m);
+    if (!(fi >= 0 && fj >= 0 && fi < m_area_nx && fj < m_area_ny)) return false;
+    return m_area[static_cast<std::size_t>(fj) * m_area_nx + static_cast<std::size_t>(fi)];
+}
+
 graph::XY CandidateIndex::to_local(graph::LonLat p) const {
     return {(p.lon - m_lon0) * m_kx, (p.lat - m_lat0) * m_ky};
 }
 
 std::vector<Candidate> CandidateIndex::near(graph::XY xy, double radius_m,
                                             int max_candidates) const {
-    const Point p(xy.x, xy.y);
-    std::unordered_map<std::uint32_t, Candidate> best;
-    for (auto it = m_tree->rtree.qbegin(bgi::nearest(p, static_cast<unsigned>(4 * max_candidates)));
-         it != m_tree->rtree.qend(); ++it) {
-        const auto& shape = m_shapes[it->second];
+    // every edge with a segment whose box meets the radius's box: a k-nearest-segments query
+    // misses roads where a few curved edges with many short segments crowd the nearest ones
+    const bg::model::box<Point> box(Point(xy.x - radius_m, xy.y - radius_m),
+                                    Point(xy.x + radius_m, xy.y + radius_m));
+    std::vector<std::uint32_t> edges;
+    for (auto it = m_tree->rtree.qbegin(bgi::intersects(box)); it != m_tree->rtree.qend(); ++it)
+        edges.push_back(it->second);
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    std::vector<Candidate> out;
+    for (const auto e : edges) {
+        const auto& shape = m_shapes[e];
         // the nearest projection onto the edge's segments, and its offset along the edge
         double along = 0, dist = std::numeric_limits<double>::infinity(), off = 0;
         graph::XY at{};
@@ -82,13 +144,8 @@ std::vector<Candidate> CandidateIndex::near(graph::XY xy, double radius_m,
             }
             along += l;
         }
-        if (dist > radius_m) continue;
-        const Candidate c{EdgeIndex(it->second), off * m_scale[it->second], dist, at};
-        auto [pos, inserted] = best.emplace(it->second, c);
-        if (!inserted && dist < pos->second.distance) pos->second = c;
+        if (dist <= radius_m) out.push_back({EdgeIndex(e), off * m_scale[e], dist, at});
     }
-    std::vector<Candidate> out;
-    for (const auto& [e, c] : best) out.push_back(c);
     std::sort(out.begin(), out.end(), [](const Candidate& a, const Candidate& b) {
         return a.distance < b.distance || (a.distance == b.distance && a.edge < b.edge);
     });

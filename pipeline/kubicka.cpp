@@ -35,6 +35,7 @@ TrackAccuracy match_track(const std::string& folder, const matching::MatchOption
     a.breaks = result.breaks;
     a.unmatched_points = result.unmatched.size();
     a.outliers = result.outliers;
+    a.outside_points = result.outside.size();
     return a;
 }
 
@@ -67,6 +68,7 @@ json KubickaReport::to_json() const {
                         {"breaks", t.breaks},
                         {"unmatched_points", t.unmatched_points},
                         {"outliers", t.outliers},
+                        {"outside_points", t.outside_points},
                         {"seconds", t.seconds}});
     return {{"tracks", list},
             {"peak_rss_mb", peak_rss_mb},

@@ -12,6 +12,7 @@ namespace routepref::pipeline {
 struct TrackAccuracy {
     std::string track;
     std::size_t points = 0, spans = 0, breaks = 0, unmatched_points = 0, outliers = 0;
+    std::size_t outside_points = 0;  // beyond the map's area
     double route_m = 0, matched_m = 0;  // ground-truth route length, and on matched edges
     double seconds = 0;                 // matching alone
     double accuracy() const { return route_m > 0 ? matched_m / route_m : 1.0; }

@@ -70,6 +70,7 @@ json MatchReport::to_json() const {
             {"points", points},
             {"matched_points", matched_points},
             {"unmatched_points", unmatched_points},
+            {"outside_points", outside_points},
             {"breaks", breaks},
             {"outliers", outliers},
             {"single_edge_spans", single_edge_spans},
@@ -89,6 +90,7 @@ std::string matcher_parameters(const matching::MatchOptions& m,
                 {"max_candidates", m.max_candidates},
                 {"route_factor", m.route_factor},
                 {"route_slack_m", m.route_slack_m},
+                {"max_route_speed_mps", m.max_route_speed_mps},
                 {"uturn_penalty_m", m.uturn_penalty_m},
                 {"min_move_m", m.min_move_m},
                 {"max_loop_m", m.max_loop_m},
@@ -119,7 +121,7 @@ store::MatchRow match_trace(const graph::RoadGraph& g, const matching::MapMatche
     store::MatchRow row;
     row.trace_id = trace.id;
     const std::string source = trace_source(trace);
-    std::vector<std::size_t> unmatched;
+    std::vector<std::size_t> unmatched, outside;
     for (const auto& piece : importers::split_trips(gps, split)) {
         const std::span<const graph::GpsPoint> points(gps.data() + piece.first,
                                                       piece.last - piece.first + 1);
@@ -128,6 +130,7 @@ store::MatchRow match_trace(const graph::RoadGraph& g, const matching::MapMatche
         seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         report.points += points.size();
         for (auto u : result.unmatched) unmatched.push_back(piece.first + u);
+        for (auto u : result.outside) outside.push_back(piece.first + u);
         row.breaks += result.breaks, row.outliers += result.outliers;
         for (const auto& span : result.spans) {
             report.matched_points += span.points.size();
@@ -151,6 +154,10 @@ store::MatchRow match_trace(const graph::RoadGraph& g, const matching::MapMatche
         }
     }
     report.unmatched_points += unmatched.size();
+    report.outside_points += outside.size();
+    // stored: every point on no trip, beyond the map or not
+    unmatched.insert(unmatched.end(), outside.begin(), outside.end());
+    std::sort(unmatched.begin(), unmatched.end());
     row.unmatched = ranges(unmatched);
     report.trips += row.trips.size(), report.breaks += row.breaks, report.outliers += row.outliers;
     return row;

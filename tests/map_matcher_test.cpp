@@ -108,7 +108,8 @@ TEST(MapMatcher, SplitsWhereNoRouteExistsInsteadOfBridging) {
         wc[0], {(wc[0].lon + wc[1].lon) / 2, wc[0].lat}, ce[1], {ce[1].lon + 0.05, ce[1].lat}};
     const auto r = matcher.match(gps(pts));
     ASSERT_EQ(r.spans.size(), 1u);
-    EXPECT_EQ(r.unmatched, std::vector<std::size_t>{3});  // no candidate within the radius
+    EXPECT_TRUE(r.unmatched.empty());
+    EXPECT_EQ(r.outside, std::vector<std::size_t>{3});  // 4 km beyond the map's last road
     EXPECT_EQ(r.spans[0].edges, (std::vector<EdgeIndex>{*g.find_edge("WC"), *g.find_edge("CE")}));
     // EC -> ... -> CN: no movement from EC leads to CN (only to CW), so the trace splits
     const auto ec = g.shape_lonlat(*g.find_edge("EC"));
@@ -192,6 +193,108 @@ graph::EdgeIndex straight_road(graph::RoadGraphBuilder& b, const std::string& id
     e.shape_xy = {from, to};
     e.shape_lonlat = {{from.x * kDegPerM, from.y * kDegPerM}, {to.x * kDegPerM, to.y * kDegPerM}};
     return b.add_edge(e);
+}
+
+// Hand-computed: a hairpin. "out" runs east 600 m, "across" 100 m north, "back" 600 m west; the
+// fixes lie at x = 300 on out and on back, 98 m apart, so the route between their candidates
+// is 300 + 100 + 300 = 700 m, beyond the first bound (2 * 98 + 200 = 396 m). 20 s apart, the
+// wide bound is 40 m/s * 20 s + 2 * 50 m = 900 m and the hairpin is matched; 10 s apart it is
+// 500 m, and without times there is only the first bound: the trace breaks.
+TEST(MapMatcher, SparseFixesFindADetourThatFitsTheTimeBetweenThem) {
+    constexpr double kDegPerM = 1 / 111194.93;
+    graph::RoadGraphBuilder b;
+    const auto out = straight_road(b, "out", {0, 0}, {600, 0}, "a", "b");
+    const auto across = straight_road(b, "across", {600, 0}, {600, 100}, "b", "c");
+    const auto back = straight_road(b, "back", {600, 100}, {0, 100}, "c", "d");
+    b.add_transition(out, across, graph::TurnClass::left);
+    b.add_transition(across, back, graph::TurnClass::left);
+    const auto g = std::move(b).build();
+    const MapMatcher matcher(g);
+    const std::vector<graph::LonLat> fixes = {{300 * kDegPerM, 1 * kDegPerM},
+                                              {300 * kDegPerM, 99 * kDegPerM}};
+    const auto slow = matcher.match(gps(fixes, {0, 20}));
+    EXPECT_EQ(slow.breaks, 0u);
+    ASSERT_EQ(slow.spans.size(), 1u);
+    EXPECT_EQ(slow.spans[0].edges, (std::vector<EdgeIndex>{out, across, back}));
+    const auto fast = matcher.match(gps(fixes, {0, 10}));
+    EXPECT_EQ(fast.breaks, 1u);
+    EXPECT_EQ(fast.spans.size(), 2u);
+    EXPECT_EQ(matcher.match(gps(fixes)).breaks, 1u);
+}
+
+// Road a runs east along y = 0 (a1 to x = 500, then a2), road c west along y = 60, unconnected.
+// The middle of three fixes 15 s apart lies 2 m from c and 58 m from a (beyond the 50 m radius):
+// no route reaches it from the first, but the third is reached from the first (on a1, 300 m
+// on). The middle fix is dropped as an outlier and the span goes on; with no fix allowed to be
+// dropped the trace breaks twice.
+TEST(MapMatcher, AFixNoRouteReachesIsDroppedWhenItsNeighboursConnect) {
+    constexpr double kDegPerM = 1 / 111194.93;
+    graph::RoadGraphBuilder b;
+    const auto a1 = straight_road(b, "a1", {0, 0}, {500, 0}, "a", "m");
+    const auto a2 = straight_road(b, "a2", {500, 0}, {1000, 0}, "m", "z");
+    straight_road(b, "c", {1000, 60}, {0, 60});
+    b.add_transition(a1, a2, graph::TurnClass::straight);
+    const auto g = std::move(b).build();
+    const std::vector<graph::LonLat> fixes = {{100 * kDegPerM, 1 * kDegPerM},
+                                              {250 * kDegPerM, 58 * kDegPerM},
+                                              {600 * kDegPerM, 1 * kDegPerM}};
+    const auto r = MapMatcher(g).match(gps(fixes, {0, 15, 30}));
+    EXPECT_EQ(r.breaks, 0u);
+    EXPECT_EQ(r.outliers, 1u);
+    EXPECT_EQ(r.unmatched, std::vector<std::size_t>{1});
+    ASSERT_EQ(r.spans.size(), 1u);
+    EXPECT_EQ(r.spans[0].edges, (std::vector<EdgeIndex>{a1, a2}));
+    MatchOptions strict;
+    strict.max_outliers = 0;
+    const auto s = MapMatcher(g, strict).match(gps(fixes, {0, 15, 30}));
+    EXPECT_EQ(s.breaks, 2u);
+    EXPECT_EQ(s.spans.size(), 3u);
+}
+
+// One road east along y = 0 for 3 km. A fix 80 m off it is inside the map but near no road:
+// skipped, the span goes on. A fix 2 km off it is beyond the map: the trip is clipped there and
+// a new span starts where it comes back, with no break counted.
+TEST(MapMatcher, FixesNearNoRoadAreSkippedAndFixesBeyondTheMapClipTheTrip) {
+    constexpr double kDegPerM = 1 / 111194.93;
+    graph::RoadGraphBuilder b;
+    const auto a = straight_road(b, "a", {0, 0}, {3000, 0});
+    const auto g = std::move(b).build();
+    const MapMatcher matcher(g);
+    auto at = [&](double x, double y) { return graph::LonLat{x * kDegPerM, y * kDegPerM}; };
+    const auto r = matcher.match(
+        gps({at(100, 2), at(400, 80), at(700, 2), at(1500, 2000), at(2300, 2), at(2600, 2)},
+            {0, 15, 30, 130, 230, 245}));  // plausible speeds
+    EXPECT_EQ(r.breaks, 0u);
+    EXPECT_EQ(r.unmatched, std::vector<std::size_t>{1});
+    EXPECT_EQ(r.outside, std::vector<std::size_t>{3});
+    ASSERT_EQ(r.spans.size(), 2u);
+    EXPECT_EQ(r.spans[0].first_point, 0u);
+    EXPECT_EQ(r.spans[0].last_point, 2u);
+    EXPECT_EQ(r.spans[1].first_point, 4u);
+    EXPECT_EQ(r.spans[0].edges, std::vector<EdgeIndex>{a});
+}
+
+// The network's area: a square ring road 2 km on a side encloses its middle, 1 km from every
+// road; a point 100 m beyond the ring is inside (within one 200 m cell of a road), one 1 km
+// beyond it is not.
+TEST(CandidateIndex, TheAreaIsTheRoadsNeighbourhoodAndWhatTheyEnclose) {
+    constexpr double kDegPerM = 1 / 111194.93;
+    graph::RoadGraphBuilder b;
+    straight_road(b, "s", {0, 0}, {2000, 0}, "sw", "se");
+    straight_road(b, "e", {2000, 0}, {2000, 2000}, "se", "ne");
+    straight_road(b, "n", {2000, 2000}, {0, 2000}, "ne", "nw");
+    straight_road(b, "w", {0, 2000}, {0, 0}, "nw", "sw");
+    const auto g = std::move(b).build();
+    const CandidateIndex index(g);
+    auto inside = [&](double x, double y) {
+        return index.inside_area(index.to_local({x * kDegPerM, y * kDegPerM}));
+    };
+    EXPECT_TRUE(inside(1000, 1000));
+    EXPECT_TRUE(inside(1000, 2100));
+    EXPECT_TRUE(inside(-100, 500));
+    EXPECT_FALSE(inside(1000, 3000));
+    EXPECT_FALSE(inside(-1000, 1000));
+    EXPECT_FALSE(inside(5000, 5000));
 }
 
 // Hand-computed: road a along y = 0 and road b along y = 6 + x / 10, not connected. Two fixes
@@ -371,8 +474,9 @@ TEST(MapMatcher, AStoppedCarsScatteredFixesBuyNoLapsOfAMiniRoundabout) {
 // The Kubicka tracks (1 Hz, each on its own map) against their true routes, as recorded and
 // thinned to one fix every 15 s and every 30 s (a fix kept once 15 / 30 s have passed since the
 // last kept): the share of the true route's length matched (recall) and of the matched length
-// on the true route (precision). Measured: 0.992 / 0.985 at 1 s, 0.992 / 0.989 at 15 s,
-// 0.989 / 0.989 at 30 s.
+// on the true route (precision). Measured: 0.994 / 0.981 at 1 s, 0.996 / 0.986 at 15 s,
+// 0.993 / 0.985 at 30 s (before the sparse-rate matching: 0.992 / 0.985, 0.992 / 0.989,
+// 0.989 / 0.989).
 class KubickaThinned : public ::testing::TestWithParam<std::tuple<double, double>> {};
 
 TEST_P(KubickaThinned, RecoversTheTrueRoutes) {

@@ -66,6 +66,9 @@ void add_match_commands(CLI::App& app, Runner& run) {
     c->add_option("--beta", m.beta_m, "route vs straight-line tolerance (m)")
         ->capture_default_str();
     c->add_option("--radius", m.radius_m, "candidate radius (m)")->capture_default_str();
+    c->add_option("--max-route-speed", m.max_route_speed_mps,
+                  "no route between two fixes may need more than this speed (m/s)")
+        ->capture_default_str();
     c->add_option("--min-move", m.min_move_m,
                   "skip points closer than this to the last used one (m)")
         ->capture_default_str();
