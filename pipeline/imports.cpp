@@ -47,7 +47,7 @@ TripImportReport import_trip_files(store::Database& db, const Network& net,
             store::TripRow r;
             r.edges = edge_ids(g, trips[i].edges);
             r.source = source;
-            r.split = store::split_for(source + "#" + std::to_string(i));
+            r.split = hash_split(source, i, false);
             rows.push_back(std::move(r));
         }
         std::cerr << file << ": " << trips.size() << " trips\n";

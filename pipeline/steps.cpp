@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <iostream>
+#include <map>
+#include <stdexcept>
 
 #include "maxent/move_cost.hpp"
 #include "maxent/sampler.hpp"
@@ -54,13 +57,73 @@ SampleReport sample_into(store::Database& db, const Network& net, const Profile&
         store::TripRow r;
         r.edges = edge_ids(g, trips[i].edges);
         r.source = report.source;
-        r.split = store::split_for(report.source + "#" + std::to_string(i));
+        r.split = hash_split(report.source, i, false);
         edges += static_cast<double>(r.edges.size());
         rows.push_back(std::move(r));
     }
     db.add_trips(network_id(db, net), rows);
     report.added = rows.size();
     report.mean_edges = edges / std::max<double>(1, static_cast<double>(rows.size()));
+    return report;
+}
+
+json SplitReport::to_json() const {
+    json j = {{"by", by}, {"train", train}, {"validation", validation}, {"test", test}};
+    if (validation_from) j["validation_from"] = *validation_from;
+    if (test_from) j["test_from"] = *test_from;
+    return j;
+}
+
+SplitReport assign_splits(store::Database& db, const Network& net, const SplitSettings& s) {
+    const auto trips = db.trips(net.fingerprint);
+    SplitReport report;
+    report.by = s.by;
+    std::vector<std::pair<std::int64_t, std::string>> splits;
+    if (s.by == "hash") {
+        std::map<std::string, std::size_t> seen;  // trips so far per source: the key's number
+        for (const auto& t : trips)
+            splits.emplace_back(t.id, hash_split(t.source, seen[t.source]++, t.trace_id != 0));
+    } else if (s.by == "time") {
+        if (!(s.validation >= 0 && s.test >= 0 && s.validation + s.test < 1))
+            throw std::invalid_argument("split shares validation " + std::to_string(s.validation) +
+                                        " and test " + std::to_string(s.test) +
+                                        " leave no trips to train on");
+        std::vector<std::pair<double, std::int64_t>> by_start;  // (start time, id)
+        std::size_t untimed = 0;
+        std::string untimed_source;
+        for (const auto& t : trips) {
+            if (t.times.empty()) {
+                if (untimed++ == 0) untimed_source = t.source;
+                continue;
+            }
+            by_start.emplace_back(t.times.front(), t.id);
+        }
+        if (untimed > 0)
+            throw std::invalid_argument(
+                std::to_string(untimed) + " of " + std::to_string(trips.size()) +
+                " trips have no times (one from " + untimed_source +
+                "): a split by time needs every trip's start; split --by hash instead");
+        std::sort(by_start.begin(), by_start.end());  // ties by id: insertion order
+        const auto n = by_start.size();
+        const auto n_test = static_cast<std::size_t>(std::llround(s.test * n));
+        const auto n_validation = static_cast<std::size_t>(std::llround(s.validation * n));
+        const std::size_t n_train = n - n_test - n_validation;
+        for (std::size_t k = 0; k < n; ++k) {
+            const char* split = k < n_train ? "train" : k < n - n_test ? "validation" : "test";
+            splits.emplace_back(by_start[k].second, split);
+        }
+        if (n_validation > 0) report.validation_from = by_start[n_train].first;
+        if (n_test > 0) report.test_from = by_start[n - n_test].first;
+    } else {
+        throw std::invalid_argument("split by '" + s.by + "': expected time or hash");
+    }
+    for (const auto& [id, split] : splits)
+        ++(split == "train"        ? report.train
+           : split == "validation" ? report.validation
+                                   : report.test);
+    db.set_splits(splits);
+    std::cerr << "trips split by " << s.by << ": " << report.train << " train, "
+              << report.validation << " validation, " << report.test << " test\n";
     return report;
 }
 
@@ -145,7 +208,7 @@ store::MatchRow match_trace(const graph::RoadGraph& g, const matching::MapMatche
                 trip.exit_times.push_back(te.exit);
             }
             trip.source = source;
-            trip.split = store::split_for(source);  // all trips of a trace share a split
+            trip.split = hash_split(source, 0, true);
             trip.first_point = piece.first + span.first_point;
             trip.last_point = piece.first + span.last_point;
             trip.confidence = span.confidence;

@@ -43,6 +43,26 @@ MatchReport match_stored_traces(store::Database& db, const Network& net,
                                 const matching::MatchOptions& matcher,
                                 const importers::SplitOptions& split);
 
+// Which trips train, choose λ (validation) and test. By hash: the split each trip was stored
+// with (80 / 10 / 10 % by its key, pipeline::hash_split), the same whatever else is stored. By
+// time: the earliest trips train, the next ones validate and the latest test, as a model
+// deployed today is judged on trips it could not have seen; every trip needs a start time.
+struct SplitSettings {
+    std::string by = "time";              // time | hash
+    double validation = 0.1, test = 0.1;  // shares of the trips (by time)
+};
+struct SplitReport {
+    std::string by;
+    std::size_t train = 0, validation = 0, test = 0;
+    // by time: the start time (s) of the first validation and the first test trip
+    std::optional<double> validation_from, test_from;
+    nlohmann::json to_json() const;
+};
+// Moves the network's trips to their splits in one transaction. Throws std::invalid_argument
+// for --by time when a trip has no times (naming how many and one source), or for shares
+// outside [0, 1) that leave no train trip.
+SplitReport assign_splits(store::Database& db, const Network& net, const SplitSettings& s);
+
 struct TrainSettings {
     std::string model;                  // the name it is stored under
     std::vector<std::string> features;  // empty: kDefaultFeatures

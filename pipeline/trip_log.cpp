@@ -60,4 +60,8 @@ std::string trace_source(const store::TraceRow& trace) {
     return "trace:" + trace.file + "#" + trace.name;
 }
 
+std::string hash_split(const std::string& source, std::size_t index_in_source, bool from_trace) {
+    return store::split_for(from_trace ? source : source + "#" + std::to_string(index_in_source));
+}
+
 }  // namespace routepref::pipeline

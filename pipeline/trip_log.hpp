@@ -37,4 +37,9 @@ predict::DestinationPrior prior_from_log(const store::Database& db, const Networ
 // The source of the trips matched from a trace, and with it their split.
 std::string trace_source(const store::TraceRow& trace);
 
+// A trip's hash split (store::split_for of its key), as given when it is stored: the key is
+// its source and its number within that source, or for trips matched from a stored trace the
+// source alone, so that all of one trace's trips fall in one split.
+std::string hash_split(const std::string& source, std::size_t index_in_source, bool from_trace);
+
 }  // namespace routepref::pipeline

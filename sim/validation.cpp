@@ -96,7 +96,8 @@ std::vector<maxent::Trip> true_test_routes(const store::Database& db, const pipe
             true_length += len;
             if (std::find(got.begin(), got.end(), t.truth_edges[i]) != got.end()) covered += len;
         }
-        if (store::split_for(pipeline::trace_source(t)) == "test") test.push_back({truth});
+        if (pipeline::hash_split(pipeline::trace_source(t), 0, true) == "test")
+            test.push_back({truth});
     }
     covered_share = true_length > 0 ? covered / true_length : 0.0;
     return test;

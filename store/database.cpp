@@ -268,6 +268,22 @@ std::size_t Database::add_trips(std::int64_t network_id, const std::vector<TripR
     return trips.size();
 }
 
+void Database::set_splits(const std::vector<std::pair<std::int64_t, std::string>>& splits) {
+    transaction([&] {
+        Statement set(m_db, "UPDATE trips SET split = ? WHERE id = ?");
+        for (const auto& [id, split] : splits) {
+            if (split != "train" && split != "validation" && split != "test")
+                throw StoreError("trip " + std::to_string(id) + ": split '" + split +
+                                 "' is none of train, validation, test");
+            set.bind(1, split).bind(2, id);
+            set.step();
+            if (sqlite3_changes(m_db) != 1)
+                throw StoreError("trip " + std::to_string(id) + " is not stored");
+            set.reset();
+        }
+    });
+}
+
 std::vector<TripRow> Database::trips(const std::string& fingerprint,
                                      const std::string& split) const {
     Statement q(m_db,

@@ -100,6 +100,9 @@ class Database {
                          std::size_t transitions);
     // Adds trips of a network in one transaction; returns how many were added.
     std::size_t add_trips(std::int64_t network_id, const std::vector<TripRow>& trips);
+    // Moves each trip (by id) to its split, in one transaction; an unknown trip or split name
+    // changes nothing.
+    void set_splits(const std::vector<std::pair<std::int64_t, std::string>>& splits);
     // Trips of the network with this fingerprint, in insertion order; split "" means all.
     std::vector<TripRow> trips(const std::string& fingerprint, const std::string& split = "") const;
     // Whether any trip with this source is stored (imports are idempotent by source).

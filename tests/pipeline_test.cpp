@@ -97,6 +97,61 @@ TEST(TripLog, PriorCountsTheTrainSplitsDestinationsOnly) {
     EXPECT_NEAR(p("j0_0-j0_1"), 0.5 / (3 + 0.5 * n), 1e-15);  // the test trip does not count
 }
 
+// Ten trips stored with their hash splits and start times out of order. By time, with shares
+// 0.2 and 0.3, the three latest test and the two before them validate; by hash, each trip goes
+// back to store::split_for of "SOURCE#N", N its number within its source.
+TEST(Splits, ByTimeTrainsOnThePastAndByHashRestoresTheStoredSplits) {
+    const auto net = grid_network(3, 3, 1);
+    store::Database db(fresh_db("splits"));
+    const auto id =
+        db.network(net.path, net.fingerprint, net.graph.num_edges(), net.graph.num_transitions());
+    const double starts[] = {50, 10, 90, 30, 70, 20, 100, 60, 40, 80};
+    std::vector<store::TripRow> rows;
+    for (std::size_t i = 0; i < 10; ++i) {
+        store::TripRow r;
+        r.edges = {"j0_0-j0_1", "j0_1-j1_1"};
+        r.times = {starts[i], starts[i] + 5};
+        r.source = i < 6 ? "file:a" : "file:b";
+        r.split = "train";
+        rows.push_back(r);
+    }
+    db.add_trips(id, rows);
+    auto starts_of = [&](const std::string& split) {
+        std::vector<double> out;
+        for (const auto& t : db.trips(net.fingerprint, split)) out.push_back(t.times.front());
+        std::sort(out.begin(), out.end());
+        return out;
+    };
+    const auto by_time = assign_splits(db, net, {"time", 0.2, 0.3});
+    EXPECT_EQ(starts_of("test"), (std::vector<double>{80, 90, 100}));
+    EXPECT_EQ(starts_of("validation"), (std::vector<double>{60, 70}));
+    EXPECT_EQ(starts_of("train"), (std::vector<double>{10, 20, 30, 40, 50}));
+    EXPECT_EQ(by_time.test_from, 80.0);
+    EXPECT_EQ(by_time.validation_from, 60.0);
+    EXPECT_EQ(by_time.train, 5u);
+
+    const auto by_hash = assign_splits(db, net, {"hash", 0, 0});
+    const auto all = db.trips(net.fingerprint);
+    ASSERT_EQ(all.size(), 10u);
+    std::size_t train = 0;
+    for (std::size_t i = 0; i < 10; ++i) {
+        const auto key = i < 6 ? "file:a#" + std::to_string(i) : "file:b#" + std::to_string(i - 6);
+        EXPECT_EQ(all[i].split, store::split_for(key)) << key;
+        train += all[i].split == "train";
+    }
+    EXPECT_EQ(by_hash.train, train);
+    EXPECT_THROW(assign_splits(db, net, {"time", 0.6, 0.5}), std::invalid_argument);  // no train
+
+    // a trip without times: refused, and nothing moves
+    store::TripRow untimed;
+    untimed.edges = {"j0_0-j0_1"};
+    untimed.source = "sample:x";
+    db.add_trips(id, {untimed});
+    EXPECT_THROW(assign_splits(db, net, {"time", 0.1, 0.1}), std::invalid_argument);
+    for (std::size_t i = 0; i < 10; ++i)
+        EXPECT_EQ(db.trips(net.fingerprint).at(i).split, all[i].split);
+}
+
 TEST(Imports, ABadTripFileImportsNothingAndTheSameFileTwiceAddsNothing) {
     const auto net = grid_network(3, 3, 1);
     const auto path = fresh_db("trip_files");

@@ -1,5 +1,5 @@
-// routepref trips import / export, traces import, sample: filling the trip log and reading it
-// back.
+// routepref trips import / export / split, traces import, sample: filling the trip log,
+// choosing its splits and reading it back.
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -41,6 +41,19 @@ struct TracesImportArgs {
 int traces_import(const TracesImportArgs& o) {
     store::Database db(o.db);
     std::cout << pipeline::import_trace_files(db, o.files, o.settings).to_json().dump(2) << "\n";
+    return 0;
+}
+
+struct TripsSplitArgs {
+    NetworkArgs network;
+    std::string db = "routepref.db";
+    pipeline::SplitSettings settings;
+};
+
+int trips_split(const TripsSplitArgs& o) {
+    const auto net = pipeline::load_network(o.network.net, o.network.vclass);
+    store::Database db(o.db);
+    std::cout << pipeline::assign_splits(db, net, o.settings).to_json().dump() << "\n";
     return 0;
 }
 
@@ -165,6 +178,19 @@ void add_trip_commands(CLI::App& app, Runner& run) {
     tex->add_option("--out", te->out, "output file (default stdout)");
     add_db_option(tex, te->db);
     on_parsed(tex, run, te, trips_export);
+
+    auto sp = std::make_shared<TripsSplitArgs>();
+    auto* spl = trips->add_subcommand(
+        "split", "Reassign train / validation / test: by start time (earliest train) or by hash");
+    add_network_options(spl, sp->network, true, "network the trips run on");
+    spl->add_option("--by", sp->settings.by, "time: train on the past, test on the future")
+        ->check(CLI::IsMember({"time", "hash"}))
+        ->capture_default_str();
+    spl->add_option("--validation", sp->settings.validation, "share of trips (by time)")
+        ->capture_default_str();
+    spl->add_option("--test", sp->settings.test, "share of trips (by time)")->capture_default_str();
+    add_db_option(spl, sp->db);
+    on_parsed(spl, run, sp, trips_split);
 
     add_traces_import(app, run);
 
