@@ -19,7 +19,7 @@ EvaluationReport evaluate_model(const OpenModel& m, const std::string& split) {
                                       Eigen::VectorXd::Ones(1));
     const predict::RouteModel shortest(g, graph::compute_features(g, {"length"}),
                                        Eigen::VectorXd::Ones(1));
-    EvaluationReport r{m.row.name, split, test.size(), {}, {}};
+    EvaluationReport r{m.row.name, split, test.size(), {}, {}, {}};
     r.routes = {
         predict::evaluate_routes(g, "model", predict::most_likely_routes(m.routes), test,
                                  &m.routes),
@@ -30,6 +30,7 @@ EvaluationReport evaluate_model(const OpenModel& m, const std::string& split) {
     predict::DestinationPredictor predictor(g, m.routes.path_sums(), prior);
     r.destinations =
         predict::evaluate_destinations(g, predictor, prior, test, {0.2, 0.4, 0.6, 0.8});
+    r.next_edges = predict::evaluate_next_edges(g, m.routes, fastest, test);
     return r;
 }
 
@@ -38,22 +39,11 @@ json EvaluationReport::to_json() const {
                 {"trips", split},
                 {"n", trips},
                 {"routes", json::array()},
-                {"destinations", json::array()}};
-    for (const auto& r : routes)
-        out["routes"].push_back(
-            {{"method", r.method},
-             {"distance_match", r.distance_match},
-             {"share_90", r.share_90},
-             {"exact", r.exact},
-             {"nll_per_trip", r.nll_per_trip ? json(*r.nll_per_trip) : json(nullptr)},
-             {"trips", r.trips}});
-    for (const auto& d : destinations)
-        out["destinations"].push_back({{"method", d.method},
-                                       {"fraction", d.fraction},
-                                       {"top1", d.top1},
-                                       {"top5", d.top5},
-                                       {"mean_error_m", d.mean_error_m},
-                                       {"trips", d.trips}});
+                {"destinations", json::array()},
+                {"next_edges", json::array()}};
+    for (const auto& r : routes) out["routes"].push_back(predict::to_json(r));
+    for (const auto& d : destinations) out["destinations"].push_back(predict::to_json(d));
+    for (const auto& n : next_edges) out["next_edges"].push_back(predict::to_json(n));
     return out;
 }
 

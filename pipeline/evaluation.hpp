@@ -1,7 +1,8 @@
 #pragma once
 // A stored model evaluated on one split of its network's trips: its most likely routes against
-// the shortest-time and shortest-distance routes, and its destination posterior against the
-// prior alone (predict/evaluation.hpp defines the metrics).
+// the shortest-time and shortest-distance routes, its destination posterior against the prior
+// alone and against "the trip ends where it is now", and its next edge at each junction of the
+// true routes against the fastest continuation (predict/evaluation.hpp defines the metrics).
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@ struct EvaluationReport {
     std::size_t trips = 0;
     std::vector<predict::RouteMetrics> routes;  // model, shortest_time, shortest_distance
     std::vector<predict::DestinationMetrics> destinations;  // after 20, 40, 60, 80 %
+    std::vector<predict::NextEdgeMetrics> next_edges;       // model, fastest
     nlohmann::json to_json() const;
 };
 // Throws when the split holds no trips of the model's network.

@@ -74,31 +74,88 @@ std::vector<DestinationMetrics> evaluate_destinations(const graph::RoadGraph& g,
     const auto prior_top = DestinationPredictor::top_k(prior_p, 5);
     const auto prior_centroid = predictor.centroid_xy(prior_p);
     for (double f : fractions) {
-        DestinationMetrics model{"model", f}, base{"prior", f};
+        DestinationMetrics model{"model", f, 0.0, 0.0}, base{"prior", f, 0.0, 0.0};
+        DestinationMetrics here{"here", f, std::nullopt, std::nullopt};
         for (const auto& trip : test) {
             if (trip.edges.size() < 2) continue;
             const EdgeIndex truth = trip.edges.back();
             const auto truth_xy = predictor.midpoint_xy(truth);
-            const auto p = predictor.posterior(observed_prefix(g, trip, f));
+            const auto prefix = observed_prefix(g, trip, f);
+            const auto p = predictor.posterior(prefix);
             const auto top = DestinationPredictor::top_k(p, 5);
-            auto score = [&](DestinationMetrics& m, const auto& ranked, graph::XY centroid) {
-                m.top1 += !ranked.empty() && ranked[0].first == truth;
-                for (const auto& [e, prob] : ranked) m.top5 += e == truth;
-                m.mean_error_m += std::hypot(centroid.x - truth_xy.x, centroid.y - truth_xy.y);
+            auto error = [&](DestinationMetrics& m, graph::XY at) {
+                m.mean_error_m += std::hypot(at.x - truth_xy.x, at.y - truth_xy.y);
                 ++m.trips;
+            };
+            auto score = [&](DestinationMetrics& m, const auto& ranked, graph::XY centroid) {
+                *m.top1 += !ranked.empty() && ranked[0].first == truth;
+                for (const auto& [e, prob] : ranked) *m.top5 += e == truth;
+                error(m, centroid);
             };
             score(model, top, predictor.centroid_xy(p));
             score(base, prior_top, prior_centroid);
+            error(here, predictor.midpoint_xy(prefix.back()));
         }
-        for (auto* m : {&model, &base})
+        for (auto* m : {&model, &base, &here})
             if (m->trips) {
                 const double n = static_cast<double>(m->trips);
-                m->top1 /= n, m->top5 /= n, m->mean_error_m /= n;
+                if (m->top1) *m->top1 /= n, *m->top5 /= n;
+                m->mean_error_m /= n;
             }
         out.push_back(model);
         out.push_back(base);
+        out.push_back(here);
     }
     return out;
+}
+
+std::vector<NextEdgeMetrics> evaluate_next_edges(const graph::RoadGraph& g, const RouteModel& model,
+                                                 const RouteModel& fastest,
+                                                 const std::vector<maxent::Trip>& test) {
+    NextEdgeMetrics learned{"model"}, quickest{"fastest"};
+    const auto first_out = g.first_out();
+    for (const auto& trip : test) {
+        const auto& route = trip.edges;
+        if (route.size() < 2) continue;
+        const auto next = model.most_probable_next_edges(route);
+        bool any = false;
+        for (std::size_t i = 0; i + 1 < route.size(); ++i) {
+            const auto at = route[i].value();
+            if (first_out[at + 1] - first_out[at] < 2) continue;  // no choice here
+            any = true;
+            ++learned.choices, ++quickest.choices;
+            learned.accuracy += next[i] == route[i + 1];
+            const auto path = fastest.most_likely(route[i], route.back());
+            quickest.accuracy += path && path->edges.size() > 1 && path->edges[1] == route[i + 1];
+        }
+        learned.trips += any, quickest.trips += any;
+    }
+    for (auto* m : {&learned, &quickest})
+        if (m->choices) m->accuracy /= static_cast<double>(m->choices);
+    return {learned, quickest};
+}
+
+nlohmann::json to_json(const RouteMetrics& m) {
+    return {{"method", m.method},
+            {"distance_match", m.distance_match},
+            {"share_90", m.share_90},
+            {"exact", m.exact},
+            {"nll_per_trip", m.nll_per_trip ? nlohmann::json(*m.nll_per_trip) : nullptr},
+            {"trips", m.trips}};
+}
+
+nlohmann::json to_json(const DestinationMetrics& m) {
+    return {{"method", m.method},
+            {"fraction", m.fraction},
+            {"top1", m.top1 ? nlohmann::json(*m.top1) : nullptr},
+            {"top5", m.top5 ? nlohmann::json(*m.top5) : nullptr},
+            {"mean_error_m", m.mean_error_m},
+            {"trips", m.trips}};
+}
+
+nlohmann::json to_json(const NextEdgeMetrics& m) {
+    return {
+        {"method", m.method}, {"accuracy", m.accuracy}, {"choices", m.choices}, {"trips", m.trips}};
 }
 
 }  // namespace routepref::predict

@@ -8,8 +8,15 @@
 //   nll_per_trip    mean -log P(true route | o, d), for models only
 // Destinations, after each observed fraction of a trip's length (the prefix always stops
 // before the last edge): top-1 and top-5 hit rates and the mean distance in metres between
-// the centroid of the predicted mass and the true destination's midpoint.
+// the centroid of the predicted mass and the true destination's midpoint; for the baseline
+// "here" (the trip ends where it is now: the midpoint of the last observed edge), the
+// distance alone.
+// Next edges, at each edge of a true route with more than one way on (a choice): the share of
+// choices where a method's next edge is the one taken. "model": the most probable next edge
+// heading for the trip's destination; "fastest": the next edge of the fastest route from there
+// to the destination.
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,10 +39,15 @@ struct RouteMetrics {
 struct DestinationMetrics {
     std::string method;
     double fraction = 0;
-    double top1 = 0;
-    double top5 = 0;
+    std::optional<double> top1, top5;  // none for "here", which ranks no edges
     double mean_error_m = 0;
     std::size_t trips = 0;
+};
+
+struct NextEdgeMetrics {
+    std::string method;
+    double accuracy = 0;
+    std::size_t choices = 0, trips = 0;
 };
 
 using RoutePredictor =
@@ -56,11 +68,21 @@ RouteMetrics evaluate_routes(const graph::RoadGraph& g, const std::string& metho
 std::vector<graph::EdgeIndex> observed_prefix(const graph::RoadGraph& g, const maxent::Trip& trip,
                                               double fraction);
 
-// method "model" uses the predictor's posterior, "prior" the prior alone.
+// Per fraction, in this order: "model" (the predictor's posterior), "prior" (the prior alone),
+// "here".
 std::vector<DestinationMetrics> evaluate_destinations(const graph::RoadGraph& g,
                                                       const DestinationPredictor& predictor,
                                                       const DestinationPrior& prior,
                                                       const std::vector<maxent::Trip>& test,
                                                       const std::vector<double>& fractions);
+
+// "model" and "fastest", in this order.
+std::vector<NextEdgeMetrics> evaluate_next_edges(const graph::RoadGraph& g, const RouteModel& model,
+                                                 const RouteModel& fastest,
+                                                 const std::vector<maxent::Trip>& test);
+
+nlohmann::json to_json(const RouteMetrics& m);
+nlohmann::json to_json(const DestinationMetrics& m);
+nlohmann::json to_json(const NextEdgeMetrics& m);
 
 }  // namespace routepref::predict

@@ -153,4 +153,25 @@ std::vector<std::pair<EdgeIndex, double>> RouteModel::next_edge_probabilities(Ed
     return out;
 }
 
+std::vector<EdgeIndex> RouteModel::most_probable_next_edges(
+    const std::vector<EdgeIndex>& route) const {
+    std::vector<EdgeIndex> out;
+    if (route.size() < 2) return out;
+    const auto z = towards(route.back());
+    const auto& m = path_sums().move_weights();
+    const auto first_out = m_graph.first_out();
+    const auto targets = m_graph.transition_targets();
+    for (std::size_t i = 0; i + 1 < route.size(); ++i) {
+        // argmax over k's moves of m(k, a) z(a): P(k -> a) without its common denominator
+        long double best = 0;
+        EdgeIndex choice(EdgeIndex::kInvalid);
+        const auto k = route[i].value();
+        for (auto t = first_out[k]; t < first_out[k + 1]; ++t)
+            if (const long double w = m[t] * z(targets[t], 0); w > best)
+                best = w, choice = EdgeIndex(targets[t]);
+        out.push_back(choice);
+    }
+    return out;
+}
+
 }  // namespace routepref::predict

@@ -53,6 +53,11 @@ class RouteModel {
     // P(next edge | at edge `at`, heading for `to`), over the transitions out of `at`.
     std::vector<std::pair<graph::EdgeIndex, double>> next_edge_probabilities(
         graph::EdgeIndex at, graph::EdgeIndex to) const;
+    // At each edge of `route` but the last, the most probable next edge heading for the
+    // route's last edge (the first of equal ones; invalid where none leads there): one solve
+    // for the whole route, where next_edge_probabilities solves once per call.
+    std::vector<graph::EdgeIndex> most_probable_next_edges(
+        const std::vector<graph::EdgeIndex>& route) const;
     // Lower bound on the cost per metre of straight-line distance (for A*).
     double cost_per_metre_bound() const { return m_cost_per_metre; }
     // The factorisation of I - M under the model's costs, made on first use (one sparse LU;

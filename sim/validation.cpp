@@ -303,20 +303,9 @@ json ValidationReport::to_json() const {
             {{"feature", features[i]}, {"true", truth[i]}, {"learned", learned[i]}});
     out["cosine"] = cosine;
     out["routes"] = json::array();
-    for (const auto& m : routes)
-        out["routes"].push_back(
-            {{"method", m.method},
-             {"distance_match", m.distance_match},
-             {"share_90", m.share_90},
-             {"exact", m.exact},
-             {"nll_per_trip", m.nll_per_trip ? json(*m.nll_per_trip) : json(nullptr)}});
+    for (const auto& m : routes) out["routes"].push_back(predict::to_json(m));
     out["destinations"] = json::array();
-    for (const auto& d : destinations)
-        out["destinations"].push_back({{"method", d.method},
-                                       {"observed", d.fraction},
-                                       {"top1", d.top1},
-                                       {"top5", d.top5},
-                                       {"mean_error_m", d.mean_error_m}});
+    for (const auto& d : destinations) out["destinations"].push_back(predict::to_json(d));
     if (!destinations_error.empty()) out["destinations_error"] = destinations_error;
     if (driven_demonstrations)
         out["driven"] = {{"demonstrations", driven_json(*driven_demonstrations)},

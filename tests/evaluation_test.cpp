@@ -55,13 +55,18 @@ TEST(Evaluation, DrtLearnedRoutesAndDestinations) {
     const auto prior = DestinationPrior::from_counts(counts);
     DestinationPredictor predictor(g, learned.path_sums(), prior);
     const auto dest = evaluate_destinations(g, predictor, prior, test, {0.2, 0.4, 0.6, 0.8});
-    for (std::size_t i = 0; i < dest.size(); i += 2) {
-        const auto &model = dest[i], &base = dest[i + 1];
-        std::cerr << "after " << model.fraction << ": top-5 model " << model.top5 << " prior "
-                  << base.top5 << "; error " << model.mean_error_m << " m vs " << base.mean_error_m
-                  << " m\n";
-        EXPECT_GT(model.top5, base.top5) << "fraction " << model.fraction;
+    ASSERT_EQ(dest.size(), 12u);  // model, prior, here per fraction
+    for (std::size_t i = 0; i < dest.size(); i += 3) {
+        const auto &model = dest[i], &base = dest[i + 1], &here = dest[i + 2];
+        ASSERT_EQ(model.method, "model");
+        ASSERT_EQ(base.method, "prior");
+        ASSERT_EQ(here.method, "here");
+        std::cerr << "after " << model.fraction << ": top-5 model " << *model.top5 << " prior "
+                  << *base.top5 << "; error " << model.mean_error_m << " m vs " << base.mean_error_m
+                  << " m, here " << here.mean_error_m << " m\n";
+        EXPECT_GT(*model.top5, *base.top5) << "fraction " << model.fraction;
         EXPECT_LT(model.mean_error_m, base.mean_error_m) << "fraction " << model.fraction;
+        EXPECT_FALSE(here.top1.has_value());
     }
 }
 

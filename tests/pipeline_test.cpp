@@ -360,7 +360,9 @@ TEST_F(Trained, OpenModelLoadsItsNetworkAndEvaluationMatchesAPlainDijkstra) {
     EXPECT_NEAR(r.routes[1].distance_match, sum / static_cast<double>(test_rows.size()), 1e-12);
     // the trips follow the profile, not the clock: the model's routes come closer
     EXPECT_GT(r.routes[0].distance_match, r.routes[1].distance_match + 0.05);
-    ASSERT_EQ(r.destinations.size(), 8u);  // model and prior after 20, 40, 60, 80 %
+    ASSERT_EQ(r.destinations.size(), 12u);  // model, prior, here after 20, 40, 60, 80 %
+    ASSERT_EQ(r.next_edges.size(), 2u);
+    EXPECT_GT(r.next_edges[0].choices, 0u);
     const auto j = r.to_json();
     EXPECT_EQ(j["n"], test_rows.size());
     EXPECT_EQ(j["routes"][0]["method"], "model");

@@ -44,9 +44,12 @@ ev = json.load(open("eval.json"))
 n_test = sqlite3.connect(sys.argv[1]).execute(
     "SELECT COUNT(*) FROM trips WHERE split = 'test' AND json_array_length(edges) > 1").fetchone()[0]
 assert ev["n"] == n_test > 50, (ev["n"], n_test)
-assert len(ev["destinations"]) == 8
+assert len(ev["destinations"]) == 12               # model, prior, here after 20/40/60/80 %
 for d in ev["destinations"]:                       # destinations for every test trip
     assert d["trips"] == n_test, d
+assert [x["method"] for x in ev["next_edges"]] == ["model", "fastest"]
+for x in ev["next_edges"]:                         # junctions of the true routes
+    assert x["choices"] > n_test and 0 <= x["accuracy"] <= 1, x
 model = next(r for r in ev["routes"] if r["method"] == "model")
 assert math.isfinite(model["nll_per_trip"]) and model["trips"] == n_test
 print("porto real trips ok:", n_test, "test trips, model distance match",

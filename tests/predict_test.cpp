@@ -7,6 +7,7 @@
 
 #include "maxent/likelihood.hpp"
 #include "predict/destination.hpp"
+#include "predict/evaluation.hpp"
 #include "predict/route_model.hpp"
 #include "tests/reference_passes.hpp"
 #include "tests/test_graphs.hpp"
@@ -78,6 +79,57 @@ TEST(RouteModel, EnumeratedPathProbabilitiesSumToOneAndTheBestIsTheMostLikely) {
         }
         EXPECT_NEAR(total, 1.0, 1e-12);
     }
+}
+
+// The most probable next edge at each edge of a route is the first move carrying the most
+// enumerated mass from there to the route's end.
+TEST(RouteModel, MostProbableNextEdgesAreTheEnumeratedHeaviestFirstMoves) {
+    Fixture fx;
+    const auto route = fx.model.most_likely(EdgeIndex(12), EdgeIndex(1))->edges;
+    ASSERT_GE(route.size(), 3u);
+    const auto next = fx.model.most_probable_next_edges(route);
+    ASSERT_EQ(next.size(), route.size() - 1);
+    for (std::size_t i = 0; i + 1 < route.size(); ++i) {
+        std::map<std::uint32_t, double> first_move;
+        for (const auto& [p, cost] : enumerate(fx.model, route[i], route.back()))
+            if (p.size() > 1) first_move[p[1].value()] += fx.model.probability(p);
+        const auto heaviest =
+            std::max_element(first_move.begin(), first_move.end(),
+                             [](const auto& a, const auto& b) { return a.second < b.second; });
+        EXPECT_EQ(next[i], EdgeIndex(heaviest->first)) << "at " << i;
+    }
+}
+
+// Next-edge accuracy on trips that are the fastest routes: the fastest continuation is right at
+// every choice (1 exactly), the choices are the route edges with two or more ways on, and the
+// model's accuracy is the share where its heaviest next move is the one taken.
+TEST(Evaluation, NextEdgesCountEveryChoiceOfTheTrueRoutes) {
+    Fixture fx;
+    const auto tt = graph::compute_features(fx.g, {"travel_time"});
+    const RouteModel fastest(fx.g, tt, Eigen::VectorXd::Ones(1));
+    std::vector<maxent::Trip> trips;
+    for (auto [o, d] : {std::pair{0u, 9u}, std::pair{3u, 13u}, std::pair{12u, 1u}})
+        trips.push_back({fastest.most_likely(EdgeIndex(o), EdgeIndex(d))->edges});
+    std::size_t choices = 0;
+    double model_right = 0;
+    for (const auto& t : trips)
+        for (std::size_t i = 0; i + 1 < t.edges.size(); ++i) {
+            const auto moves = fx.model.next_edge_probabilities(t.edges[i], t.edges.back());
+            if (moves.size() < 2) continue;
+            ++choices;
+            const auto best = std::max_element(
+                moves.begin(), moves.end(), [](auto& a, auto& b) { return a.second < b.second; });
+            model_right += best->first == t.edges[i + 1];
+        }
+    ASSERT_GT(choices, 3u);
+    const auto m = evaluate_next_edges(fx.g, fx.model, fastest, trips);
+    ASSERT_EQ(m.size(), 2u);
+    EXPECT_EQ(m[0].method, "model");
+    EXPECT_EQ(m[1].method, "fastest");
+    EXPECT_EQ(m[0].choices, choices);
+    EXPECT_EQ(m[1].choices, choices);
+    EXPECT_EQ(m[1].accuracy, 1.0);
+    EXPECT_DOUBLE_EQ(m[0].accuracy, model_right / static_cast<double>(choices));
 }
 
 TEST(RouteModel, AlternativesAreDistinctAndCarryTheirProbability) {

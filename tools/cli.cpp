@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <stdexcept>
 
@@ -31,6 +32,13 @@ bool emit_json(const ReportArgs& a, const json& report) {
     if (!a.out.empty()) write_file(a.out, report.dump(2) + "\n");
     if (a.json) std::cout << report.dump(2) << "\n";
     return a.json;
+}
+
+void print_share(const std::optional<double>& share, int width) {
+    if (share)
+        std::cout << std::setw(width) << *share;
+    else
+        std::cout << std::setw(width) << "-";
 }
 
 void write_file(const std::string& path, const std::string& text) {

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,9 @@ struct ReportArgs {
 void add_report_options(CLI::App* c, ReportArgs& a);
 // Writes the JSON to a.out if given; prints it and returns true if a.json.
 bool emit_json(const ReportArgs& a, const nlohmann::json& report);
+
+// A share in a table column of this width at the stream's precision, "-" where there is none.
+void print_share(const std::optional<double>& share, int width);
 
 // Writes text to a file, throwing naming it when that fails.
 void write_file(const std::string& path, const std::string& text);

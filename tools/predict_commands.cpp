@@ -139,12 +139,20 @@ int eval(const EvalArgs& o) {
               << std::left << std::setw(10) << "observed" << std::setw(10) << "method" << std::right
               << std::setw(8) << "top-1" << std::setw(8) << "top-5" << std::setw(14) << "error (m)"
               << "\n";
-    for (const auto& d : r.destinations)
+    for (const auto& d : r.destinations) {
         std::cout << std::left << std::setw(10)
                   << (std::to_string(static_cast<int>(d.fraction * 100)) + " %") << std::setw(10)
-                  << d.method << std::right << std::setprecision(3) << std::setw(8) << d.top1
-                  << std::setw(8) << d.top5 << std::setprecision(0) << std::setw(14)
-                  << d.mean_error_m << "\n";
+                  << d.method << std::right << std::setprecision(3);
+        print_share(d.top1, 8);
+        print_share(d.top5, 8);
+        std::cout << std::setprecision(0) << std::setw(14) << d.mean_error_m << "\n";
+    }
+    std::cout << "\nnext edge at each junction of the true routes\n"
+              << std::left << std::setw(20) << "method" << std::right << std::setw(10) << "accuracy"
+              << std::setw(10) << "choices\n";
+    for (const auto& n : r.next_edges)
+        std::cout << std::left << std::setw(20) << n.method << std::right << std::setprecision(3)
+                  << std::setw(10) << n.accuracy << std::setw(9) << n.choices << "\n";
     return 0;
 }
 

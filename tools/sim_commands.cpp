@@ -55,10 +55,12 @@ void print_routes(const sim::ValidationReport& r) {
     std::cout << "\ndestinations after half of each held-out trip\n"
               << std::left << std::setw(16) << "method" << std::right << std::setw(8) << "top-1"
               << std::setw(8) << "top-5" << std::setw(12) << "error (m)\n";
-    for (const auto& d : r.destinations)
-        std::cout << std::left << std::setw(16) << d.method << std::right << std::setprecision(3)
-                  << std::setw(8) << d.top1 << std::setw(8) << d.top5 << std::setw(11)
-                  << std::setprecision(0) << d.mean_error_m << "\n";
+    for (const auto& d : r.destinations) {
+        std::cout << std::left << std::setw(16) << d.method << std::right << std::setprecision(3);
+        print_share(d.top1, 8);
+        print_share(d.top5, 8);
+        std::cout << std::setw(11) << std::setprecision(0) << d.mean_error_m << "\n";
+    }
 }
 
 struct ValidateArgs {
