@@ -196,7 +196,12 @@ store::MatchRow match_trace(const graph::RoadGraph& g, const matching::MapMatche
         for (auto u : result.outside) outside.push_back(piece.first + u);
         row.breaks += result.breaks, row.outliers += result.outliers;
         for (const auto& span : result.spans) {
-            report.matched_points += span.points.size();
+            // the fixes the span covers, those skipped as near no road or outliers aside
+            report.matched_points +=
+                span.last_point - span.first_point + 1 -
+                static_cast<std::size_t>(std::count_if(
+                    result.unmatched.begin(), result.unmatched.end(),
+                    [&](std::size_t u) { return span.first_point < u && u < span.last_point; }));
             if (span.edges.size() < 2) {  // no route choice to learn from
                 ++report.single_edge_spans;
                 continue;

@@ -30,7 +30,8 @@ SampleReport sample_into(store::Database& db, const Network& net, const Profile&
                          std::uint64_t seed, double min_distance_m);
 
 struct MatchReport {
-    std::size_t traces = 0, trips = 0, points = 0, matched_points = 0;
+    std::size_t traces = 0, trips = 0, points = 0;
+    std::size_t matched_points = 0;    // on a matched span (between its first and last fix)
     std::size_t unmatched_points = 0;  // inside the map: near no road, or outliers
     std::size_t outside_points = 0;    // beyond the network's area
     std::size_t breaks = 0, outliers = 0, single_edge_spans = 0;
