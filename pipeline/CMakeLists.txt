@@ -2,6 +2,7 @@
 # matching stored traces, training with its choice of L2, and a stored model opened on its
 # network. Below tools/ and sim/; knows the store, the importers and the learners.
 add_library(routepref_pipeline
+  answers.cpp
   evaluation.cpp
   imports.cpp
   kubicka.cpp

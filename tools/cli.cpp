@@ -69,41 +69,4 @@ Endpoint resolve_endpoint(const graph::RoadGraph& g, const std::string& text,
     throw std::runtime_error(option + " '" + text + "' is neither an edge id nor LON,LAT");
 }
 
-json route_json(const graph::RoadGraph& g, const std::vector<graph::EdgeIndex>& edges, json extra) {
-    json ids = json::array(), names = json::array();
-    double length = 0, time = 0;
-    for (auto e : edges) {
-        ids.push_back(g.edge_id(e));
-        if (!g.name(e).empty() && (names.empty() || names.back() != g.name(e)))
-            names.push_back(g.name(e));
-        length += g.length_m(e);
-        time += g.travel_time_s(e);
-    }
-    json out = std::move(extra);
-    out["edges"] = ids;
-    out["street_names"] = names;
-    out["length_m"] = length;
-    out["travel_time_s"] = time;
-    return out;
-}
-
-json route_feature(const graph::RoadGraph& g, const std::vector<graph::EdgeIndex>& edges,
-                   const json& properties) {
-    json coords = json::array();
-    for (auto e : edges) {
-        if (g.geo_referenced()) {
-            for (auto p : g.shape_lonlat(e)) coords.push_back({p.lon, p.lat});
-        } else {
-            for (auto p : g.shape_xy(e)) coords.push_back({p.x, p.y});
-        }
-    }
-    return {{"type", "Feature"},
-            {"geometry", {{"type", "LineString"}, {"coordinates", coords}}},
-            {"properties", properties}};
-}
-
-json geojson_collection(std::vector<json> features) {
-    return {{"type", "FeatureCollection"}, {"features", std::move(features)}};
-}
-
 }  // namespace routepref::tools

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "graph/road_graph.hpp"
+#include "pipeline/answers.hpp"
 
 namespace routepref::tools {
 
@@ -49,21 +50,14 @@ void print_share(const std::optional<double>& share, int width);
 // Writes text to a file, throwing naming it when that fails.
 void write_file(const std::string& path, const std::string& text);
 
-struct Endpoint {
-    graph::EdgeIndex edge;
-    double snap_m = 0;  // distance from the given point to the edge (0 for an edge id)
-};
+using pipeline::Endpoint;
 // "EDGE_ID" or "LON,LAT" (snapped to the nearest edge). Throws std::runtime_error.
 Endpoint resolve_endpoint(const graph::RoadGraph& g, const std::string& text,
                           const std::string& option);
 
-// {"edges": [...], "length_m", "travel_time_s"} plus `extra`.
-nlohmann::json route_json(const graph::RoadGraph& g, const std::vector<graph::EdgeIndex>& edges,
-                          nlohmann::json extra);
-// A GeoJSON LineString feature of the route with `properties`.
-nlohmann::json route_feature(const graph::RoadGraph& g, const std::vector<graph::EdgeIndex>& edges,
-                             const nlohmann::json& properties);
-nlohmann::json geojson_collection(std::vector<nlohmann::json> features);
+using pipeline::geojson_collection;
+using pipeline::route_feature;
+using pipeline::route_json;
 
 // The sub-command groups, one per tools/*_commands.cpp.
 void add_net_commands(CLI::App& app, Runner& run);      // net-info, route

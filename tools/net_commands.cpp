@@ -122,44 +122,18 @@ struct RouteArgs {
     int k = 1;                    // routes to return (with a model)
 };
 
-// The routes asked for: by a model's learned costs (k of them), or the fastest or shortest.
-std::vector<predict::ScoredRoute> find_routes(const predict::RouteModel& model, EdgeIndex from,
-                                              EdgeIndex to, int k, bool learned) {
-    if (learned) return model.alternatives(from, to, k);
-    std::vector<predict::ScoredRoute> routes;
-    if (auto p = model.most_likely(from, to)) routes.push_back({p->edges, p->cost, 0});
-    return routes;
-}
-
 int print_routes(const graph::RoadGraph& g, const RouteArgs& o, const predict::RouteModel& model) {
     const Endpoint from = resolve_endpoint(g, o.from, "--from");
     const Endpoint to = resolve_endpoint(g, o.to, "--to");
     const bool learned = !o.model.empty();
-    const auto routes = find_routes(model, from.edge, to.edge, o.k, learned);
-    if (routes.empty()) {
+    const auto answer = pipeline::route_answer(g, model, from, to, o.k, learned,
+                                               learned ? "model:" + o.model : o.cost);
+    if (!answer) {
         std::cerr << "routepref route: no route from '" << g.edge_id(from.edge) << "' to '"
                   << g.edge_id(to.edge) << "'\n";
         return 1;
     }
-    const std::string cost_type = learned ? "model:" + o.model : o.cost;
-    json list = json::array(), features_json = json::array();
-    for (std::size_t i = 0; i < routes.size(); ++i) {
-        json props = {{"rank", i + 1}, {"cost", routes[i].cost}, {"cost_type", cost_type}};
-        if (learned) props["probability"] = routes[i].probability;
-        const json r = route_json(g, routes[i].edges, props);
-        features_json.push_back(route_feature(g, routes[i].edges, r));
-        list.push_back(r);
-    }
-    const json collection = geojson_collection(features_json);
-    if (o.format == "geojson") {
-        std::cout << collection.dump(2) << "\n";
-        return 0;
-    }
-    const json out = {{"from", {{"edge", g.edge_id(from.edge)}, {"snap_m", from.snap_m}}},
-                      {"to", {{"edge", g.edge_id(to.edge)}, {"snap_m", to.snap_m}}},
-                      {"routes", list},
-                      {"geojson", collection}};
-    std::cout << out.dump(2) << "\n";
+    std::cout << (o.format == "geojson" ? (*answer)["geojson"] : *answer).dump(2) << "\n";
     return 0;
 }
 

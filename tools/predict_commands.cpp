@@ -1,10 +1,14 @@
 // routepref destination: where is this trip going? routepref eval: held-out route and
 // destination metrics of a model against baselines.
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "matching/map_matcher.hpp"
+#include "pipeline/answers.hpp"
 #include "pipeline/evaluation.hpp"
 #include "pipeline/model.hpp"
 #include "predict/destination.hpp"
@@ -28,7 +32,7 @@ struct DestinationArgs {
     std::string format = "json";  // json | geojson
 };
 
-// The trip so far: edge ids, or the first and last of a file of LON,LAT lines.
+// The trip so far: edge ids, or a file of LON,LAT lines matched onto the network.
 std::vector<EdgeIndex> observed_edges(const graph::RoadGraph& g, const DestinationArgs& o) {
     std::vector<EdgeIndex> edges;
     if (!o.edges.empty()) {
@@ -41,27 +45,32 @@ std::vector<EdgeIndex> observed_edges(const graph::RoadGraph& g, const Destinati
     }
     std::ifstream in(o.trace);
     if (!in) throw std::runtime_error(o.trace + ": cannot open trace");
-    std::vector<std::string> points;
+    std::vector<graph::GpsPoint> fixes;
     std::string line;
     for (std::size_t n = 1; std::getline(in, line); ++n) {
         line = line.substr(0, line.find('#'));
         if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-        if (line.find(',') == std::string::npos)
+        const auto comma = line.find(',');
+        graph::GpsPoint p{};
+        char* end = nullptr;
+        p.lon = std::strtod(line.c_str(), &end);
+        const bool lon_ok = comma != std::string::npos && end == line.c_str() + comma;
+        p.lat = lon_ok ? std::strtod(line.c_str() + comma + 1, &end) : 0;
+        if (!lon_ok || end == line.c_str() + comma + 1 ||
+            line.find_first_not_of(" \t\r", static_cast<std::size_t>(end - line.c_str())) !=
+                std::string::npos ||
+            !std::isfinite(p.lon) || !std::isfinite(p.lat))
             throw std::runtime_error(o.trace + ":" + std::to_string(n) + ": expected LON,LAT");
-        points.push_back(line);
+        fixes.push_back(p);
     }
-    if (points.empty()) throw std::runtime_error(o.trace + ": no points");
-    // Only the first and the last position enter the posterior (A and B of the formula).
-    edges.push_back(resolve_endpoint(g, points.front(), o.trace + " first point").edge);
-    if (points.size() > 1)
-        edges.push_back(resolve_endpoint(g, points.back(), o.trace + " last point").edge);
-    return edges;
-}
-
-json point_feature(double lon, double lat, json properties) {
-    return {{"type", "Feature"},
-            {"geometry", {{"type", "Point"}, {"coordinates", {lon, lat}}}},
-            {"properties", std::move(properties)}};
+    if (fixes.empty()) throw std::runtime_error(o.trace + ": no points");
+    if (!g.geo_referenced())
+        throw std::runtime_error(o.trace + ": the network is not geo-referenced; use --edges");
+    try {
+        return pipeline::observed_from_fixes(matching::MapMatcher(g), fixes);
+    } catch (const std::invalid_argument& e) {
+        throw std::runtime_error(o.trace + ": " + e.what());
+    }
 }
 
 int destination(const DestinationArgs& o) {
@@ -69,42 +78,10 @@ int destination(const DestinationArgs& o) {
         throw std::runtime_error("give the trip so far with exactly one of --edges and --trace");
     const pipeline::OpenModel m(o.db, o.model, o.net);
     const auto& g = m.network.graph;
-    predict::DestinationPredictor predictor(g, m.routes.path_sums(), m.prior());
-    const auto observed = observed_edges(g, o);
-    const auto p = predictor.posterior(observed);
-    json top = json::array(), features = json::array();
-    for (const auto& [e, prob] : predict::DestinationPredictor::top_k(p, o.k)) {
-        json item = {{"edge", g.edge_id(e)}, {"probability", prob}};
-        const auto mid = predictor.midpoint_xy(e);
-        double lon = mid.x, lat = mid.y;
-        if (g.geo_referenced()) {
-            const auto ll = g.shape_lonlat(e);
-            lon = ll[ll.size() / 2].lon, lat = ll[ll.size() / 2].lat;
-        }
-        item["lon"] = lon, item["lat"] = lat;
-        features.push_back(point_feature(
-            lon, lat, {{"kind", "edge"}, {"edge", g.edge_id(e)}, {"probability", prob}}));
-        top.push_back(item);
-    }
-    json areas = json::array();
-    const auto all_areas = predictor.areas(p, o.cell_m);
-    for (std::size_t i = 0; i < all_areas.size() && i < static_cast<std::size_t>(o.k); ++i) {
-        const auto& a = all_areas[i];
-        areas.push_back({{"lon", a.lon}, {"lat", a.lat}, {"probability", a.probability}});
-        features.push_back(point_feature(
-            a.lon, a.lat,
-            {{"kind", "area"}, {"probability", a.probability}, {"cell_m", o.cell_m}}));
-    }
-    const json collection = geojson_collection(features);
-    if (o.format == "geojson") {
-        std::cout << collection.dump(2) << "\n";
-        return 0;
-    }
-    json seen = json::array();
-    for (auto e : observed) seen.push_back(g.edge_id(e));
-    std::cout
-        << json{{"observed", seen}, {"top", top}, {"areas", areas}, {"geojson", collection}}.dump(2)
-        << "\n";
+    const predict::DestinationPredictor predictor(g, m.routes.path_sums(), m.prior());
+    const auto answer =
+        pipeline::destination_answer(g, predictor, observed_edges(g, o), o.k, o.cell_m);
+    std::cout << (o.format == "geojson" ? answer["geojson"] : answer).dump(2) << "\n";
     return 0;
 }
 
@@ -165,7 +142,8 @@ void add_predict_commands(CLI::App& app, Runner& run) {
     dst->add_option("--model", ds->model, "trained model")->required();
     dst->add_option("--edges", ds->edges, "the trip so far: comma-separated edge ids")
         ->delimiter(',');
-    dst->add_option("--trace", ds->trace, "or a file of LON,LAT lines")->check(CLI::ExistingFile);
+    dst->add_option("--trace", ds->trace, "or a file of LON,LAT lines, map-matched")
+        ->check(CLI::ExistingFile);
     dst->add_option("-k", ds->k, "destinations and areas to list")
         ->check(CLI::PositiveNumber)
         ->capture_default_str();
