@@ -44,6 +44,7 @@ add_subdirectory(maxent)
 add_subdirectory(predict)
 add_subdirectory(store)
 add_subdirectory(pipeline)
+add_subdirectory(serve)
 add_subdirectory(sim)
 add_subdirectory(tools)
 

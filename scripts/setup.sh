@@ -11,7 +11,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libpugixml-dev zlib1g-dev libproj-dev
   libosmium2-dev libprotozero-dev libexpat1-dev libbz2-dev liblz4-dev
-  libcli11-dev nlohmann-json3-dev
+  libcli11-dev nlohmann-json3-dev libcpp-httplib-dev
+  wrk                           # the server's load benchmark in bench/ only
   python3-numpy python3-scipy   # for the reference in bench/ only
 )
 missing=()

@@ -158,6 +158,11 @@ add_test(NAME cli.porto_real_trips COMMAND ${PROJECT_SOURCE_DIR}/tests/porto_rea
 set_tests_properties(cli.porto_real_trips PROPERTIES
   PASS_REGULAR_EXPRESSION "porto real trips (ok|skipped)")
 
+# the HTTP server on loopback: its answers against the command line's, hostile requests, SIGTERM
+add_test(NAME cli.serve COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/serve_check.py ${RP}
+  ${DRT} ${PROFILE} $<TARGET_FILE_DIR:routepref>/serve_check)
+set_tests_properties(cli.serve PROPERTIES PASS_REGULAR_EXPRESSION "serve ok" TIMEOUT 300)
+
 # simulate, validate, demo
 # simulate twice: the second adds nothing; validate's verdict on a small run of decisive drivers
 add_test(NAME cli.simulate_validate COMMAND sh -c

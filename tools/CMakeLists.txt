@@ -5,8 +5,9 @@ add_library(routepref_commands OBJECT
   model_commands.cpp
   net_commands.cpp
   predict_commands.cpp
+  serve_commands.cpp
   trip_commands.cpp)
-target_link_libraries(routepref_commands PUBLIC routepref::pipeline CLI11::CLI11)
+target_link_libraries(routepref_commands PUBLIC routepref::pipeline routepref::serve CLI11::CLI11)
 
 # routepref: everything that does not run SUMO; hands simulate/validate/demo to routepref-sim.
 add_executable(routepref main.cpp)

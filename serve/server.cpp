@@ -1,0 +1,370 @@
+#include "serve/server.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+
+#include "graph/features.hpp"
+#include "graph/shortest_path.hpp"
+#include "matching/map_matcher.hpp"
+#include "pipeline/answers.hpp"
+#include "pipeline/model.hpp"
+#include "predict/destination.hpp"
+
+// Last: it brings <resolv.h>, whose `_res` macro breaks Eigen headers included after it.
+#include <httplib.h>
+
+namespace routepref::serve {
+
+using graph::EdgeIndex;
+using nlohmann::json;
+
+namespace {
+
+// A request the server refuses: its HTTP status, the error code and what was wrong.
+struct Refusal {
+    int status;
+    std::string code, message;
+};
+[[noreturn]] void refuse(int status, std::string code, std::string message) {
+    throw Refusal{status, std::move(code), std::move(message)};
+}
+
+// One served model with everything its questions need, built once.
+struct Served {
+    std::unique_ptr<pipeline::OpenModel> model;
+    std::unique_ptr<predict::DestinationPredictor> destinations;
+    std::unique_ptr<matching::MapMatcher> matcher;  // null on a network without lon/lat
+};
+
+// "lon,lat;lon,lat;..." -> points; strict numbers, finite, on the globe, at most `limit`.
+std::vector<graph::GpsPoint> parse_coordinates(const std::string& text, std::size_t limit) {
+    std::vector<graph::GpsPoint> out;
+    std::size_t start = 0;
+    while (start <= text.size()) {
+        const auto end = std::min(text.find(';', start), text.size());
+        if (out.size() == limit)
+            refuse(413, "TooBig", "more than " + std::to_string(limit) + " coordinates");
+        const std::string_view pair(text.data() + start, end - start);
+        const auto comma = pair.find(',');
+        double lon = 0, lat = 0;
+        const auto a =
+            std::from_chars(pair.data(), pair.data() + std::min(comma, pair.size()), lon);
+        const auto b =
+            comma == std::string_view::npos
+                ? std::from_chars_result{pair.data(), std::errc::invalid_argument}
+                : std::from_chars(pair.data() + comma + 1, pair.data() + pair.size(), lat);
+        if (comma == std::string_view::npos || a.ec != std::errc() ||
+            a.ptr != pair.data() + comma || b.ec != std::errc() ||
+            b.ptr != pair.data() + pair.size())
+            refuse(400, "InvalidQuery",
+                   "coordinate " + std::to_string(out.size() + 1) + " '" +
+                       std::string(pair.substr(0, 64)) + "' is not LON,LAT");
+        if (!std::isfinite(lon) || !std::isfinite(lat) || std::abs(lon) > 180 || std::abs(lat) > 90)
+            refuse(400, "InvalidQuery",
+                   "coordinate " + std::to_string(out.size() + 1) +
+                       " is not a finite point on the globe");
+        out.push_back({lon, lat, 0});
+        start = end + 1;
+    }
+    return out;
+}
+
+// A whole number in [lo, hi] from a query parameter, or `fallback` when absent.
+int int_param(const httplib::Request& req, const char* name, int fallback, int lo, int hi) {
+    if (!req.has_param(name)) return fallback;
+    const auto v = req.get_param_value(name);
+    int n = 0;
+    const auto r = std::from_chars(v.data(), v.data() + v.size(), n);
+    if (r.ec != std::errc() || r.ptr != v.data() + v.size())
+        refuse(400, "InvalidOptions",
+               std::string(name) + " '" + v.substr(0, 32) + "' is not a whole number");
+    if (n < lo || n > hi)
+        refuse(400, "InvalidOptions",
+               std::string(name) + " must lie in [" + std::to_string(lo) + ", " +
+                   std::to_string(hi) + "]");
+    return n;
+}
+
+}  // namespace
+
+struct Server::State {
+    ServeSettings settings;
+    std::map<std::string, Served> models;
+    const pipeline::OpenModel* first = nullptr;  // its network hosts the baselines and /nearest
+    std::unique_ptr<predict::RouteModel> fastest, shortest;
+    httplib::Server http;
+    int port = 0;
+    std::mutex log_mutex;
+    // requests inside a handler, and when the last one began (steady clock, ns)
+    mutable std::atomic<int> in_flight{0};
+    mutable std::atomic<std::int64_t> last_start_ns{0};
+
+    const Served& served(const std::string& name) const {
+        const auto it = models.find(name);
+        if (it == models.end()) refuse(404, "NotFound", "no model '" + name + "' is served");
+        return it->second;
+    }
+    pipeline::Endpoint snap(const graph::RoadGraph& g, const graph::GpsPoint& p) const {
+        const auto s = graph::nearest_edge(g, p.position());
+        if (!s) refuse(400, "NoSegment", "the network is not geo-referenced");
+        if (s->distance_m > settings.max_snap_m)
+            refuse(400, "NoSegment",
+                   "no road within " + std::to_string(settings.max_snap_m) + " m of " +
+                       std::to_string(p.lon) + "," + std::to_string(p.lat));
+        return {s->edge, s->distance_m};
+    }
+
+    json route(const std::string& name, const std::string& coordinates,
+               const httplib::Request& req) const {
+        if (req.has_param("geometries") && req.get_param_value("geometries") != "geojson")
+            refuse(400, "InvalidOptions", "geometries: only geojson");
+        const int k = int_param(req, "alternatives", 1, 1, settings.max_alternatives);
+        const bool baseline = name == "fastest" || name == "shortest";
+        const auto& m = baseline ? *first : *served(name).model;
+        const auto pts = parse_coordinates(coordinates, settings.max_points);
+        if (pts.size() != 2) refuse(400, "InvalidQuery", "a route needs exactly two coordinates");
+        if (baseline && k != 1)
+            refuse(400, "InvalidOptions",
+                   "alternatives come from a model's route distribution, not from " + name);
+        const auto& g = m.network.graph;
+        const auto from = snap(g, pts[0]), to = snap(g, pts[1]);
+        const auto answer =
+            baseline ? pipeline::route_answer(g, name == "fastest" ? *fastest : *shortest, from, to,
+                                              1, false, name == "fastest" ? "time" : "length")
+                     : pipeline::route_answer(g, m.routes, from, to, k, true, "model:" + name);
+        if (!answer)
+            refuse(400, "NoRoute",
+                   "no route from '" + g.edge_id(from.edge) + "' to '" + g.edge_id(to.edge) + "'");
+        return *answer;
+    }
+
+    json destination(const std::string& name, const std::string& coordinates,
+                     const httplib::Request& req) const {
+        const auto& s = served(name);
+        const auto& g = s.model->network.graph;
+        const int k = int_param(req, "k", 5, 1, 100);
+        const int cell = int_param(req, "cell", 250, 10, 100000);
+        std::vector<EdgeIndex> observed;
+        if (req.has_param("edges")) {
+            if (!coordinates.empty())
+                refuse(400, "InvalidQuery",
+                       "give the trip so far as coordinates or as edges, not both");
+            const auto ids = req.get_param_value("edges");
+            std::size_t start = 0;
+            while (start <= ids.size()) {
+                const auto end = std::min(ids.find(',', start), ids.size());
+                if (observed.size() == settings.max_points)
+                    refuse(413, "TooBig",
+                           "more than " + std::to_string(settings.max_points) + " edges");
+                const auto id = ids.substr(start, end - start);
+                const auto e = g.find_edge(id);
+                if (!e) refuse(400, "InvalidQuery", "unknown edge '" + id.substr(0, 64) + "'");
+                observed.push_back(*e);
+                start = end + 1;
+            }
+        } else {
+            if (coordinates.empty())
+                refuse(400, "InvalidQuery", "the trip so far: coordinates or ?edges=");
+            if (!s.matcher)
+                refuse(400, "InvalidQuery", "the network is not geo-referenced; give ?edges=");
+            const auto fixes = parse_coordinates(coordinates, settings.max_points);
+            try {
+                observed = pipeline::observed_from_fixes(*s.matcher, fixes);
+            } catch (const std::invalid_argument& e) {
+                refuse(400, "NoSegment", e.what());
+            }
+        }
+        return pipeline::destination_answer(g, *s.destinations, observed, k, cell);
+    }
+
+    json nearest(const std::string& coordinates, const httplib::Request& req) const {
+        const auto& m =
+            req.has_param("model") ? *served(req.get_param_value("model")).model : *first;
+        const auto pts = parse_coordinates(coordinates, 1);
+        const auto& g = m.network.graph;
+        const auto at = snap(g, pts[0]);
+        const auto shape = g.shape_lonlat(at.edge);
+        return {{"waypoints",
+                 {{{"edge", g.edge_id(at.edge)},
+                   {"name", g.name(at.edge)},
+                   {"distance_m", at.snap_m},
+                   {"edge_start", {shape.front().lon, shape.front().lat}},
+                   {"edge_end", {shape.back().lon, shape.back().lat}}}}}};
+    }
+
+    json list_models() const {
+        json out = json::array();
+        for (const auto& [name, s] : models) {
+            const auto& row = s.model->row;
+            json weights = json::object();
+            for (std::size_t i = 0; i < row.features.size(); ++i)
+                weights[row.features[i]] = row.weights[i];
+            out.push_back({{"name", name},
+                           {"features", row.features},
+                           {"weights", weights},
+                           {"l2", row.l2},
+                           {"vclass", row.vclass},
+                           {"network", s.model->network.path},
+                           {"network_fingerprint", row.network_fingerprint},
+                           {"metrics", json::parse(row.metrics_json, nullptr, false)}});
+        }
+        return {{"models", out}};
+    }
+
+    // Runs one handler: its answer with "code": "Ok", or its refusal as JSON.
+    template <class F>
+    void reply(httplib::Response& res, F&& answer) const {
+        ++in_flight;
+        last_start_ns = std::chrono::steady_clock::now().time_since_epoch().count();
+        struct Done {
+            std::atomic<int>& n;
+            ~Done() { --n; }
+        } done{in_flight};
+        json body;
+        try {
+            body = answer();
+            body["code"] = "Ok";
+            res.status = 200;
+        } catch (const Refusal& r) {
+            body = {{"code", r.code}, {"message", r.message}};
+            res.status = r.status;
+        }
+        res.set_content(body.dump(), "application/json");
+    }
+};
+
+Server::Server(const ServeSettings& settings) : m_state(std::make_unique<State>()) {
+    auto& st = *m_state;
+    st.settings = settings;
+    if (settings.models.empty()) throw std::invalid_argument("serve needs at least one model");
+    for (const auto& name : settings.models) {
+        if (name == "fastest" || name == "shortest")
+            throw std::invalid_argument("'" + name + "' is a baseline's name; rename the model");
+        if (st.models.count(name)) continue;
+        std::cerr << "loading model '" << name << "' ...\n";
+        Served s;
+        s.model = std::make_unique<pipeline::OpenModel>(settings.db, name, settings.net);
+        const auto& g = s.model->network.graph;
+        // made now, not on the first request: the factorisation and the candidate index
+        s.destinations = std::make_unique<predict::DestinationPredictor>(
+            g, s.model->routes.path_sums(), s.model->prior());
+        if (g.geo_referenced()) s.matcher = std::make_unique<matching::MapMatcher>(g);
+        st.models.emplace(name, std::move(s));
+    }
+    st.first = st.models.at(settings.models.front()).model.get();
+    const auto& g = st.first->network.graph;
+    st.fastest = std::make_unique<predict::RouteModel>(
+        g, graph::compute_features(g, {"travel_time"}), Eigen::VectorXd::Ones(1));
+    st.shortest = std::make_unique<predict::RouteModel>(g, graph::compute_features(g, {"length"}),
+                                                        Eigen::VectorXd::Ones(1));
+
+    auto& http = st.http;
+    const int threads =
+        settings.threads > 0
+            ? settings.threads
+            : std::max(8, 2 * static_cast<int>(std::thread::hardware_concurrency()));
+    http.new_task_queue = [threads] {
+        return new httplib::ThreadPool(static_cast<size_t>(threads));
+    };
+    http.set_payload_max_length(settings.max_body_bytes);
+    http.set_read_timeout(settings.read_timeout_s, 0);
+    http.set_write_timeout(settings.read_timeout_s, 0);
+    // headers and body go out in two writes: without TCP_NODELAY, Nagle's algorithm and the
+    // client's delayed ACK hold the body back 40 ms
+    http.set_tcp_nodelay(true);
+    http.set_keep_alive_max_count(1000);
+    http.set_keep_alive_timeout(settings.read_timeout_s);
+    const State* s = &st;
+    http.Get(R"(/route/v1/([^/]+)/([^/]+))",
+             [s](const httplib::Request& req, httplib::Response& res) {
+                 s->reply(res, [&] { return s->route(req.matches[1], req.matches[2], req); });
+             });
+    http.Get(R"(/destination/v1/([^/]+)(?:/([^/]*))?)",
+             [s](const httplib::Request& req, httplib::Response& res) {
+                 s->reply(res, [&] { return s->destination(req.matches[1], req.matches[2], req); });
+             });
+    http.Get(R"(/nearest/v1/([^/]+))", [s](const httplib::Request& req, httplib::Response& res) {
+        s->reply(res, [&] { return s->nearest(req.matches[1], req); });
+    });
+    http.Get("/models", [s](const httplib::Request&, httplib::Response& res) {
+        s->reply(res, [&] { return s->list_models(); });
+    });
+    http.Get("/health", [s](const httplib::Request&, httplib::Response& res) {
+        s->reply(res, [&] { return json{{"models", s->models.size()}}; });
+    });
+    // Whatever httplib itself refuses (unknown path or method, a body over the limit, a
+    // malformed request) gets the same JSON shape.
+    http.set_error_handler([](const httplib::Request&, httplib::Response& res) {
+        if (!res.body.empty()) return;
+        const bool big = res.status == 413;
+        const json body = {{"code", res.status == 404 ? "NotFound"
+                                    : big             ? "TooBig"
+                                                      : "InvalidQuery"},
+                           {"message", res.status == 404 ? "no such endpoint"
+                                       : big             ? "the request is too large"
+                                                         : "the request is malformed"}};
+        res.set_content(body.dump(), "application/json");
+    });
+    http.set_exception_handler(
+        [](const httplib::Request&, httplib::Response& res, std::exception_ptr ep) {
+            std::string what = "unknown error";
+            try {
+                std::rethrow_exception(ep);
+            } catch (const std::exception& e) {
+                what = e.what();
+            } catch (...) {
+            }
+            res.status = 500;
+            res.set_content(json{{"code", "InternalError"}, {"message", what}}.dump(),
+                            "application/json");
+        });
+    http.set_logger([&st](const httplib::Request& req, const httplib::Response& res) {
+        // a hostile request's bytes reach no terminal: printable ASCII only, 200 at most
+        std::string target = req.method + " " + req.target.substr(0, 200);
+        for (auto& c : target)
+            if (c < 0x20 || c > 0x7e) c = '?';
+        std::lock_guard lock(st.log_mutex);
+        std::cerr << target << " " << res.status << "\n";
+    });
+    st.port = settings.port == 0
+                  ? http.bind_to_any_port(settings.host)
+                  : (http.bind_to_port(settings.host, settings.port) ? settings.port : -1);
+    if (st.port <= 0)
+        throw std::runtime_error("cannot listen on " + settings.host + ":" +
+                                 std::to_string(settings.port));
+}
+
+Server::~Server() { stop(); }
+
+int Server::port() const { return m_state->port; }
+
+void Server::run() {
+    std::cerr << "listening on http://" << m_state->settings.host << ":" << m_state->port << "\n";
+    m_state->http.listen_after_bind();
+    std::cerr << "stopped\n";
+}
+
+void Server::stop() { m_state->http.stop(); }
+
+void Server::shutdown(double drain_s) {
+    using clock = std::chrono::steady_clock;
+    const auto deadline = clock::now() + std::chrono::duration<double>(drain_s);
+    auto& st = *m_state;
+    while (clock::now() < deadline) {
+        const auto idle = clock::now().time_since_epoch().count() - st.last_start_ns.load();
+        if (st.in_flight == 0 && idle > 100'000'000) break;
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    stop();
+}
+
+}  // namespace routepref::serve
