@@ -5,6 +5,7 @@
 // and is left out (this matches the MaxEnt model, see maxent/likelihood.hpp).
 #include <Eigen/Core>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <vector>
 
@@ -46,5 +47,23 @@ struct Snap {
     double distance_m = 0;
 };
 std::optional<Snap> nearest_edge(const RoadGraph& graph, LonLat point);
+
+// nearest_edge's answer, the same edge and distance to the bit, for many queries on one graph:
+// edges binned by the lon/lat boxes of their segments on a grid of about 200 m cells, searched
+// in rings around the point until no unsearched cell can hold a nearer edge.
+class EdgeLocator {
+  public:
+    explicit EdgeLocator(const RoadGraph& graph);
+    // None when the graph is not geo-referenced, or no edge lies within max_m.
+    std::optional<Snap> nearest(LonLat point,
+                                double max_m = std::numeric_limits<double>::infinity()) const;
+
+  private:
+    const RoadGraph& m_graph;
+    double m_lon0 = 0, m_lat0 = 0, m_cell_lon = 1, m_cell_lat = 1;
+    int m_nx = 0, m_ny = 0;
+    std::vector<std::uint32_t> m_first;  // cell c's edges: m_edges[m_first[c] .. m_first[c + 1])
+    std::vector<std::uint32_t> m_edges;
+};
 
 }  // namespace routepref::graph

@@ -43,6 +43,7 @@ struct Served {
     std::unique_ptr<pipeline::OpenModel> model;
     std::unique_ptr<predict::DestinationPredictor> destinations;
     std::unique_ptr<matching::MapMatcher> matcher;  // null on a network without lon/lat
+    std::unique_ptr<graph::EdgeLocator> locator;    // snaps as graph::nearest_edge does
 };
 
 // "lon,lat;lon,lat;..." -> points; strict numbers, finite, on the globe, at most `limit`.
@@ -99,7 +100,7 @@ int int_param(const httplib::Request& req, const char* name, int fallback, int l
 struct Server::State {
     ServeSettings settings;
     std::map<std::string, Served> models;
-    const pipeline::OpenModel* first = nullptr;  // its network hosts the baselines and /nearest
+    const Served* first = nullptr;  // its network hosts the baselines and /nearest
     std::unique_ptr<predict::RouteModel> fastest, shortest;
     httplib::Server http;
     int port = 0;
@@ -113,14 +114,15 @@ struct Server::State {
         if (it == models.end()) refuse(404, "NotFound", "no model '" + name + "' is served");
         return it->second;
     }
-    pipeline::Endpoint snap(const graph::RoadGraph& g, const graph::GpsPoint& p) const {
-        const auto s = graph::nearest_edge(g, p.position());
-        if (!s) refuse(400, "NoSegment", "the network is not geo-referenced");
-        if (s->distance_m > settings.max_snap_m)
+    pipeline::Endpoint snap(const Served& s, const graph::GpsPoint& p) const {
+        if (!s.model->network.graph.geo_referenced())
+            refuse(400, "NoSegment", "the network is not geo-referenced");
+        const auto at = s.locator->nearest(p.position(), settings.max_snap_m);
+        if (!at)
             refuse(400, "NoSegment",
                    "no road within " + std::to_string(settings.max_snap_m) + " m of " +
                        std::to_string(p.lon) + "," + std::to_string(p.lat));
-        return {s->edge, s->distance_m};
+        return {at->edge, at->distance_m};
     }
 
     json route(const std::string& name, const std::string& coordinates,
@@ -129,14 +131,15 @@ struct Server::State {
             refuse(400, "InvalidOptions", "geometries: only geojson");
         const int k = int_param(req, "alternatives", 1, 1, settings.max_alternatives);
         const bool baseline = name == "fastest" || name == "shortest";
-        const auto& m = baseline ? *first : *served(name).model;
+        const auto& s = baseline ? *first : served(name);
+        const auto& m = *s.model;
         const auto pts = parse_coordinates(coordinates, settings.max_points);
         if (pts.size() != 2) refuse(400, "InvalidQuery", "a route needs exactly two coordinates");
         if (baseline && k != 1)
             refuse(400, "InvalidOptions",
                    "alternatives come from a model's route distribution, not from " + name);
         const auto& g = m.network.graph;
-        const auto from = snap(g, pts[0]), to = snap(g, pts[1]);
+        const auto from = snap(s, pts[0]), to = snap(s, pts[1]);
         const auto answer =
             baseline ? pipeline::route_answer(g, name == "fastest" ? *fastest : *shortest, from, to,
                                               1, false, name == "fastest" ? "time" : "length")
@@ -187,11 +190,11 @@ struct Server::State {
     }
 
     json nearest(const std::string& coordinates, const httplib::Request& req) const {
-        const auto& m =
-            req.has_param("model") ? *served(req.get_param_value("model")).model : *first;
+        const auto& s = req.has_param("model") ? served(req.get_param_value("model")) : *first;
+
         const auto pts = parse_coordinates(coordinates, 1);
-        const auto& g = m.network.graph;
-        const auto at = snap(g, pts[0]);
+        const auto& g = s.model->network.graph;
+        const auto at = snap(s, pts[0]);
         const auto shape = g.shape_lonlat(at.edge);
         return {{"waypoints",
                  {{{"edge", g.edge_id(at.edge)},
@@ -258,10 +261,11 @@ Server::Server(const ServeSettings& settings) : m_state(std::make_unique<State>(
         s.destinations = std::make_unique<predict::DestinationPredictor>(
             g, s.model->routes.path_sums(), s.model->prior());
         if (g.geo_referenced()) s.matcher = std::make_unique<matching::MapMatcher>(g);
+        s.locator = std::make_unique<graph::EdgeLocator>(g);
         st.models.emplace(name, std::move(s));
     }
-    st.first = st.models.at(settings.models.front()).model.get();
-    const auto& g = st.first->network.graph;
+    st.first = &st.models.at(settings.models.front());
+    const auto& g = st.first->model->network.graph;
     st.fastest = std::make_unique<predict::RouteModel>(
         g, graph::compute_features(g, {"travel_time"}), Eigen::VectorXd::Ones(1));
     st.shortest = std::make_unique<predict::RouteModel>(g, graph::compute_features(g, {"length"}),

@@ -9,8 +9,10 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <random>
 
 #include "graph/features.hpp"
+#include "graph/shortest_path.hpp"
 
 namespace routepref::importers {
 namespace {
@@ -133,6 +135,31 @@ TEST(SumoNet, LonLatThroughTheLocation) {
     EXPECT_NEAR(ce[1].lon, 15.0 + 100 / (0.9996 * 111319.49), 1e-7);
     const auto cn = g.shape_lonlat(*g.find_edge("CN"));  // (1.6,5) -> (1.6,100)
     EXPECT_NEAR(cn[1].lat, 100 / (0.9996 * 110574.27), 1e-7);
+}
+
+// The edge locator is the linear scan made fast: on SUMO's DRT network, 3000 random points in
+// and around its box and far from it snap to the same edge at the same distance, to the bit;
+// with a distance limit, exactly the snaps farther than the limit are refused.
+TEST(EdgeLocator, EqualsTheLinearScanToTheBit) {
+    const auto g = read(kSumoTools + "/game/DRT/osm.net.xml");
+    const graph::EdgeLocator locator(g);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> lon(13.49, 13.57), lat(52.41, 52.45), far(-50, 50);
+    std::size_t refused = 0;
+    for (int i = 0; i < 3000; ++i) {
+        const graph::LonLat p = i % 10 == 9 ? graph::LonLat{13.5 + far(rng), 52.4 + far(rng) / 2}
+                                            : graph::LonLat{lon(rng), lat(rng)};
+        const auto want = graph::nearest_edge(g, p);
+        const auto got = locator.nearest(p);
+        ASSERT_TRUE(want && got);
+        EXPECT_EQ(got->edge, want->edge) << p.lon << "," << p.lat;
+        EXPECT_EQ(got->distance_m, want->distance_m) << p.lon << "," << p.lat;
+        const auto within = locator.nearest(p, 300);
+        EXPECT_EQ(within.has_value(), want->distance_m <= 300) << p.lon << "," << p.lat;
+        if (within) EXPECT_EQ(within->edge, want->edge);
+        refused += !within;
+    }
+    EXPECT_GT(refused, 300u);  // the far points, and some in the box's empty corners
 }
 
 TEST(SumoNet, ReadsGzippedNetworks) {
