@@ -191,7 +191,6 @@ struct Server::State {
 
     json nearest(const std::string& coordinates, const httplib::Request& req) const {
         const auto& s = req.has_param("model") ? served(req.get_param_value("model")) : *first;
-
         const auto pts = parse_coordinates(coordinates, 1);
         const auto& g = s.model->network.graph;
         const auto at = snap(s, pts[0]);
