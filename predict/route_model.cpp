@@ -81,6 +81,16 @@ double log_z(const maxent::LongBlock& towards_to, EdgeIndex from, EdgeIndex to) 
 }  // namespace
 
 double RouteModel::log_partition(EdgeIndex from, EdgeIndex to) const {
+    // The likelihood's fast path (maxent/likelihood.cpp): a solve in doubles for s G(., to),
+    // s = 2^797 where the double factors are complete, exact while s G(from, to) stays above
+    // 1e-250 (values lost below 1e-308 elsewhere cannot matter then); else in long double.
+    const auto& sums = path_sums();
+    const double s = sums.double_factors_complete() ? 0x1p797 : 1.0;
+    maxent::Block z(m_graph.num_edges(), 1);
+    z(to.value(), 0) = s;
+    sums.solve(z);
+    const double g = z(from.value(), 0), g_to = z(to.value(), 0);
+    if (g > 1e-250 && std::isfinite(g) && std::isfinite(g_to)) return std::log(g) - std::log(g_to);
     return log_z(towards(to), from, to);
 }
 
@@ -108,17 +118,18 @@ std::vector<ScoredRoute> RouteModel::alternatives(EdgeIndex from, EdgeIndex to, 
     std::vector<ScoredRoute> out;
     const auto best = most_likely(from, to);
     if (!best || k <= 0) return out;
-    const auto z = towards(to);
-    const double log_partition = log_z(z, from, to);
+    const double log_z_to = log_partition(from, to);
     auto score = [&](std::vector<EdgeIndex> edges) {
         ScoredRoute r;
         r.cost = cost(edges);
-        r.probability = std::exp(-r.cost - log_partition);
+        r.probability = std::exp(-r.cost - log_z_to);
         r.edges = std::move(edges);
         return r;
     };
     std::set<std::vector<EdgeIndex>> seen = {best->edges};
     out.push_back(score(best->edges));
+    if (k == 1) return out;  // no alternatives to draw: no long double column needed
+    const auto z = towards(to);
     std::mt19937_64 rng(seed);
     // A fixed number of draws, then the k most probable distinct routes among them: likely
     // alternatives are drawn early and often, so the ranking is stable.
