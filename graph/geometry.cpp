@@ -1,5 +1,6 @@
 #include "graph/geometry.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <numbers>
 
@@ -40,6 +41,18 @@ TurnClass turn_class_from_angle(double angle_deg) {
     if (a < 30) return TurnClass::straight;
     if (a > 150) return TurnClass::uturn;
     return angle_deg > 0 ? TurnClass::left : TurnClass::right;
+}
+
+std::optional<LonLat> parse_lonlat(std::string_view text) {
+    const auto comma = text.find(',');
+    if (comma == std::string_view::npos) return std::nullopt;
+    LonLat p;
+    const auto a = std::from_chars(text.data(), text.data() + comma, p.lon);
+    const auto b = std::from_chars(text.data() + comma + 1, text.data() + text.size(), p.lat);
+    if (a.ec != std::errc() || a.ptr != text.data() + comma || b.ec != std::errc() ||
+        b.ptr != text.data() + text.size())
+        return std::nullopt;
+    return p;
 }
 
 }  // namespace routepref::graph

@@ -1,6 +1,8 @@
 #pragma once
 #include <limits>
+#include <optional>
 #include <span>
+#include <string_view>
 
 #include "graph/road_class.hpp"
 
@@ -27,6 +29,10 @@ struct XY {
     double x = 0;
     double y = 0;
 };
+
+// "LON,LAT" exactly (two numbers as from_chars reads them, nothing around them); none otherwise.
+// Range and finiteness are the caller's to check.
+std::optional<LonLat> parse_lonlat(std::string_view text);
 
 // Great-circle distance in metres (haversine, mean Earth radius).
 double haversine_m(LonLat a, LonLat b);

@@ -15,10 +15,8 @@ EvaluationReport evaluate_model(const OpenModel& m, const std::string& split) {
         throw std::runtime_error("no '" + split + "' trips for this network in " + m.db.path());
     std::cerr << "evaluating '" << m.row.name << "' on " << test.size() << " " << split
               << " trips ...\n";
-    const predict::RouteModel fastest(g, graph::compute_features(g, {"travel_time"}),
-                                      Eigen::VectorXd::Ones(1));
-    const predict::RouteModel shortest(g, graph::compute_features(g, {"length"}),
-                                       Eigen::VectorXd::Ones(1));
+    const auto fastest = predict::one_feature_model(g, "travel_time");
+    const auto shortest = predict::one_feature_model(g, "length");
     EvaluationReport r{m.row.name, split, test.size(), {}, {}, {}};
     r.routes = {
         predict::evaluate_routes(g, "model", predict::most_likely_routes(m.routes), test,

@@ -185,4 +185,8 @@ std::vector<EdgeIndex> RouteModel::most_probable_next_edges(
     return out;
 }
 
+RouteModel one_feature_model(const graph::RoadGraph& graph, const std::string& feature) {
+    return RouteModel(graph, graph::compute_features(graph, {feature}), Eigen::VectorXd::Ones(1));
+}
+
 }  // namespace routepref::predict

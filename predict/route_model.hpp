@@ -13,6 +13,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "graph/features.hpp"
@@ -76,5 +77,9 @@ class RouteModel {
     mutable std::once_flag m_sums_once;
     mutable std::unique_ptr<maxent::PathSums> m_sums;
 };
+
+// A model whose cost is one feature of weight 1: "travel_time" routes fastest, "length"
+// shortest. The baselines of `route --cost`, evaluation, validation and the server.
+RouteModel one_feature_model(const graph::RoadGraph& graph, const std::string& feature);
 
 }  // namespace routepref::predict

@@ -55,20 +55,12 @@ std::vector<graph::GpsPoint> parse_coordinates(const std::string& text, std::siz
         if (out.size() == limit)
             refuse(413, "TooBig", "more than " + std::to_string(limit) + " coordinates");
         const std::string_view pair(text.data() + start, end - start);
-        const auto comma = pair.find(',');
-        double lon = 0, lat = 0;
-        const auto a =
-            std::from_chars(pair.data(), pair.data() + std::min(comma, pair.size()), lon);
-        const auto b =
-            comma == std::string_view::npos
-                ? std::from_chars_result{pair.data(), std::errc::invalid_argument}
-                : std::from_chars(pair.data() + comma + 1, pair.data() + pair.size(), lat);
-        if (comma == std::string_view::npos || a.ec != std::errc() ||
-            a.ptr != pair.data() + comma || b.ec != std::errc() ||
-            b.ptr != pair.data() + pair.size())
+        const auto at = graph::parse_lonlat(pair);
+        if (!at)
             refuse(400, "InvalidQuery",
                    "coordinate " + std::to_string(out.size() + 1) + " '" +
                        std::string(pair.substr(0, 64)) + "' is not LON,LAT");
+        const double lon = at->lon, lat = at->lat;
         if (!std::isfinite(lon) || !std::isfinite(lat) || std::abs(lon) > 180 || std::abs(lat) > 90)
             refuse(400, "InvalidQuery",
                    "coordinate " + std::to_string(out.size() + 1) +
@@ -265,10 +257,9 @@ Server::Server(const ServeSettings& settings) : m_state(std::make_unique<State>(
     }
     st.first = &st.models.at(settings.models.front());
     const auto& g = st.first->model->network.graph;
-    st.fastest = std::make_unique<predict::RouteModel>(
-        g, graph::compute_features(g, {"travel_time"}), Eigen::VectorXd::Ones(1));
-    st.shortest = std::make_unique<predict::RouteModel>(g, graph::compute_features(g, {"length"}),
-                                                        Eigen::VectorXd::Ones(1));
+    // new from the prvalue: RouteModel is neither copied nor moved
+    st.fastest.reset(new predict::RouteModel(predict::one_feature_model(g, "travel_time")));
+    st.shortest.reset(new predict::RouteModel(predict::one_feature_model(g, "length")));
 
     auto& http = st.http;
     const int threads =

@@ -114,7 +114,7 @@ struct TestModels {
                                                   static_cast<Eigen::Index>(r.truth.size()))),
           learned_model(g, features, learned),
           true_model(g, features, truth),
-          fastest(g, graph::compute_features(g, {"travel_time"}), Eigen::VectorXd::Ones(1)) {}
+          fastest(predict::one_feature_model(g, "travel_time")) {}
     graph::FeatureMatrices features;
     Eigen::VectorXd learned, truth;
     predict::RouteModel learned_model, true_model, fastest;

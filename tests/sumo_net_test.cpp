@@ -156,7 +156,9 @@ TEST(EdgeLocator, EqualsTheLinearScanToTheBit) {
         EXPECT_EQ(got->distance_m, want->distance_m) << p.lon << "," << p.lat;
         const auto within = locator.nearest(p, 300);
         EXPECT_EQ(within.has_value(), want->distance_m <= 300) << p.lon << "," << p.lat;
-        if (within) EXPECT_EQ(within->edge, want->edge);
+        if (within) {
+            EXPECT_EQ(within->edge, want->edge);
+        }
         refused += !within;
     }
     EXPECT_GT(refused, 300u);  // the far points, and some in the box's empty corners

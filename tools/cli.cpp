@@ -1,6 +1,5 @@
 #include "tools/cli.hpp"
 
-#include <charconv>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -50,14 +49,9 @@ void write_file(const std::string& path, const std::string& text) {
 Endpoint resolve_endpoint(const graph::RoadGraph& g, const std::string& text,
                           const std::string& option) {
     if (auto e = g.find_edge(text)) return {*e, 0};
-    const auto comma = text.find(',');
-    if (comma != std::string::npos) {
-        double lon = 0, lat = 0;
-        auto [p1, e1] = std::from_chars(text.data(), text.data() + comma, lon);
-        auto [p2, e2] = std::from_chars(text.data() + comma + 1, text.data() + text.size(), lat);
-        if (e1 == std::errc() && e2 == std::errc() && p1 == text.data() + comma &&
-            p2 == text.data() + text.size()) {
-            auto snap = graph::nearest_edge(g, {lon, lat});
+    {
+        if (const auto at = graph::parse_lonlat(text)) {
+            auto snap = graph::nearest_edge(g, *at);
             if (!snap)
                 throw std::runtime_error(option + " " + text +
                                          ": the network is not geo-referenced; give an edge id");

@@ -149,10 +149,8 @@ int route(const RouteArgs& o) {
             "-k needs --model: alternatives come from a model's route distribution");
     const auto net = pipeline::load_network(o.network.net, o.network.vclass);
     // One route engine for both: a one-feature model of time or length.
-    const predict::RouteModel model(
-        net.graph,
-        graph::compute_features(net.graph, {o.cost == "time" ? "travel_time" : "length"}),
-        Eigen::VectorXd::Ones(1));
+    const auto model =
+        predict::one_feature_model(net.graph, o.cost == "time" ? "travel_time" : "length");
     return print_routes(net.graph, o, model);
 }
 

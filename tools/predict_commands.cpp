@@ -1,7 +1,6 @@
 // routepref destination: where is this trip going? routepref eval: held-out route and
 // destination metrics of a model against baselines.
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -49,19 +48,12 @@ std::vector<EdgeIndex> observed_edges(const graph::RoadGraph& g, const Destinati
     std::string line;
     for (std::size_t n = 1; std::getline(in, line); ++n) {
         line = line.substr(0, line.find('#'));
-        if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-        const auto comma = line.find(',');
-        graph::GpsPoint p{};
-        char* end = nullptr;
-        p.lon = std::strtod(line.c_str(), &end);
-        const bool lon_ok = comma != std::string::npos && end == line.c_str() + comma;
-        p.lat = lon_ok ? std::strtod(line.c_str() + comma + 1, &end) : 0;
-        if (!lon_ok || end == line.c_str() + comma + 1 ||
-            line.find_first_not_of(" \t\r", static_cast<std::size_t>(end - line.c_str())) !=
-                std::string::npos ||
-            !std::isfinite(p.lon) || !std::isfinite(p.lat))
+        std::erase_if(line, [](char c) { return c == ' ' || c == '\t' || c == '\r'; });
+        if (line.empty()) continue;
+        const auto at = graph::parse_lonlat(line);
+        if (!at || !std::isfinite(at->lon) || !std::isfinite(at->lat))
             throw std::runtime_error(o.trace + ":" + std::to_string(n) + ": expected LON,LAT");
-        fixes.push_back(p);
+        fixes.push_back({at->lon, at->lat, 0});
     }
     if (fixes.empty()) throw std::runtime_error(o.trace + ": no points");
     if (!g.geo_referenced())
