@@ -2,6 +2,7 @@ add_library(routepref_graph
   features.cpp
   fingerprint.cpp
   geometry.cpp
+  landmarks.cpp
   road_class.cpp
   road_graph.cpp
   shortest_path.cpp)

@@ -1,13 +1,15 @@
 #pragma once
 // The house's one edge-based shortest-path engine: Dijkstra, or A* with a heuristic, over the
 // edges of a RoadGraph, where moving along transition t onto edge a costs `cost(t, a)`.
-// Route queries (graph/shortest_path.hpp) and the map matcher's bounded searches between
-// candidates (matching/) are both this loop with their own cost, start and stop.
+// Route queries (graph/shortest_path.hpp), the map matcher's bounded searches between
+// candidates (matching/) and the landmark distances of A* (graph/landmarks.hpp) are all this
+// loop with their own cost, start, stop and direction.
 //
 // Labels live in dense arrays that are kept between runs and reset through the edges a run
 // touched, so many short searches on a large graph cost what they explore, not the graph's
 // size. Ties are broken by the heap of (key, edge) pairs: the same inputs give the same tree.
 #include <algorithm>
+#include <cassert>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -30,8 +32,13 @@ class EdgeSearch {
         expand_and_stop,  // relax its transitions, then stop
     };
 
-    explicit EdgeSearch(const RoadGraph& graph)
+    // A backward search follows transitions against their direction: distance(e) is then the
+    // cost of the best path from e to the start, each move still priced cost(t, target of t).
+    enum class Direction { forward, backward };
+
+    explicit EdgeSearch(const RoadGraph& graph, Direction direction = Direction::forward)
         : m_graph(graph),
+          m_backward(direction == Direction::backward),
           m_dist(graph.num_edges(), kInf),
           m_parent(graph.num_edges(), EdgeIndex::kInvalid) {}
 
@@ -41,10 +48,11 @@ class EdgeSearch {
         label(from.value(), 0, EdgeIndex::kInvalid, 0);
     }
     // A search from the end of edge `from`: its successors are the sources, each at the cost
-    // of moving onto it; `from` is reached again only through a cycle.
+    // of moving onto it; `from` is reached again only through a cycle. Forward searches only.
     template <class Cost>
     void start_after(EdgeIndex from, const Cost& cost) {
         reset();
+        assert(!m_backward);
         const auto first_out = m_graph.first_out();
         const auto targets = m_graph.transition_targets();
         for (auto t = first_out[from.value()]; t < first_out[from.value() + 1]; ++t)
@@ -57,6 +65,9 @@ class EdgeSearch {
     void run(const Cost& cost, const Heuristic& heuristic, const Settle& settle) {
         const auto first_out = m_graph.first_out();
         const auto targets = m_graph.transition_targets();
+        const auto first_in = m_graph.first_in();
+        const auto in_transitions = m_graph.in_transitions();
+        const auto sources = m_graph.transition_sources();
         while (!m_heap.empty()) {
             std::pop_heap(m_heap.begin(), m_heap.end(), std::greater<>());
             const auto [key, e] = m_heap.back();
@@ -65,17 +76,26 @@ class EdgeSearch {
             const Next next = settle(EdgeIndex(e), m_dist[e]);
             if (next == Next::stop) return;
             const double d = m_dist[e];
-            for (auto t = first_out[e]; t < first_out[e + 1]; ++t) {
-                const auto a = targets[t];
-                const double da = d + cost(t, a);
-                if (da < m_dist[a]) label(a, da, e, heuristic(a));
+            if (m_backward) {
+                for (auto i = first_in[e]; i < first_in[e + 1]; ++i) {
+                    const auto t = in_transitions[i], k = sources[t];
+                    const double dk = d + cost(t, e);
+                    if (dk < m_dist[k]) label(k, dk, e, heuristic(k));
+                }
+            } else {
+                for (auto t = first_out[e]; t < first_out[e + 1]; ++t) {
+                    const auto a = targets[t];
+                    const double da = d + cost(t, a);
+                    if (da < m_dist[a]) label(a, da, e, heuristic(a));
+                }
             }
             if (next == Next::expand_and_stop) return;
         }
     }
 
     // Distance of the last run's label of e (tentative if e was not settled; kInf if never
-    // reached), and the edge it was reached from (invalid for the start).
+    // reached), and the edge it was reached from (invalid for the start; the next edge towards
+    // the start in a backward search).
     double distance(EdgeIndex e) const { return m_dist[e.value()]; }
     EdgeIndex parent(EdgeIndex e) const { return EdgeIndex(m_parent[e.value()]); }
 
@@ -94,6 +114,7 @@ class EdgeSearch {
     }
 
     const RoadGraph& m_graph;
+    bool m_backward;
     std::vector<double> m_dist;
     std::vector<std::uint32_t> m_parent;
     std::vector<std::uint32_t> m_touched;

@@ -35,14 +35,6 @@ std::optional<Path> shortest_path(const RoadGraph& graph, const Eigen::VectorXd&
     return path;
 }
 
-Heuristic straight_line_heuristic(const RoadGraph& graph, EdgeIndex to, double cost_per_metre) {
-    const XY goal = graph.shape_xy(to).front();
-    return [&graph, goal, cost_per_metre](EdgeIndex e) {
-        const XY p = graph.shape_xy(e).back();
-        return cost_per_metre * std::hypot(p.x - goal.x, p.y - goal.y);
-    };
-}
-
 Components strong_components(const RoadGraph& graph) {
     using G = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS>;
     G g(graph.num_edges());

@@ -18,7 +18,8 @@ struct Path {
     double cost = 0;
 };
 
-// Lower bound on the remaining cost from an edge to the target (A*); must be admissible.
+// Lower bound on the remaining cost from an edge to the target (A*, e.g. graph/landmarks.hpp);
+// must be admissible.
 // Empty means plain Dijkstra.
 using Heuristic = std::function<double(EdgeIndex)>;
 
@@ -26,11 +27,6 @@ using Heuristic = std::function<double(EdgeIndex)>;
 std::optional<Path> shortest_path(const RoadGraph& graph, const Eigen::VectorXd& edge_cost,
                                   const Eigen::VectorXd& transition_cost, EdgeIndex from,
                                   EdgeIndex to, const Heuristic& heuristic = {});
-
-// A* heuristic: `cost_per_metre` times the straight-line distance (xy shapes) from the end of
-// an edge to the start of `to`. Admissible only where every path covers that distance and
-// costs at least `cost_per_metre` per metre (for time: 1 / the fastest speed).
-Heuristic straight_line_heuristic(const RoadGraph& graph, EdgeIndex to, double cost_per_metre);
 
 // Strongly connected components of the edge graph (Boost.Graph). component[e] in
 // [0, count); components are numbered so that 0 is the largest.

@@ -109,12 +109,15 @@ using Index = std::vector<std::uint32_t>;
 
 // Column-oriented ("axpy") substitution: L x = b going forward (unit diagonal: no pivots
 // given), U x = b going backward (each x_j scaled by U's inverted pivot when it is final).
-// Direction and scaling are template arguments, so the inner loops carry no branch.
+// Direction and scaling are template arguments, so the inner loops carry no branch. Only
+// positions from `limit` on are visited: forward, the ones before are known to be zero;
+// backward, the ones below are not wanted.
 template <std::size_t W, bool Forward, bool Scaled, typename S>
 void substitute_columns(const Index& start, const Index& row, const std::vector<S>& value,
-                        const std::vector<S>& inverse_diag, S* x, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i) {
-        const std::size_t j = Forward ? i : n - 1 - i;
+                        const std::vector<S>& inverse_diag, S* x, std::size_t n,
+                        std::size_t limit = 0) {
+    for (std::size_t i = 0; i < n - limit; ++i) {
+        const std::size_t j = Forward ? limit + i : n - 1 - i;
         S xj[W];
         bool zero = true;  // right-hand sides are sparse: many columns stay zero
         for (std::size_t c = 0; c < W; ++c) {
@@ -218,9 +221,31 @@ void PathSums::solve_transposed(BasicBlock<S>& x) const {
              });
 }
 
+template <typename S>
+std::pair<S, S> PathSums::from_and_to(graph::EdgeIndex from, graph::EdgeIndex to, S s) const {
+    // L z = s e_to is zero above to's position; U x = z is needed only down to the lower of
+    // the two positions. Values are those of solve(), to the bit: the same updates in the
+    // same order, minus the ones that only touch zeros or unwanted rows.
+    const auto& v = values<S>();
+    const std::size_t n = m_position.size(), f = m_position[from.value()],
+                      t = m_position[to.value()];
+    thread_local std::vector<S> work;
+    work.assign(n, S(0));
+    work[t] = s;
+    substitute_columns<1, true, false>(m_l_start, m_l_row, v.l, v.inverse_diag, work.data(), n, t);
+    substitute_columns<1, false, true>(m_u_start, m_u_row, v.u, v.inverse_diag, work.data(), n,
+                                       std::min(f, t));
+    return {work[f], work[t]};
+}
+
 template void PathSums::solve(BasicBlock<double>&) const;
 template void PathSums::solve(BasicBlock<long double>&) const;
 template void PathSums::solve_transposed(BasicBlock<double>&) const;
 template void PathSums::solve_transposed(BasicBlock<long double>&) const;
+template std::pair<double, double> PathSums::from_and_to(graph::EdgeIndex, graph::EdgeIndex,
+                                                         double) const;
+template std::pair<long double, long double> PathSums::from_and_to(graph::EdgeIndex,
+                                                                   graph::EdgeIndex,
+                                                                   long double) const;
 
 }  // namespace routepref::maxent

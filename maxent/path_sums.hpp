@@ -28,6 +28,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "graph/road_graph.hpp"
@@ -89,6 +90,12 @@ class PathSums {
     void solve(BasicBlock<Scalar>& x) const;
     template <typename Scalar>
     void solve_transposed(BasicBlock<Scalar>& x) const;
+    // s G(from, to) and s G(to, to): two entries of the column solve() gives for s e_to, equal
+    // to its to the bit, from the part of the solve between the two edges' positions (on
+    // average about half of it, and no block to permute). The probability of one route.
+    template <typename Scalar>
+    std::pair<Scalar, Scalar> from_and_to(graph::EdgeIndex from, graph::EdgeIndex to,
+                                          Scalar s) const;
     // Move weights exp(-cost) per transition.
     const std::vector<long double>& move_weights() const { return m_weight; }
 

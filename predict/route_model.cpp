@@ -19,39 +19,18 @@ RouteModel::RouteModel(const graph::RoadGraph& graph, const graph::FeatureMatric
     graph::costs(features, theta, m_edge_cost, m_transition_cost);
     if ((m_edge_cost.array() < 0).any() || (m_transition_cost.array() < 0).any())
         throw std::invalid_argument("the model gives negative costs");
-    // A* bound: a path from the end of edge e to the start of t covers the straight line
-    // between them with the shapes of the edges it enters plus the junction gaps between
-    // them. Each edge i "owns" its shape length plus its largest outgoing gap, so the cost
-    // per metre is at least min_i cost_i / (shape_i + gap_i); the gap at e's own end is
-    // subtracted from the distance.
-    const auto n = graph.num_edges();
-    m_max_gap.assign(n, 0.0);
-    for (std::size_t t = 0; t < graph.num_transitions(); ++t) {
-        const graph::TransitionIndex ti(static_cast<std::uint32_t>(t));
-        const auto k = graph.transition_source(ti), a = graph.transition_target(ti);
-        const auto p = graph.shape_xy(k).back(), q = graph.shape_xy(a).front();
-        m_max_gap[k.value()] = std::max(m_max_gap[k.value()], std::hypot(p.x - q.x, p.y - q.y));
-    }
-    m_cost_per_metre = std::numeric_limits<double>::infinity();
-    for (std::size_t e = 0; e < n; ++e) {
-        const double extent = graph::polyline_length_m(graph.shape_xy(EdgeIndex(e))) + m_max_gap[e];
-        if (extent > 0) m_cost_per_metre = std::min(m_cost_per_metre, m_edge_cost[e] / extent);
-    }
-    if (!std::isfinite(m_cost_per_metre)) m_cost_per_metre = 0;
 }
 
-graph::Heuristic RouteModel::heuristic(EdgeIndex to) const {
-    const auto goal = m_graph.shape_xy(to).front();
-    return [this, goal](EdgeIndex e) {
-        const auto p = m_graph.shape_xy(e).back();
-        const double d = std::hypot(p.x - goal.x, p.y - goal.y) - m_max_gap[e.value()];
-        return d > 0 ? m_cost_per_metre * d : 0.0;
-    };
+const graph::Landmarks& RouteModel::landmarks() const {
+    std::call_once(m_landmarks_once, [&] {
+        m_landmarks = std::make_unique<graph::Landmarks>(m_graph, m_edge_cost, m_transition_cost);
+    });
+    return *m_landmarks;
 }
 
 std::optional<graph::Path> RouteModel::most_likely(EdgeIndex from, EdgeIndex to) const {
     return graph::shortest_path(m_graph, m_edge_cost, m_transition_cost, from, to,
-                                m_cost_per_metre > 0 ? heuristic(to) : graph::Heuristic{});
+                                landmarks().towards(from, to));
 }
 
 const maxent::PathSums& RouteModel::path_sums() const {
@@ -71,27 +50,18 @@ maxent::LongBlock RouteModel::towards(EdgeIndex to) const {
     return z;
 }
 
-namespace {
-// log Z(from, to) = log G(from, to) - log G(to, to), from the column G(., to).
-double log_z(const maxent::LongBlock& towards_to, EdgeIndex from, EdgeIndex to) {
-    const long double g = towards_to(from.value(), 0);
-    if (!(g > 0)) return -std::numeric_limits<double>::infinity();
-    return static_cast<double>(std::log(g) - std::log(towards_to(to.value(), 0)));
-}
-}  // namespace
-
 double RouteModel::log_partition(EdgeIndex from, EdgeIndex to) const {
-    // The likelihood's fast path (maxent/likelihood.cpp): a solve in doubles for s G(., to),
-    // s = 2^797 where the double factors are complete, exact while s G(from, to) stays above
-    // 1e-250 (values lost below 1e-308 elsewhere cannot matter then); else in long double.
+    // log Z(from, to) = log G(from, to) - log G(to, to). The likelihood's fast path
+    // (maxent/likelihood.cpp): in doubles for s G, s = 2^797 where the double factors are
+    // complete, exact while s G(from, to) stays above 1e-250 (values lost below 1e-308
+    // elsewhere cannot matter then); else in long double.
     const auto& sums = path_sums();
     const double s = sums.double_factors_complete() ? 0x1p797 : 1.0;
-    maxent::Block z(m_graph.num_edges(), 1);
-    z(to.value(), 0) = s;
-    sums.solve(z);
-    const double g = z(from.value(), 0), g_to = z(to.value(), 0);
+    const auto [g, g_to] = sums.from_and_to(from, to, s);
     if (g > 1e-250 && std::isfinite(g) && std::isfinite(g_to)) return std::log(g) - std::log(g_to);
-    return log_z(towards(to), from, to);
+    const auto [lg, lg_to] = sums.from_and_to(from, to, 1.0L);
+    if (!(lg > 0)) return -std::numeric_limits<double>::infinity();
+    return static_cast<double>(std::log(lg) - std::log(lg_to));
 }
 
 double RouteModel::cost(const std::vector<EdgeIndex>& edges) const {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "graph/features.hpp"
+#include "graph/landmarks.hpp"
 #include "graph/road_graph.hpp"
 #include "graph/shortest_path.hpp"
 #include "maxent/likelihood.hpp"
@@ -40,7 +41,7 @@ class RouteModel {
     const Eigen::VectorXd& edge_cost() const { return m_edge_cost; }
     const Eigen::VectorXd& transition_cost() const { return m_transition_cost; }
 
-    // Minimum learned cost (A* with an admissible straight-line bound).
+    // Minimum learned cost (A* with landmark bounds; the landmarks are found on first use).
     std::optional<graph::Path> most_likely(graph::EdgeIndex from, graph::EdgeIndex to) const;
     // log Z(from, to); -inf when `to` cannot be reached. Throws if the model diverges.
     double log_partition(graph::EdgeIndex from, graph::EdgeIndex to) const;
@@ -59,21 +60,22 @@ class RouteModel {
     // for the whole route, where next_edge_probabilities solves once per call.
     std::vector<graph::EdgeIndex> most_probable_next_edges(
         const std::vector<graph::EdgeIndex>& route) const;
-    // Lower bound on the cost per metre of straight-line distance (for A*).
-    double cost_per_metre_bound() const { return m_cost_per_metre; }
     // The factorisation of I - M under the model's costs, made on first use (one sparse LU;
     // the shortest-path questions never need it). Throws if the model's Z diverges.
     const maxent::PathSums& path_sums() const;
 
+    // The A* landmarks under the model's costs, found on first use (2 x 16 searches over the
+    // graph); a server makes them before its first request.
+    const graph::Landmarks& landmarks() const;
+
   private:
-    graph::Heuristic heuristic(graph::EdgeIndex to) const;
     // Path sums G(., to) in column 0 of a block.
     maxent::LongBlock towards(graph::EdgeIndex to) const;
 
     const graph::RoadGraph& m_graph;
     Eigen::VectorXd m_edge_cost, m_transition_cost;
-    std::vector<double> m_max_gap;  // largest jump from an edge's end to a successor's start
-    double m_cost_per_metre = 0;
+    mutable std::once_flag m_landmarks_once;
+    mutable std::unique_ptr<graph::Landmarks> m_landmarks;
     mutable std::once_flag m_sums_once;
     mutable std::unique_ptr<maxent::PathSums> m_sums;
 };

@@ -248,7 +248,8 @@ Server::Server(const ServeSettings& settings) : m_state(std::make_unique<State>(
         Served s;
         s.model = std::make_unique<pipeline::OpenModel>(settings.db, name, settings.net);
         const auto& g = s.model->network.graph;
-        // made now, not on the first request: the factorisation and the candidate index
+        // made now, not on the first request: the factorisation, the landmarks, the indexes
+        s.model->routes.landmarks();
         s.destinations = std::make_unique<predict::DestinationPredictor>(
             g, s.model->routes.path_sums(), s.model->prior());
         if (g.geo_referenced()) s.matcher = std::make_unique<matching::MapMatcher>(g);
@@ -260,6 +261,7 @@ Server::Server(const ServeSettings& settings) : m_state(std::make_unique<State>(
     // new from the prvalue: RouteModel is neither copied nor moved
     st.fastest.reset(new predict::RouteModel(predict::one_feature_model(g, "travel_time")));
     st.shortest.reset(new predict::RouteModel(predict::one_feature_model(g, "length")));
+    st.fastest->landmarks(), st.shortest->landmarks();
 
     auto& http = st.http;
     const int threads =

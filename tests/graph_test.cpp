@@ -4,8 +4,10 @@
 #include <limits>
 #include <random>
 
+#include "graph/edge_search.hpp"
 #include "graph/features.hpp"
 #include "graph/fingerprint.hpp"
+#include "graph/landmarks.hpp"
 #include "graph/shortest_path.hpp"
 #include "tests/test_graphs.hpp"
 #include "tests/tiny_graph.hpp"
@@ -154,23 +156,100 @@ TEST(ShortestPath, EqualsBruteForceWithTurnCosts) {
     }
 }
 
-TEST(ShortestPath, AStarEqualsDijkstra) {
-    const RoadGraph g = testing::grid_graph(6, 6, 3);
-    Eigen::VectorXd ec(g.num_edges());
-    double vmax = 0;
-    for (std::size_t e = 0; e < g.num_edges(); ++e) {
-        ec[e] = g.travel_time_s(EdgeIndex(e));
-        vmax = std::max(vmax, g.speed_mps(EdgeIndex(e)));
+TEST(EdgeSearch, BackwardDistancesAreCostsToTheStart) {
+    const RoadGraph g = testing::grid_graph(3, 3, 7);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(0.0, 5.0);
+    Eigen::VectorXd ec(g.num_edges()), tc(g.num_transitions());
+    for (auto& c : ec) c = u(rng);
+    for (auto& c : tc) c = u(rng);
+    EdgeSearch backward(g, EdgeSearch::Direction::backward);
+    for (std::uint32_t start = 0; start < g.num_edges(); start += 5) {
+        backward.start_at(EdgeIndex(start));
+        backward.run([&](std::uint32_t t, std::uint32_t a) { return tc[t] + ec[a]; },
+                     [](std::uint32_t) { return 0.0; },
+                     [](EdgeIndex, double) { return EdgeSearch::Next::expand; });
+        for (std::uint32_t v = 0; v < g.num_edges(); ++v)
+            EXPECT_NEAR(backward.distance(EdgeIndex(v)), brute_force_cost(g, ec, tc, v, start),
+                        1e-9);
     }
-    const Eigen::VectorXd tc = Eigen::VectorXd::Zero(g.num_transitions());
-    for (std::uint32_t to = 0; to < g.num_edges(); to += 5) {
-        const auto plain = shortest_path(g, ec, tc, EdgeIndex(0), EdgeIndex(to));
-        // lengths are up to 20% shorter than the drawn spacing, so scale the bound down
-        const auto astar = shortest_path(g, ec, tc, EdgeIndex(0), EdgeIndex(to),
-                                         straight_line_heuristic(g, EdgeIndex(to), 0.8 / vmax));
-        ASSERT_TRUE(plain && astar);
-        EXPECT_NEAR(plain->cost, astar->cost, 1e-9);
-    }
+}
+
+TEST(Landmarks, BoundsAreAdmissibleAndExactAtTheLandmarks) {
+    const RoadGraph g = testing::grid_graph(3, 3, 7);
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<double> u(0.0, 5.0);
+    Eigen::VectorXd ec(g.num_edges()), tc(g.num_transitions());
+    for (auto& c : ec) c = u(rng);
+    for (auto& c : tc) c = u(rng);
+    const Landmarks lm(g, ec, tc, 4);
+    ASSERT_EQ(lm.edges().size(), 4u);
+    const auto n = g.num_edges();
+    std::vector<double> truth(n * n);  // truth[v * n + t] = d(v, t)
+    for (std::uint32_t v = 0; v < n; ++v)
+        for (std::uint32_t t = 0; t < n; ++t) truth[v * n + t] = brute_force_cost(g, ec, tc, v, t);
+    for (std::uint32_t from = 0; from < n; from += 3)
+        for (std::uint32_t to = 0; to < n; ++to)
+            for (int active : {1, 4}) {
+                const auto h = lm.towards(EdgeIndex(from), EdgeIndex(to), active);
+                for (std::uint32_t v = 0; v < n; ++v)
+                    EXPECT_LE(h(EdgeIndex(v)), truth[v * n + to]) << v << " -> " << to;
+            }
+    // from a landmark L, d(L, t) - d(L, L) is the whole cost: the bound is exact up to floats
+    for (auto l : lm.edges())
+        for (std::uint32_t to = 0; to < n; ++to) {
+            const double want = truth[l.value() * n + to];
+            EXPECT_NEAR(lm.towards(l, EdgeIndex(to), 4)(l), want, 1e-6 * (1 + want)) << to;
+        }
+}
+
+TEST(Landmarks, EdgesOutsideTheLandmarksComponentGetNoFalseBound) {
+    // bc leaves the component {ab, ba} for good; cb only enters it
+    const RoadGraph g = parse_tiny_graph(R"(
+junction A 0 0
+junction B 100 0
+junction C 200 0
+edge ab A B
+edge ba B A
+edge bc B C
+edge cb C B
+turn ab ba
+turn ba ab
+turn ab bc
+turn cb ba
+)");
+    const Eigen::VectorXd ec = Eigen::VectorXd::Constant(g.num_edges(), 2.0);
+    const Eigen::VectorXd tc = Eigen::VectorXd::Constant(g.num_transitions(), 0.5);
+    const Landmarks lm(g, ec, tc, 8);
+    EXPECT_EQ(lm.edges().size(), 2u);  // no more landmarks than the component has edges
+    const auto n = g.num_edges();
+    for (std::uint32_t from = 0; from < n; ++from)
+        for (std::uint32_t to = 0; to < n; ++to) {
+            const auto h = lm.towards(EdgeIndex(from), EdgeIndex(to));
+            for (std::uint32_t v = 0; v < n; ++v)
+                EXPECT_LE(h(EdgeIndex(v)), brute_force_cost(g, ec, tc, v, to)) << v << " " << to;
+        }
+    // d(ab, ba) = 2.5 is bounded exactly from the landmark ab (or ba, then d(ab, ba) - 0)
+    const auto ab = *g.find_edge("ab"), ba = *g.find_edge("ba");
+    EXPECT_NEAR(lm.towards(ab, ba)(ab), 2.5, 1e-6);
+}
+
+TEST(Landmarks, AStarEqualsDijkstraWithTurnCosts) {
+    const RoadGraph g = testing::grid_graph(8, 8, 3);
+    std::mt19937 rng(17);
+    std::uniform_real_distribution<double> u(0.0, 5.0);
+    Eigen::VectorXd ec(g.num_edges()), tc(g.num_transitions());
+    for (auto& c : ec) c = u(rng);
+    for (auto& c : tc) c = u(rng);
+    const Landmarks lm(g, ec, tc);
+    for (std::uint32_t from = 0; from < g.num_edges(); from += 11)
+        for (std::uint32_t to = 0; to < g.num_edges(); to += 7) {
+            const auto plain = shortest_path(g, ec, tc, EdgeIndex(from), EdgeIndex(to));
+            const auto astar = shortest_path(g, ec, tc, EdgeIndex(from), EdgeIndex(to),
+                                             lm.towards(EdgeIndex(from), EdgeIndex(to)));
+            ASSERT_EQ(plain.has_value(), astar.has_value());
+            if (plain) EXPECT_NEAR(plain->cost, astar->cost, 1e-9);
+        }
 }
 
 TEST(Components, OneWayStreetSplitsComponents) {
@@ -204,14 +283,14 @@ TEST(Fingerprint, ChangesWithEveryPartOfTheContentAndOnlyWithIt) {
         text.replace(at, from.size(), to);
         return graph::fingerprint(parse_tiny_graph(text));
     };
-    EXPECT_NE(changed("turn nc ce right", "turn nc ce left"), base);          // a turn class
-    EXPECT_NE(changed("turn wc cw\n", ""), base);                              // a transition
-    EXPECT_NE(changed("edge cn C N speed=5", "edge cn C N speed=6"), base);    // a speed
-    EXPECT_NE(changed("length=150", "length=151"), base);                      // a length
+    EXPECT_NE(changed("turn nc ce right", "turn nc ce left"), base);             // a turn class
+    EXPECT_NE(changed("turn wc cw\n", ""), base);                                // a transition
+    EXPECT_NE(changed("edge cn C N speed=5", "edge cn C N speed=6"), base);      // a speed
+    EXPECT_NE(changed("length=150", "length=151"), base);                        // a length
     EXPECT_NE(changed("class=primary lanes=2", "class=primary lanes=3"), base);  // lanes
-    EXPECT_NE(changed("light=1", "light=0"), base);                            // a light
-    EXPECT_NE(changed("class=primary", "class=secondary"), base);              // a class
-    EXPECT_EQ(changed("# stated explicitly", "# a comment"), base);            // not content
+    EXPECT_NE(changed("light=1", "light=0"), base);                              // a light
+    EXPECT_NE(changed("class=primary", "class=secondary"), base);                // a class
+    EXPECT_EQ(changed("# stated explicitly", "# a comment"), base);              // not content
 }
 
 }  // namespace

@@ -73,6 +73,38 @@ TEST(PathSums, SolvesEqualTheDenseInverseForEveryBlockWidth) {
     }
 }
 
+template <typename Scalar>
+void expect_pairs_equal_the_dense_inverse_and_the_solve() {
+    const auto g = testing::grid_graph(3, 4, 11);
+    const auto f = graph::compute_features(g, kFeatures);
+    const Eigen::VectorXd theta = (Eigen::VectorXd(5) << 0.2, 0.003, 0.8, 0.4, 1.5).finished();
+    Eigen::VectorXd ec, tc;
+    graph::costs(f, theta, ec, tc);
+    const PathSums sums(g, ec, tc);
+    const auto n = static_cast<Eigen::Index>(g.num_edges());
+    const Eigen::MatrixXd inverse =
+        (Eigen::MatrixXd::Identity(n, n) - dense_m(g, ec, tc)).partialPivLu().inverse();
+    const Scalar s = 8;  // a scale, as RouteModel::log_partition uses
+    for (std::uint32_t to = 0; to < g.num_edges(); to += 3) {
+        BasicBlock<Scalar> col(g.num_edges(), 1);
+        col(to, 0) = s;
+        sums.solve(col);
+        for (std::uint32_t from = 0; from < g.num_edges(); ++from) {
+            const auto [g_from, g_to] =
+                sums.from_and_to(graph::EdgeIndex(from), graph::EdgeIndex(to), s);
+            EXPECT_EQ(g_from, col(from, 0));
+            EXPECT_EQ(g_to, col(to, 0));
+            const double want = 8 * inverse(from, to);
+            EXPECT_NEAR(static_cast<double>(g_from), want, 1e-12 * std::abs(want));
+        }
+    }
+}
+
+TEST(PathSums, PairsEqualTheDenseInverseAndTheColumnSolve) {
+    expect_pairs_equal_the_dense_inverse_and_the_solve<double>();
+    expect_pairs_equal_the_dense_inverse_and_the_solve<long double>();
+}
+
 TEST(PathSums, ConvergentExactlyWhenTheSpectralRadiusIsBelowOne) {
     // every movement of the grid allowed (U-turns too): small weights make cycles free
     const auto g = testing::grid_graph(3, 3, 5);

@@ -159,7 +159,6 @@ TEST(RouteModel, AStarEqualsDijkstraOnLearnedCosts) {
     const auto g = testing::grid_graph(8, 8, 5);
     const auto f = graph::compute_features(g, kFeatures);
     const RouteModel m(g, f, (Eigen::VectorXd(6) << 0.2, 0.001, 0.5, 1.0, 0.3, 2.0).finished());
-    ASSERT_GT(m.cost_per_metre_bound(), 0);
     for (std::uint32_t to = 1; to < g.num_edges(); to += 7) {
         const auto astar = m.most_likely(EdgeIndex(0), EdgeIndex(to));
         const auto plain = graph::shortest_path(g, m.edge_cost(), m.transition_cost(), EdgeIndex(0),
