@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Load on `routepref serve`, on loopback only (127.0.0.1), with wrk: 1, 8 and 32 concurrent
-# connections for 5 s each, at most 20,000 requests per wrk thread (bench/serve_load.lua);
+# connections for 5 s each, at most 100,000 requests per wrk thread (bench/serve_load.lua);
 # requests per second, latency p50 and p99 (wrk's), the server's peak memory (VmHWM).
 #  - DRT (SUMO's Berlin-Adlershof network), a model learned from 2000 sampled trips: routes;
 #  - Porto (../shared/data/porto), the model of bench/porto_real.sh: routes and destinations.
@@ -66,8 +66,8 @@ while len(paths) < 300:
 print("\n".join(paths))
 PY
   for c in 1 8 32; do
-    # the time limit (5 s) ends a run; the cap (20,000 per thread) only bounds it
-    PATHS=$out/serve_$label.paths MAX_PER_THREAD=20000 wrk -t $(( c < 2 ? 1 : 2 )) -c $c -d 5s \
+    # the time limit (5 s) ends a run; the cap (100,000 per thread) only bounds it
+    PATHS=$out/serve_$label.paths MAX_PER_THREAD=100000 wrk -t $(( c < 2 ? 1 : 2 )) -c $c -d 5s \
       --latency -s bench/serve_load.lua "http://127.0.0.1:$port" > "$out/serve_${label}_c$c.txt"
     /usr/bin/python3 - "$out/serve_${label}_c$c.txt" "$label" "$c" "$pid" <<'PY'
 import re, sys

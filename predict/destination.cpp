@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <numeric>
 #include <stdexcept>
+#include <unordered_map>
 
 namespace routepref::predict {
 
@@ -63,7 +63,12 @@ std::vector<double> DestinationPredictor::posterior(const std::vector<EdgeIndex>
     for (std::size_t d = 0; d < n; ++d) {
         const long double from_a = rows(d, 0), from_b = rows(d, 1);
         if (passed[d] || !(from_a > 0) || !(from_b > 0)) continue;
-        logp[d] = m_prior.log_prior[d] + static_cast<double>(std::log(from_b) - std::log(from_a));
+        // one logl of the ratio (x87's logl is slow), two where the ratio leaves the range
+        const long double ratio = from_b / from_a;
+        logp[d] =
+            m_prior.log_prior[d] + static_cast<double>(ratio > 0 && std::isfinite(ratio)
+                                                           ? std::log(ratio)
+                                                           : std::log(from_b) - std::log(from_a));
         top = std::max(top, logp[d]);
     }
     std::vector<double> p(n, 0.0);
@@ -90,16 +95,29 @@ std::vector<Area> DestinationPredictor::areas(const std::vector<double>& p, doub
     struct Acc {
         double mass = 0, x = 0, y = 0;
     };
-    std::map<std::pair<int, int>, Acc> cells;
+    // a hash map while summing (one lookup per edge), then the cells in key order, so that
+    // equally probable areas come out in a fixed order
+    std::unordered_map<std::uint64_t, Acc> by_key;
+    const auto key_of = [](int cx, int cy) {
+        return (std::uint64_t{static_cast<std::uint32_t>(cx)} << 32) |
+               static_cast<std::uint32_t>(cy);
+    };
     for (std::size_t e = 0; e < p.size(); ++e) {
         if (p[e] <= 0) continue;
         const auto xy = m_mid_xy[e];
-        auto& c = cells[{static_cast<int>(std::floor(xy.x / cell_m)),
-                         static_cast<int>(std::floor(xy.y / cell_m))}];
+        auto& c = by_key[key_of(static_cast<int>(std::floor(xy.x / cell_m)),
+                                static_cast<int>(std::floor(xy.y / cell_m)))];
         const double lon = m_graph.geo_referenced() ? m_mid_lonlat[e].lon : xy.x;
         const double lat = m_graph.geo_referenced() ? m_mid_lonlat[e].lat : xy.y;
         c.mass += p[e], c.x += p[e] * lon, c.y += p[e] * lat;
     }
+    std::vector<std::pair<std::pair<int, int>, Acc>> cells;
+    for (const auto& [key, c] : by_key)
+        cells.push_back({{static_cast<int>(static_cast<std::uint32_t>(key >> 32)),
+                          static_cast<int>(static_cast<std::uint32_t>(key))},
+                         c});
+    std::sort(cells.begin(), cells.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
     std::vector<Area> out;
     for (const auto& [key, c] : cells)
         out.push_back({c.x / c.mass, c.y / c.mass, c.mass, key.first, key.second});
