@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Load on `routepref serve`, on loopback only (127.0.0.1), with wrk: 1, 8 and 32 concurrent
 # connections for 5 s each, at most 100,000 requests per wrk thread (bench/serve_load.lua);
-# requests per second, latency p50 and p99 (wrk's), the server's peak memory (VmHWM).
+# requests per second, latency p50 and p99 (wrk's), the server's peak memory (VmHWM); medians
+# of three rounds.
 #  - DRT (SUMO's Berlin-Adlershof network), a model learned from 2000 sampled trips: routes;
 #  - Porto (../shared/data/porto), the model of bench/porto_real.sh: routes and destinations.
 # The queries are random point pairs on the network that have a route (drawn from the server
@@ -65,24 +66,34 @@ while len(paths) < 300:
         pass
 print("\n".join(paths))
 PY
-  for c in 1 8 32; do
-    # the time limit (5 s) ends a run; the cap (100,000 per thread) only bounds it
-    PATHS=$out/serve_$label.paths MAX_PER_THREAD=100000 wrk -t $(( c < 2 ? 1 : 2 )) -c $c -d 5s \
-      --latency -s bench/serve_load.lua "http://127.0.0.1:$port" > "$out/serve_${label}_c$c.txt"
-    /usr/bin/python3 - "$out/serve_${label}_c$c.txt" "$label" "$c" "$pid" <<'PY'
-import re, sys
-text, label, c, pid = open(sys.argv[1]).read(), sys.argv[2], sys.argv[3], sys.argv[4]
-def ms(tag):
+  # three rounds of 1, 8 and 32 connections, side by side on the same warm server; each
+  # figure is the median of its three runs, the ratio that of the medians
+  for round in 1 2 3; do
+    for c in 1 8 32; do
+      # the time limit (5 s) ends a run; the cap (100,000 per thread) only bounds it
+      PATHS=$out/serve_$label.paths MAX_PER_THREAD=100000 wrk -t $(( c < 2 ? 1 : 2 )) -c $c -d 5s \
+        --latency -s bench/serve_load.lua "http://127.0.0.1:$port" > "$out/serve_${label}_c${c}_r$round.txt"
+    done
+  done
+  /usr/bin/python3 - "$out" "$label" "$pid" <<'PY'
+import re, statistics, sys
+out, label, pid = sys.argv[1:4]
+def ms(text, tag):
     m = re.search(rf"\b{tag}%\s+([\d.]+)(us|ms|s)\b", text)
     v = float(m.group(1)); return {"us": v / 1000, "ms": v, "s": v * 1000}[m.group(2)]
-rps = float(re.search(r"Requests/sec:\s+([\d.]+)", text).group(1))
-n = int(re.search(r"(\d+) requests in", text).group(1))
-bad = re.search(r"Non-2xx or 3xx responses: (\d+)", text)
 hwm = int(next(l for l in open(f"/proc/{pid}/status") if l.startswith("VmHWM")).split()[1]) / 1024
-print(f"| {label} | {c} | {n} | {rps:.0f} | {ms(50):.2f} | {ms(99):.2f} | {hwm:.0f} MB |"
-      + (f" {bad.group(1)} non-2xx" if bad else ""))
+rps_at = {}
+for c in (1, 8, 32):
+    runs = [open(f"{out}/serve_{label}_c{c}_r{r}.txt").read() for r in (1, 2, 3)]
+    med = lambda f: statistics.median(f(t) for t in runs)
+    rps = med(lambda t: float(re.search(r"Requests/sec:\s+([\d.]+)", t).group(1)))
+    n = med(lambda t: int(re.search(r"(\d+) requests in", t).group(1)))
+    bad = sum(int(m.group(1)) for t in runs for m in [re.search(r"Non-2xx or 3xx responses: (\d+)", t)] if m)
+    rps_at[c] = rps
+    print(f"| {label} | {c} | {n:.0f} | {rps:.0f} | {med(lambda t: ms(t, 50)):.2f} | "
+          f"{med(lambda t: ms(t, 99)):.2f} | {hwm:.0f} MB |" + (f" {bad} non-2xx" if bad else ""))
+print(f"| {label}: throughput at 8 / at 1 | | | {rps_at[8] / rps_at[1]:.2f}x | | | |")
 PY
-  done
 }
 echo "| server, query | connections | requests | requests/s | p50 (ms) | p99 (ms) | peak memory |"
 echo "| --- | --- | --- | --- | --- | --- | --- |"
