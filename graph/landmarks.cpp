@@ -58,10 +58,20 @@ Landmarks::Landmarks(const RoadGraph& graph, const Eigen::VectorXd& edge_cost,
     for (std::size_t i = 0; i < m_count; ++i) {
         const auto landmark = farthest(separation);
         m_landmarks.emplace_back(landmark);
-        forward.start_at(EdgeIndex(landmark));
-        forward.run(cost, no_bound, everything);
-        backward.start_at(EdgeIndex(landmark));
-        backward.run(cost, no_bound, everything);
+        // the two searches of a landmark at once (the next landmark needs both)
+#pragma omp parallel sections num_threads(2)
+        {
+#pragma omp section
+            {
+                forward.start_at(EdgeIndex(landmark));
+                forward.run(cost, no_bound, everything);
+            }
+#pragma omp section
+            {
+                backward.start_at(EdgeIndex(landmark));
+                backward.run(cost, no_bound, everything);
+            }
+        }
         for (std::size_t v = 0; v < n; ++v) {
             const double from = forward.distance(EdgeIndex(v)),
                          to = backward.distance(EdgeIndex(v));
