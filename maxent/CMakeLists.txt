@@ -1,4 +1,5 @@
 add_library(routepref_maxent
+  information.cpp
   likelihood.cpp
   move_cost.cpp
   path_sums.cpp

@@ -29,6 +29,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// Infinity norm of the projected gradient on the box u >= 0 (LBFGSpp's convergence measure).
+double projected_gradient_norm(const Eigen::VectorXd& u, const Eigen::VectorXd& g) {
+    return ((u - g).cwiseMax(0.0) - u).cwiseAbs().maxCoeff();
+}
+
 // The per-trip loss as a function of u = theta * scale, for LBFGSpp.
 class Objective {
   public:
@@ -62,9 +67,14 @@ class Objective {
         return (ev.nll + m_options.l2 * theta.squaredNorm()) / n;
     }
 
-    // Called by the line search once per iteration.
-    void on_iteration(double loss, const Eigen::VectorXd& grad) {
+    // Called by the line search once per iteration, at the new point u.
+    void on_iteration(double loss, const Eigen::VectorXd& u, const Eigen::VectorXd& grad) {
         ++m_iterations;
+        IterationRecord r;
+        r.loss = loss;
+        r.gradient_norm = projected_gradient_norm(u, grad);
+        if (m_options.validation) r.validation_nll = m_options.validation(u.cwiseQuotient(m_scale));
+        m_history.push_back(r);
         if (m_options.progress)
             *m_options.progress << "iteration " << std::setw(3) << m_iterations << "  loss "
                                 << std::setprecision(10) << loss << "  |grad| "
@@ -74,6 +84,7 @@ class Objective {
     double seconds() const { return std::chrono::duration<double>(Clock::now() - m_start).count(); }
     int evaluations() const { return m_evaluations; }
     double last_nll() const { return m_last_nll; }
+    std::vector<IterationRecord>& history() { return m_history; }
 
   private:
     const Likelihood& m_lik;
@@ -84,6 +95,7 @@ class Objective {
     double m_last_nll = 0;
     Eigen::VectorXd m_last_u, m_last_grad;
     double m_last_value = 0;
+    std::vector<IterationRecord> m_history;
 };
 
 // More-Thuente, restricted to the convergent region: halve the step until the objective is
@@ -126,14 +138,9 @@ class GuardedLineSearch {
             }
             if (!found) throw;
         }
-        f.on_iteration(fx, grad);
+        f.on_iteration(fx, x, grad);
     }
 };
-
-// Infinity norm of the projected gradient on the box u >= 0 (LBFGSpp's convergence measure).
-double projected_gradient_norm(const Eigen::VectorXd& u, const Eigen::VectorXd& g) {
-    return ((u - g).cwiseMax(0.0) - u).cwiseAbs().maxCoeff();
-}
 
 }  // namespace
 
@@ -209,6 +216,7 @@ TrainResult train(const Likelihood& likelihood, const TrainOptions& options) {
     result.nll_per_trip = objective.last_nll();
     result.evaluations = objective.evaluations();
     result.seconds = objective.seconds();
+    result.history = std::move(objective.history());
     return result;
 }
 
@@ -226,6 +234,7 @@ L2Selection select_l2(const Likelihood& train_set, const Likelihood& validation,
         const Evaluation ev = validation.evaluate(r.theta, options.threads);
         const double nll = ev.nll / std::max<double>(1, static_cast<double>(ev.trips));
         best.grid.emplace_back(l2, nll);
+        best.histories.push_back(r.history);
         if (options.progress)
             *options.progress << "l2 " << l2 << ": validation NLL per trip " << nll << " ("
                               << to_string(r.status) << ")\n";

@@ -12,6 +12,8 @@
 // Optimisation runs on u = theta * s, where s is each feature's mean count per trip, so that
 // every coordinate moves a trip's cost by about the same amount (one step size fits all).
 #include <Eigen/Core>
+#include <cmath>
+#include <functional>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -36,6 +38,15 @@ struct TrainOptions {
     // Where to start (theta, e.g. the optimum of a neighbouring l2); empty: every feature
     // adds about one unit of cost per trip.
     Eigen::VectorXd start;
+    // Called after every iteration with theta; its value (a validation NLL per trip) goes
+    // into the history. None: the history has NaN there.
+    std::function<double(const Eigen::VectorXd& theta)> validation;
+};
+
+struct IterationRecord {
+    double loss = 0;              // per trip, with the L2 term
+    double gradient_norm = 0;     // projected, in u (the convergence measure)
+    double validation_nll = NAN;  // from TrainOptions::validation
 };
 
 struct TrainResult {
@@ -48,6 +59,7 @@ struct TrainResult {
     double nll_per_trip = 0;  // without it
     double projected_gradient_norm = 0;
     double seconds = 0;
+    std::vector<IterationRecord> history;  // one per iteration
 };
 
 TrainResult train(const Likelihood& likelihood, const TrainOptions& options);
@@ -55,7 +67,8 @@ TrainResult train(const Likelihood& likelihood, const TrainOptions& options);
 struct L2Selection {
     double l2 = 0;
     TrainResult result;
-    std::vector<std::pair<double, double>> grid;  // (l2, validation NLL per trip)
+    std::vector<std::pair<double, double>> grid;          // (l2, validation NLL per trip)
+    std::vector<std::vector<IterationRecord>> histories;  // of each l2 of the grid
 };
 // Trains once per l2 in `grid`, each run starting from the previous one's optimum, and keeps
 // the best by validation NLL per trip.

@@ -264,6 +264,20 @@ json TrainReport::to_json() const {
     json grid = json::array();
     for (const auto& [l, nll] : l2_grid)
         grid.push_back({{"l2", l}, {"validation_nll_per_trip", nll}});
+    json runs = json::array();
+    for (const auto& [l, records] : history) {
+        json loss = json::array(), gradient = json::array(), validation = json::array();
+        for (const auto& r : records) {
+            loss.push_back(r.loss);
+            gradient.push_back(r.gradient_norm);
+            validation.push_back(std::isfinite(r.validation_nll) ? json(r.validation_nll)
+                                                                 : json(nullptr));
+        }
+        runs.push_back({{"l2", l},
+                        {"loss", loss},
+                        {"gradient_norm", gradient},
+                        {"validation_nll_per_trip", validation}});
+    }
     return {{"status", status},
             {"message", message},
             {"iterations", iterations},
@@ -276,7 +290,8 @@ json TrainReport::to_json() const {
              validation_nll_per_trip ? json(*validation_nll_per_trip) : json(nullptr)},
             {"projected_gradient_norm", projected_gradient_norm},
             {"move_cost", move_cost},
-            {"l2_grid", grid}};
+            {"l2_grid", grid},
+            {"history", runs}};
 }
 
 TrainReport train_into(store::Database& db, const Network& net, const TrainSettings& s) {
@@ -302,16 +317,24 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
     to.max_iterations = s.max_iterations;
     to.threads = s.threads;
     to.progress = &std::cerr;
+    if (!validation_trips.empty())
+        to.validation = [&](const Eigen::VectorXd& theta) {
+            const auto v = validation_lik.evaluate(theta, s.threads);
+            return v.nll / static_cast<double>(std::max<std::size_t>(v.trips, 1));
+        };
     maxent::TrainResult result;
     double l2 = 0;
     if (s.l2 || validation_trips.empty()) {
         to.l2 = l2 = s.l2.value_or(0.0);
         result = maxent::train(train_lik, to);
+        report.history.emplace_back(l2, result.history);
     } else {
         const auto sel = maxent::select_l2(train_lik, validation_lik, {0.0, 0.1, 1.0, 10.0}, to);
         l2 = sel.l2;
         result = sel.result;
         report.l2_grid = sel.grid;
+        for (std::size_t i = 0; i < sel.grid.size(); ++i)
+            report.history.emplace_back(sel.grid[i].first, sel.histories[i]);
     }
     if (result.status == maxent::TrainStatus::numerical_problem)
         throw std::runtime_error("training failed: " + result.message);

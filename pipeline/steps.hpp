@@ -10,6 +10,7 @@
 
 #include "importers/trace_split.hpp"
 #include "matching/map_matcher.hpp"
+#include "maxent/trainer.hpp"
 #include "pipeline/network.hpp"
 #include "pipeline/profile.hpp"
 #include "store/database.hpp"
@@ -81,6 +82,9 @@ struct TrainReport {
     std::optional<double> validation_nll_per_trip;  // none without validation trips
     double projected_gradient_norm = 0, move_cost = 0;
     std::vector<std::pair<double, double>> l2_grid;  // (l2, validation NLL per trip) tried
+    // Per l2 tried (the one given, or each of the grid): loss, gradient norm and validation
+    // NLL per trip after every iteration.
+    std::vector<std::pair<double, std::vector<maxent::IterationRecord>>> history;
     // The metrics stored with the model.
     nlohmann::json to_json() const;
 };

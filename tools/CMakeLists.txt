@@ -4,6 +4,7 @@ add_library(routepref_commands OBJECT
   match_commands.cpp
   model_commands.cpp
   net_commands.cpp
+  plot_commands.cpp
   predict_commands.cpp
   serve_commands.cpp
   trip_commands.cpp)

@@ -66,6 +66,7 @@ void add_match_commands(CLI::App& app, Runner& run);    // match
 void add_model_commands(CLI::App& app, Runner& run);    // train, model
 void add_predict_commands(CLI::App& app, Runner& run);  // destination, eval
 void add_serve_commands(CLI::App& app, Runner& run);    // serve
+void add_plot_commands(CLI::App& app, Runner& run);     // plot
 void add_sim_commands(CLI::App& app, Runner& run);      // simulate, validate, demo (routepref-sim)
 
 }  // namespace routepref::tools

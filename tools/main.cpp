@@ -21,7 +21,8 @@ using namespace routepref::tools;
 namespace {
 
 const Registration kCommands[] = {add_net_commands,   add_trip_commands,    add_match_commands,
-                                  add_model_commands, add_predict_commands, add_serve_commands};
+                                  add_model_commands, add_predict_commands, add_serve_commands,
+                                  add_plot_commands};
 [[maybe_unused]] const char* const kSimulationCommands[] = {"simulate", "validate", "demo"};
 
 #ifndef ROUTEPREF_SIMULATION
