@@ -131,7 +131,10 @@ std::string eval_figure(const json& report) {
         methods.push_back(std::move(g));
     }
     std::ostringstream title;
-    title << "Routes of " << report.value("n", 0) << " test trips";
+    const auto& routes = report.at("routes");
+    title << "Routes of "
+          << (routes.empty() ? 0 : routes.front().value("trips", report.value("n", 0)))
+          << " test trips";
     return plot::metric_bars(metrics, methods, title.str());
 }
 
@@ -139,6 +142,32 @@ std::vector<EdgeIndex> stored_trip(const OpenModel& m, std::int64_t id) {
     for (const auto& row : m.db.trips(m.network.fingerprint))
         if (row.id == id) return to_trips(m.network.graph, {row}).front().edges;
     throw std::runtime_error("no trip " + std::to_string(id) + " on the model's network");
+}
+
+std::vector<std::string> write_model_figures(const std::string& dir, const OpenModel& m,
+                                             const std::optional<Profile>& truth,
+                                             const json& eval_report) {
+    std::filesystem::create_directories(dir);
+    std::vector<std::string> written;
+    const auto put = [&](const std::string& name, const std::string& svg) {
+        const auto path = (std::filesystem::path(dir) / name).string();
+        write_figure(path, svg);
+        written.push_back(path);
+    };
+    put("costs.svg", costs_figure(m));
+    const auto test = m.trips("test");
+    if (!test.empty()) {
+        const auto& trip = test.front().edges;
+        put("route.svg", route_figure(m, trip, trip.front(), trip.back()));
+        const std::vector<EdgeIndex> half(
+            trip.begin(),
+            trip.begin() + static_cast<std::ptrdiff_t>(std::max<std::size_t>(1, trip.size() / 2)));
+        put("destination.svg", destination_figure(m, half));
+    }
+    put("training.svg", training_figure(m.row));
+    put("weights.svg", weights_figure(m, truth));
+    put("eval.svg", eval_figure(eval_report));
+    return written;
 }
 
 void write_figure(const std::string& path, const std::string& svg) {

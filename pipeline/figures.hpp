@@ -32,6 +32,13 @@ std::string eval_figure(const nlohmann::json& report);
 // A stored trip by id, as edges of the model's network; throws naming the id when absent.
 std::vector<graph::EdgeIndex> stored_trip(const OpenModel& m, std::int64_t id);
 
+// The figures of a validate or demo run into `dir` (made where missing): costs.svg,
+// route.svg and destination.svg (the first test trip; its first half for the destination),
+// training.svg, weights.svg (with the truth) and eval.svg. Returns the files written.
+std::vector<std::string> write_model_figures(const std::string& dir, const OpenModel& m,
+                                             const std::optional<Profile>& truth,
+                                             const nlohmann::json& eval_report);
+
 // Writes an SVG to `path`: .svg as it is, .png converted with rsvg-convert. Throws naming the
 // file (or the missing converter).
 void write_figure(const std::string& path, const std::string& svg);

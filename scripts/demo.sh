@@ -5,4 +5,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
 export SUMO_HOME=/usr/share/sumo
-build/release/tools/routepref demo --profile data/profiles/cautious.json --db routepref-demo.db
+build/release/tools/routepref demo --profile data/profiles/cautious.json --db routepref-demo.db \
+  --figures docs/figures

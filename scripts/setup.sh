@@ -12,6 +12,9 @@ packages=(
   libpugixml-dev zlib1g-dev libproj-dev
   libosmium2-dev libprotozero-dev libexpat1-dev libbz2-dev liblz4-dev
   libcli11-dev nlohmann-json3-dev libcpp-httplib-dev
+  librsvg2-bin                  # rsvg-convert: routepref plot ... --out FILE.png
+  libjs-leaflet                 # the map page of routepref serve
+  chromium                      # the map page's browser test only
   wrk                           # the server's load benchmark in bench/ only
   python3-numpy python3-scipy   # for the reference in bench/ only
 )

@@ -163,6 +163,11 @@ add_test(NAME cli.serve COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/ser
   ${DRT} ${PROFILE} $<TARGET_FILE_DIR:routepref>/serve_check)
 set_tests_properties(cli.serve PROPERTIES PASS_REGULAR_EXPRESSION "serve ok" TIMEOUT 300)
 
+# the figures from the command line: SVG read back by an XML parser, PNG decoded
+add_test(NAME cli.plot COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/plot_check.py ${RP}
+  ${DRT} ${PROJECT_SOURCE_DIR}/data/profiles/decisive.json $<TARGET_FILE_DIR:routepref>/plot_check)
+set_tests_properties(cli.plot PROPERTIES PASS_REGULAR_EXPRESSION "plot ok" TIMEOUT 300)
+
 # simulate, validate, demo
 # simulate twice: the second adds nothing; validate's verdict on a small run of decisive drivers
 add_test(NAME cli.simulate_validate COMMAND sh -c
@@ -171,3 +176,7 @@ set_tests_properties(cli.simulate_validate PROPERTIES ENVIRONMENT SUMO_HOME=/usr
   PASS_REGULAR_EXPRESSION "\"already_stored\": false.*\"already_stored\": true.*driven in SUMO.*verdict: the learned preferences reproduce the drivers'")
 add_test(NAME cli.demo COMMAND ${PROJECT_SOURCE_DIR}/tests/demo_check.sh ${RP} ${PROFILE})
 set_tests_properties(cli.demo PROPERTIES ENVIRONMENT SUMO_HOME=/usr/share/sumo)
+
+# ---- plot/
+routepref_test(plot_test plot_test.cpp)
+target_link_libraries(plot_test PRIVATE routepref::plot routepref::importers pugixml::pugixml)

@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
 #include <cmath>
 #include <functional>
 #include <random>
 
 #include "graph/shortest_path.hpp"
+#include "maxent/information.hpp"
 #include "maxent/likelihood.hpp"
 #include "maxent/trainer.hpp"
 #include "tests/test_graphs.hpp"
@@ -23,6 +25,7 @@ struct Enumerated {
     double log_z;
     Eigen::VectorXd expected;
     std::size_t paths = 0;
+    Eigen::MatrixXd covariance;  // of the path features
 };
 
 Enumerated enumerate(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
@@ -34,6 +37,7 @@ Enumerated enumerate(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
     double z = 0;
     Eigen::VectorXd weighted = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(f.size()));
     Eigen::VectorXd counts = weighted;
+    Eigen::MatrixXd second = Eigen::MatrixXd::Zero(counts.size(), counts.size());
     std::size_t paths = 0;
     std::function<void(std::uint32_t, double)> dfs = [&](std::uint32_t e, double cost) {
         if (cost > cutoff) return;
@@ -42,6 +46,7 @@ Enumerated enumerate(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
             const double w = std::exp(-(cost - shortest));
             z += w;
             weighted += w * counts;
+            second += w * counts * counts.transpose();
             ++paths;
             return;
         }
@@ -58,7 +63,8 @@ Enumerated enumerate(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
         }
     };
     dfs(o, 0);
-    return {std::log(z) - shortest, weighted / z, paths};
+    const Eigen::VectorXd mean = weighted / z;
+    return {std::log(z) - shortest, mean, paths, second / z - mean * mean.transpose()};
 }
 
 struct Case {
@@ -155,6 +161,33 @@ TEST(Likelihood, GradientEqualsFiniteDifferences) {
         const double fd = (lik.evaluate(up, 1).nll - lik.evaluate(down, 1).nll) / (2 * h);
         EXPECT_NEAR(ev.gradient[j], fd, 1e-6 * std::max(1.0, std::abs(fd))) << kFeatures[j];
     }
+}
+
+TEST(Information, EqualsTheEnumeratedCovarianceOfThePathFeatures) {
+    // the Hessian of the summed NLL is the summed covariance of the path features
+    Case c = make_case(5);
+    Likelihood lik(c.graph, c.features, c.trips);
+    Eigen::VectorXd ec, tc;
+    graph::costs(c.features, c.theta, ec, tc);
+    Eigen::MatrixXd want = Eigen::MatrixXd::Zero(c.theta.size(), c.theta.size());
+    for (const auto& trip : c.trips) {
+        const auto best =
+            graph::shortest_path(c.graph, ec, tc, trip.edges.front(), trip.edges.back());
+        ASSERT_TRUE(best);
+        want += enumerate(c.graph, c.features, c.theta, trip.edges.front().value(),
+                          trip.edges.back().value(), best->cost)
+                    .covariance;
+    }
+    const Eigen::MatrixXd h = observed_information(lik, c.theta, 1);
+    const double scale = want.cwiseAbs().maxCoeff();
+    for (Eigen::Index i = 0; i < h.rows(); ++i)
+        for (Eigen::Index j = 0; j < h.cols(); ++j)
+            EXPECT_NEAR(h(i, j), want(i, j), 1e-5 * scale) << kFeatures[i] << " " << kFeatures[j];
+    // standard errors from its inverse
+    const Eigen::VectorXd se = standard_errors(h);
+    const Eigen::MatrixXd inverse = want.inverse();
+    for (Eigen::Index j = 0; j < se.size(); ++j)
+        EXPECT_NEAR(se[j], std::sqrt(inverse(j, j)), 1e-3 * std::sqrt(inverse(j, j)));
 }
 
 TEST(Likelihood, SameBitsForAnyThreadCount) {

@@ -4,6 +4,7 @@
 #include <iomanip>
 #include <iostream>
 
+#include "pipeline/figures.hpp"
 #include "pipeline/network.hpp"
 #include "pipeline/profile.hpp"
 #include "sim/validation.hpp"
@@ -67,7 +68,17 @@ struct ValidateArgs {
     SimulateArgs sim;
     sim::ValidationSettings settings;
     ReportArgs report;
+    std::string figures;  // a directory for the figures, or none
 };
+
+// The run's figures next to its report (pipeline/figures.hpp); names on stderr.
+void write_figures(const std::string& dir, const std::string& db, const std::string& model,
+                   const pipeline::Profile& truth, const nlohmann::json& report) {
+    if (dir.empty()) return;
+    const pipeline::OpenModel m(db, model);
+    for (const auto& f : pipeline::write_model_figures(dir, m, truth, report))
+        std::cerr << "wrote " << f << "\n";
+}
 
 int validate(const ValidateArgs& o) {
     const auto net = pipeline::load_network(o.sim.network.net, o.sim.network.vclass);
@@ -76,6 +87,7 @@ int validate(const ValidateArgs& o) {
     auto settings = o.settings;
     settings.simulation = o.sim.plan;
     const auto r = sim::validate(db, net, p, settings);
+    write_figures(o.figures, o.sim.db, r.training.model.name, p, r.to_json());
     if (emit_json(o.report, r.to_json())) return 0;
     std::cout << "routepref validate: profile '" << p.name << "' on " << net.path << "\n"
               << r.simulation.stored << " simulated traces (" << r.noise.sigma_m
@@ -108,6 +120,7 @@ struct DemoArgs {
     std::string db = "routepref-demo.db";  // recreated on every run
     std::size_t vehicles = 2000;
     std::uint64_t seed = 42;
+    std::string figures;
 };
 
 // The main job: simulate drivers with a known profile in SUMO, match their traces, learn, and
@@ -123,6 +136,7 @@ int demo(const DemoArgs& o) {
     s.model = "demo";
     s.drive_again = false;
     const auto r = sim::validate(db, net, p, s);
+    write_figures(o.figures, o.db, s.model, p, r.to_json());
     std::cout << "routepref demo: " << r.simulation.stored << " drivers with profile '" << p.name
               << "' simulated in SUMO on " << o.net << "\nGPS every " << r.noise.period_s
               << " s with " << r.noise.sigma_m << " m noise; map matching found " << std::fixed
@@ -182,6 +196,7 @@ void add_sim_commands(CLI::App& app, Runner& run) {
     val->add_option("--max-iterations", s.max_iterations, "L-BFGS-B iterations")
         ->capture_default_str();
     add_report_options(val, va->report);
+    val->add_option("--figures", va->figures, "write the run's figures (SVG) into this directory");
     on_parsed(val, run, va, validate);
 
     auto de = std::make_shared<DemoArgs>();
@@ -196,6 +211,7 @@ void add_sim_commands(CLI::App& app, Runner& run) {
     dem->add_option("--vehicles", de->vehicles, "drivers to simulate")->capture_default_str();
     dem->add_option("--seed", de->seed, "random seed")->capture_default_str();
     add_db_option(dem, de->db, "database (recreated)");
+    dem->add_option("--figures", de->figures, "write the run's figures (SVG) into this directory");
     on_parsed(dem, run, de, demo);
 }
 
