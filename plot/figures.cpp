@@ -49,11 +49,7 @@ void grey_network(Svg& svg, pugi::xml_node parent, const MapFrame& frame,
 
 }  // namespace
 
-std::string cost_map(const graph::RoadGraph& g, const Eigen::VectorXd& edge_cost,
-                     const Eigen::VectorXd& transition_cost, const std::string& title,
-                     std::size_t hot_spots) {
-    Svg svg(kMapW, kMapH, title);
-    const MapFrame frame(g, kBoxX, kBoxY, kBoxW, kBoxH);
+std::vector<Rgb> cost_colours(const graph::RoadGraph& g, const Eigen::VectorXd& edge_cost) {
     const std::size_t n = g.num_edges();
     std::vector<double> ratio(n, std::numeric_limits<double>::quiet_NaN()), finite;
     for (std::size_t e = 0; e < n; ++e) {
@@ -66,15 +62,25 @@ std::string cost_map(const graph::RoadGraph& g, const Eigen::VectorXd& edge_cost
         median = finite[finite.size() / 2];
     }
     const auto& classes = diverging_classes();
-    auto edges = svg.group(svg.root(), "edges");
-    for (std::size_t e = 0; e < n; ++e) {
-        int c = 4;  // no travel time: drawn as "as expected"
+    std::vector<Rgb> out(n, classes[4]);  // no travel time: drawn as "as expected"
+    for (std::size_t e = 0; e < n; ++e)
         if (std::isfinite(ratio[e]) && median > 0) {
             const double l = ratio[e] > 0 ? std::log2(ratio[e] / median) : -1e9;
-            c = std::clamp(static_cast<int>(std::lround(2 * l)) + 4, 0, 8);
+            out[e] = classes[std::clamp(static_cast<int>(std::lround(2 * l)) + 4, 0, 8)];
         }
-        svg.path(edges, frame.edge_path(EdgeIndex(e)), classes[c].hex(), 1.4);
-    }
+    return out;
+}
+
+std::string cost_map(const graph::RoadGraph& g, const Eigen::VectorXd& edge_cost,
+                     const Eigen::VectorXd& transition_cost, const std::string& title,
+                     std::size_t hot_spots) {
+    Svg svg(kMapW, kMapH, title);
+    const MapFrame frame(g, kBoxX, kBoxY, kBoxW, kBoxH);
+    const auto& classes = diverging_classes();
+    const auto colours = cost_colours(g, edge_cost);
+    auto edges = svg.group(svg.root(), "edges");
+    for (std::size_t e = 0; e < g.num_edges(); ++e)
+        svg.path(edges, frame.edge_path(EdgeIndex(e)), colours[e].hex(), 1.4);
     // the costliest turns: circles at their junctions, larger for dearer
     std::vector<std::uint32_t> order(g.num_transitions());
     std::iota(order.begin(), order.end(), 0u);

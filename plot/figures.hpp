@@ -16,6 +16,8 @@ namespace routepref::plot {
 // Every edge coloured by its learned cost relative to its travel time (cost / travel time,
 // over the median of that ratio: 1 = as the travel time says), in the 9 diverging classes of
 // half a power of two each; the `hot_spots` costliest turns marked with circles.
+// The class colour of every edge for cost_map (and the server's map page).
+std::vector<Rgb> cost_colours(const graph::RoadGraph& g, const Eigen::VectorXd& edge_cost);
 std::string cost_map(const graph::RoadGraph& g, const Eigen::VectorXd& edge_cost,
                      const Eigen::VectorXd& transition_cost, const std::string& title,
                      std::size_t hot_spots = 20);

@@ -6,5 +6,5 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 add_library(routepref_serve server.cpp)
 add_library(routepref::serve ALIAS routepref_serve)
-target_link_libraries(routepref_serve PUBLIC routepref::pipeline PRIVATE PkgConfig::HTTPLIB
+target_link_libraries(routepref_serve PUBLIC routepref::pipeline PRIVATE routepref::plot PkgConfig::HTTPLIB
   Threads::Threads)

@@ -4,11 +4,13 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 
@@ -17,7 +19,9 @@
 #include "matching/map_matcher.hpp"
 #include "pipeline/answers.hpp"
 #include "pipeline/model.hpp"
+#include "plot/figures.hpp"
 #include "predict/destination.hpp"
+#include "serve/map_page.hpp"
 
 // Last: it brings <resolv.h>, whose `_res` macro breaks Eigen headers included after it.
 #include <httplib.h>
@@ -44,7 +48,34 @@ struct Served {
     std::unique_ptr<predict::DestinationPredictor> destinations;
     std::unique_ptr<matching::MapMatcher> matcher;  // null on a network without lon/lat
     std::unique_ptr<graph::EdgeLocator> locator;    // snaps as graph::nearest_edge does
+    std::string network_geojson;                    // for the map page, made once
 };
+
+// The network as GeoJSON lines, each with its edge id and its colour on the cost map
+// (plot::cost_colours of the learned cost without the move cost every move pays).
+std::string network_geojson(const pipeline::OpenModel& m) {
+    const auto& g = m.network.graph;
+    const Eigen::VectorXd learned = m.routes.edge_cost().array() - m.move_cost;
+    const auto colours = plot::cost_colours(g, learned);
+    json features = json::array();
+    for (std::uint32_t e = 0; e < g.num_edges(); ++e) {
+        json coords = json::array();
+        if (g.geo_referenced())
+            for (auto p : g.shape_lonlat(EdgeIndex(e))) coords.push_back({p.lon, p.lat});
+        features.push_back(
+            {{"type", "Feature"},
+             {"geometry", {{"type", "LineString"}, {"coordinates", coords}}},
+             {"properties", {{"edge", g.edge_id(EdgeIndex(e))}, {"colour", colours[e].hex()}}}});
+    }
+    return json{{"type", "FeatureCollection"}, {"features", features}}.dump();
+}
+
+std::string read_text(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream out;
+    out << in.rdbuf();
+    return in ? out.str() : std::string();
+}
 
 // "lon,lat;lon,lat;..." -> points; strict numbers, finite, on the globe, at most `limit`.
 std::vector<graph::GpsPoint> parse_coordinates(const std::string& text, std::size_t limit) {
@@ -94,6 +125,7 @@ struct Server::State {
     std::map<std::string, Served> models;
     const Served* first = nullptr;  // its network hosts the baselines and /nearest
     std::unique_ptr<predict::RouteModel> fastest, shortest;
+    std::map<std::string, std::string> leaflet;  // file name -> content; empty: not installed
     httplib::Server http;
     int port = 0;
     std::mutex log_mutex;
@@ -254,6 +286,7 @@ Server::Server(const ServeSettings& settings) : m_state(std::make_unique<State>(
             g, s.model->routes.path_sums(), s.model->prior());
         if (g.geo_referenced()) s.matcher = std::make_unique<matching::MapMatcher>(g);
         s.locator = std::make_unique<graph::EdgeLocator>(g);
+        s.network_geojson = network_geojson(*s.model);
         st.models.emplace(name, std::move(s));
     }
     st.first = &st.models.at(settings.models.front());
@@ -262,6 +295,12 @@ Server::Server(const ServeSettings& settings) : m_state(std::make_unique<State>(
     st.fastest.reset(new predict::RouteModel(predict::one_feature_model(g, "travel_time")));
     st.shortest.reset(new predict::RouteModel(predict::one_feature_model(g, "length")));
     st.fastest->landmarks(), st.shortest->landmarks();
+    for (const char* file : {"leaflet.js", "leaflet.css"})
+        if (auto text = read_text(settings.leaflet_dir + "/" + file); !text.empty())
+            st.leaflet[file] = std::move(text);
+    if (st.leaflet.size() < 2)
+        std::cerr << "warning: no Leaflet in " << settings.leaflet_dir
+                  << " (apt-get install libjs-leaflet): the map page at / cannot draw\n";
 
     auto& http = st.http;
     const int threads =
@@ -293,6 +332,31 @@ Server::Server(const ServeSettings& settings) : m_state(std::make_unique<State>(
     });
     http.Get("/models", [s](const httplib::Request&, httplib::Response& res) {
         s->reply(res, [&] { return s->list_models(); });
+    });
+    http.Get("/", [](const httplib::Request&, httplib::Response& res) {
+        res.set_content(kMapPage, "text/html; charset=utf-8");
+    });
+    http.Get(R"(/leaflet/(leaflet\.js|leaflet\.css))", [s](const httplib::Request& req,
+                                                           httplib::Response& res) {
+        const auto it = s->leaflet.find(req.matches[1]);
+        if (it == s->leaflet.end()) {
+            res.status = 404;
+            res.set_content(
+                json{{"code", "NotFound"}, {"message", "Leaflet is not installed on the server"}}
+                    .dump(),
+                "application/json");
+            return;
+        }
+        res.set_content(it->second, it->first.ends_with(".js") ? "text/javascript" : "text/css");
+    });
+    http.Get(R"(/network/v1/([^/]+))", [s](const httplib::Request& req, httplib::Response& res) {
+        try {
+            res.set_content(s->served(req.matches[1]).network_geojson, "application/geo+json");
+        } catch (const Refusal& r) {
+            res.status = r.status;
+            res.set_content(json{{"code", r.code}, {"message", r.message}}.dump(),
+                            "application/json");
+        }
     });
     http.Get("/health", [s](const httplib::Request&, httplib::Response& res) {
         s->reply(res, [&] { return json{{"models", s->models.size()}}; });

@@ -31,6 +31,9 @@ struct ServeSettings {
     std::size_t max_body_bytes = 64 * 1024;  // no endpoint takes a body
     double max_snap_m = 1000;                // a point farther from every road is off the map
     int read_timeout_s = 5;                  // a client slower than this is dropped
+    // Leaflet for the map page at / (Debian's libjs-leaflet); where it is missing the page
+    // says so and everything else works.
+    std::string leaflet_dir = "/usr/share/javascript/leaflet";
 };
 
 class Server {

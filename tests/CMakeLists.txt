@@ -163,6 +163,11 @@ add_test(NAME cli.serve COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/ser
   ${DRT} ${PROFILE} $<TARGET_FILE_DIR:routepref>/serve_check)
 set_tests_properties(cli.serve PROPERTIES PASS_REGULAR_EXPRESSION "serve ok" TIMEOUT 300)
 
+# the server's map page in headless Chromium: no route drawn before, the learned one after
+add_test(NAME cli.browser COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/browser_check.py
+  ${RP} ${DRT} ${PROFILE} $<TARGET_FILE_DIR:routepref>/browser_check)
+set_tests_properties(cli.browser PROPERTIES PASS_REGULAR_EXPRESSION "browser ok" TIMEOUT 300)
+
 # the figures from the command line: SVG read back by an XML parser, PNG decoded
 add_test(NAME cli.plot COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/plot_check.py ${RP}
   ${DRT} ${PROJECT_SOURCE_DIR}/data/profiles/decisive.json $<TARGET_FILE_DIR:routepref>/plot_check)
