@@ -3,7 +3,8 @@
 # 15 s) on the OSM extract. Imports and matches trips_dev.csv, splits the trips by time (the
 # earliest 80 % train, the next 10 % choose lambda, the latest 10 % test), trains with the
 # default features and lambda grid, and evaluates on the test trips. Prints the README's
-# real-data table (Markdown) and leaves the JSON reports in build/bench-out/porto_real_*.
+# real-data table (Markdown) and leaves the JSON reports in build/bench-out/porto_real_*, and
+# the README's figure of a test trip in build/bench-out/porto-route.svg.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 D=../shared/data/porto
@@ -17,6 +18,9 @@ $R match --net "$NET" --db "$db" > "$out/porto_real_match.json" 2>/dev/null
 $R trips split --net "$NET" --db "$db" --by time > "$out/porto_real_split.json" 2>/dev/null
 $R train --net "$NET" --db "$db" --model porto > "$out/porto_real_train.json" 2>/dev/null
 $R eval --db "$db" --model porto --trips test --json > "$out/porto_real_eval.json" 2>/dev/null
+# the README's Porto figure: the fourth test trip by id, driven, learned and fastest
+trip=$(sqlite3 "$db" "SELECT id FROM trips WHERE split = 'test' ORDER BY id LIMIT 1 OFFSET 3")
+$R plot route --db "$db" --model porto --trip "$trip" --out "$out/porto-route.svg" 2>/dev/null
 /usr/bin/python3 - "$out" <<'PY'
 import json, sys, time
 out = sys.argv[1]

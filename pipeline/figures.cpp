@@ -100,7 +100,8 @@ std::string training_figure(const store::ModelRow& model) {
 std::string weights_figure(const OpenModel& m, const std::optional<Profile>& truth) {
     const auto& g = m.network.graph;
     const auto features = maxent::model_features(g, m.row.features, m.move_cost);
-    const auto trips = m.trips("train");
+    // the trips the model learned from, as training saw them
+    const auto trips = to_demonstrations(g, m.db.trips(m.network.fingerprint, "train"));
     const maxent::Likelihood lik(g, features, trips);
     const auto se = maxent::standard_errors(maxent::observed_information(lik, m.theta));
     std::vector<plot::Weight> weights;

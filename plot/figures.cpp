@@ -40,11 +40,30 @@ void legend_line(Svg& svg, pugi::xml_node g, double y, const Rgb& c, double widt
     svg.text(g, kLegendX + 34, y, label, 11);
 }
 
+// The edges the frame shows, in grey, clipped to the map's box.
 void grey_network(Svg& svg, pugi::xml_node parent, const MapFrame& frame,
                   const graph::RoadGraph& g) {
+    auto clip = parent.append_child("clipPath");
+    clip.append_attribute("id") = "map-box";
+    svg.rect(clip, kBoxX, kBoxY, kBoxW, kBoxH, "#ffffff");
     auto net = svg.group(parent, "network");
+    net.append_attribute("clip-path") = "url(#map-box)";
     for (std::uint32_t e = 0; e < g.num_edges(); ++e)
-        svg.path(net, frame.edge_path(EdgeIndex(e)), "#d0d0d0", 0.8);
+        if (frame.shows(EdgeIndex(e))) svg.path(net, frame.edge_path(EdgeIndex(e)), "#d0d0d0", 0.8);
+}
+
+// The routes' extent with a margin of a quarter of its size and at least 300 m.
+Extent around(const graph::RoadGraph& g, const std::vector<DrawnRoute>& routes) {
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    Extent x{inf, inf, -inf, -inf};
+    for (const auto& r : routes)
+        for (auto e : r.edges)
+            for (auto p : g.shape_xy(e)) {
+                x.min_x = std::min(x.min_x, p.x), x.max_x = std::max(x.max_x, p.x);
+                x.min_y = std::min(x.min_y, p.y), x.max_y = std::max(x.max_y, p.y);
+            }
+    const double margin = std::max({300.0, (x.max_x - x.min_x) / 4, (x.max_y - x.min_y) / 4});
+    return {x.min_x - margin, x.min_y - margin, x.max_x + margin, x.max_y + margin};
 }
 
 }  // namespace
@@ -117,7 +136,10 @@ std::string cost_map(const graph::RoadGraph& g, const Eigen::VectorXd& edge_cost
 std::string route_map(const graph::RoadGraph& g, const std::vector<DrawnRoute>& routes,
                       const std::string& title) {
     Svg svg(kMapW, kMapH, title);
-    const MapFrame frame(g, kBoxX, kBoxY, kBoxW, kBoxH);
+    bool any = false;
+    for (const auto& r : routes) any = any || !r.edges.empty();
+    const MapFrame frame(g, kBoxX, kBoxY, kBoxW, kBoxH,
+                         any ? std::optional<Extent>(around(g, routes)) : std::nullopt);
     grey_network(svg, svg.root(), frame, g);
     auto drawn = svg.group(svg.root(), "routes");
     auto legend = svg.group(svg.root(), "legend");

@@ -127,21 +127,39 @@ std::string Svg::str() const {
     return out.str();
 }
 
-MapFrame::MapFrame(const graph::RoadGraph& g, double x, double y, double w, double h) : m_graph(g) {
+MapFrame::MapFrame(const graph::RoadGraph& g, double x, double y, double w, double h,
+                   std::optional<Extent> extent)
+    : m_graph(g) {
     double min_x = std::numeric_limits<double>::infinity(), min_y = min_x, max_x = -min_x,
            max_y = -min_x;
-    for (std::uint32_t e = 0; e < g.num_edges(); ++e)
-        for (auto p : g.shape_xy(graph::EdgeIndex(e))) {
-            min_x = std::min(min_x, p.x), max_x = std::max(max_x, p.x);
-            min_y = std::min(min_y, p.y), max_y = std::max(max_y, p.y);
-        }
+    if (extent) {
+        min_x = extent->min_x, min_y = extent->min_y, max_x = extent->max_x, max_y = extent->max_y;
+    } else {
+        for (std::uint32_t e = 0; e < g.num_edges(); ++e)
+            for (auto p : g.shape_xy(graph::EdgeIndex(e))) {
+                min_x = std::min(min_x, p.x), max_x = std::max(max_x, p.x);
+                min_y = std::min(min_y, p.y), max_y = std::max(max_y, p.y);
+            }
+    }
     if (!(max_x > min_x)) max_x = min_x + 1;
     if (!(max_y > min_y)) max_y = min_y + 1;
     m_scale = std::min(w / (max_x - min_x), h / (max_y - min_y));
+    // what the box shows, the margins the aspect ratio leaves included
+    const double cx = (min_x + max_x) / 2, cy = (min_y + max_y) / 2;
+    m_extent = {cx - w / m_scale / 2, cy - h / m_scale / 2, cx + w / m_scale / 2,
+                cy + h / m_scale / 2};
     // centred in the box
     m_min_x = min_x, m_min_y = min_y;
     m_x0 = x + (w - (max_x - min_x) * m_scale) / 2;
     m_y0 = y + h - (h - (max_y - min_y) * m_scale) / 2;
+}
+
+bool MapFrame::shows(graph::EdgeIndex e) const {
+    for (auto p : m_graph.shape_xy(e))
+        if (p.x >= m_extent.min_x && p.x <= m_extent.max_x && p.y >= m_extent.min_y &&
+            p.y <= m_extent.max_y)
+            return true;
+    return false;
 }
 
 std::string MapFrame::edge_path(graph::EdgeIndex e) const {

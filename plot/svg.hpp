@@ -4,6 +4,7 @@
 // metres into the drawing, and chart axes with round ticks. Coordinates are written with one
 // decimal: a figure's bytes depend only on its content, so the committed figures of the demo
 // change only when the model does.
+#include <optional>
 #include <pugixml.hpp>
 #include <string>
 #include <vector>
@@ -57,9 +58,17 @@ std::string number(double v);  // one decimal, no trailing ".0"
 
 // Projects a graph's local metres (shape_xy) into a box of the drawing, y upwards, one scale
 // for both axes; the polyline of an edge as path data; a scale bar of a round length.
+struct Extent {
+    double min_x, min_y, max_x, max_y;  // local metres
+};
+
 class MapFrame {
   public:
-    MapFrame(const graph::RoadGraph& g, double x, double y, double w, double h);
+    // The whole graph, or `extent` of it, fitted into the box (x, y, w, h).
+    MapFrame(const graph::RoadGraph& g, double x, double y, double w, double h,
+             std::optional<Extent> extent = std::nullopt);
+    // Whether edge e comes into the drawn extent (edges beyond it need not be drawn).
+    bool shows(graph::EdgeIndex e) const;
     double px(double mx) const { return m_x0 + (mx - m_min_x) * m_scale; }
     double py(double my) const { return m_y0 - (my - m_min_y) * m_scale; }
     std::string edge_path(graph::EdgeIndex e) const;
@@ -67,6 +76,7 @@ class MapFrame {
 
   private:
     const graph::RoadGraph& m_graph;
+    Extent m_extent{};
     double m_min_x = 0, m_min_y = 0, m_scale = 1, m_x0 = 0, m_y0 = 0;
 };
 

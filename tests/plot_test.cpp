@@ -90,7 +90,11 @@ TEST(Plot, RouteMapDrawsEachRouteWithItsLegend) {
                                             {{first}, "model: p = 0.5", series_colour(1), 3, false},
                                             {{second}, "fastest", series_colour(2), 3, true}};
     const auto doc = parse(route_map(g, routes, "routes"));
-    EXPECT_EQ(count(group(doc, "network"), "path"), g.num_edges());
+    // zoomed in on two edges: part of the network, clipped to the map
+    const auto network = count(group(doc, "network"), "path");
+    EXPECT_GT(network, 2u);
+    EXPECT_LT(network, g.num_edges());
+    EXPECT_STREQ(group(doc, "network").attribute("clip-path").value(), "url(#map-box)");
     const auto drawn = group(doc, "routes");
     ASSERT_EQ(count(drawn, "path"), 3u);
     EXPECT_EQ(std::string(drawn.child("path").attribute("stroke").value()), "#000000");
