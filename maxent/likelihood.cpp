@@ -206,53 +206,80 @@ struct Likelihood::BlockSolver {
     }
 };
 
-Evaluation Likelihood::evaluate(const Eigen::VectorXd& theta, int threads) const {
+std::size_t Likelihood::num_blocks() const { return (m_destinations.size() + kBlock - 1) / kBlock; }
+
+Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
+                                            std::span<const std::size_t> blocks,
+                                            int threads) const {
     const auto k = static_cast<Eigen::Index>(m_features.size());
     if (theta.size() != k) throw std::invalid_argument("theta has the wrong size");
     Eigen::VectorXd edge_cost, transition_cost;
     graph::costs(m_features, theta, edge_cost, transition_cost);
-    Evaluation result;
-    result.trips = m_num_trips;
-    result.gradient = Eigen::VectorXd::Zero(k);
+    Partial out;
     const PathSums sums(m_graph, edge_cost, transition_cost, &m_active);  // throws if < 0
+    out.factor_nonzeros = sums.factor_nonzeros();
     if (!sums.convergent()) {
-        result.diverged = true;
-        result.nll = std::numeric_limits<double>::infinity();
-        return result;
+        out.diverged = true;
+        return out;
     }
     const std::size_t nd = m_destinations.size();
-    const std::size_t n_blocks = (nd + kBlock - 1) / kBlock;
-    std::vector<BlockResult> blocks(n_blocks);
-    std::vector<char> extended(n_blocks, 0);
+    std::vector<BlockResult> results(blocks.size());
+    std::vector<char> extended(blocks.size(), 0);
     const int n_threads = threads > 0 ? threads : omp_get_max_threads();
 #pragma omp parallel num_threads(n_threads)
     {
         BlockSolver<double> fast(*this, sums, theta);
         std::unique_ptr<BlockSolver<long double>> wide;  // made on first need
 #pragma omp for schedule(dynamic, 1)
-        for (std::size_t b = 0; b < n_blocks; ++b) {
-            const std::size_t first = b * kBlock, last = std::min(nd, first + kBlock);
-            blocks[b] =
+        for (std::size_t i = 0; i < blocks.size(); ++i) {
+            const std::size_t first = blocks[i] * kBlock, last = std::min(nd, first + kBlock);
+            results[i] =
                 fast.run(first, last, sums.double_factors_complete() ? kDoubleShift : 1.0, kSafeZ);
-            if (blocks[b].in_range) continue;
-            extended[b] = 1;
+            if (results[i].in_range) continue;
+            extended[i] = 1;
             if (!wide) wide = std::make_unique<BlockSolver<long double>>(*this, sums, theta);
-            blocks[b] = wide->run(first, last, 1.0L, std::numeric_limits<long double>::min());
+            results[i] = wide->run(first, last, 1.0L, std::numeric_limits<long double>::min());
         }
     }
-    result.factor_nonzeros = sums.factor_nonzeros();
-    result.solve_blocks = n_blocks;
-    for (std::size_t b = 0; b < n_blocks; ++b) {  // fixed order: same sums for any thread count
-        result.extended_blocks += extended[b];
-        if (!blocks[b].in_range) {
+    for (std::size_t i = 0; i < blocks.size(); ++i)
+        out.blocks.push_back({blocks[i],
+                              {results[i].in_range, extended[i] != 0, results[i].nll,
+                               std::move(results[i].counts)}});
+    return out;
+}
+
+Evaluation Likelihood::sum_blocks(const Partial& all) const {
+    const auto k = static_cast<Eigen::Index>(m_features.size());
+    Evaluation result;
+    result.trips = m_num_trips;
+    result.gradient = Eigen::VectorXd::Zero(k);
+    result.factor_nonzeros = all.factor_nonzeros;
+    if (all.diverged) {
+        result.diverged = true;
+        result.nll = std::numeric_limits<double>::infinity();
+        return result;
+    }
+    std::vector<const BlockTerms*> by_block(num_blocks(), nullptr);
+    for (const auto& [b, terms] : all.blocks) by_block.at(b) = &terms;
+    result.solve_blocks = by_block.size();
+    for (const auto* terms : by_block) {  // fixed order: same sums for any thread count
+        if (!terms) throw std::invalid_argument("sum_blocks: a block's terms are missing");
+        result.extended_blocks += terms->extended;
+        if (!terms->in_range) {
             ++result.out_of_range;
             continue;
         }
-        result.nll += blocks[b].nll;
-        result.gradient += blocks[b].counts;
+        result.nll += terms->nll;
+        result.gradient += terms->gradient;
     }
     if (result.out_of_range) result.nll = std::numeric_limits<double>::infinity();
     return result;
+}
+
+Evaluation Likelihood::evaluate(const Eigen::VectorXd& theta, int threads) const {
+    std::vector<std::size_t> all(num_blocks());
+    for (std::size_t b = 0; b < all.size(); ++b) all[b] = b;
+    return sum_blocks(block_terms(theta, all, threads));
 }
 
 }  // namespace routepref::maxent

@@ -20,6 +20,7 @@
 // corner no trip can reach and leave (a clipped extract's exits) does not count.
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -60,6 +61,28 @@ class Likelihood {
     // is bit-for-bit the same for any thread count.
     Evaluation evaluate(const Eigen::VectorXd& theta, int threads = 0) const;
 
+    // Destinations are solved in fixed blocks of 8, in destination order: the unit of work
+    // that evaluate() spreads over threads and a distributed run over processes. Each
+    // block's terms are summed in block order, so the sum is the same wherever they came from.
+    struct BlockTerms {
+        bool in_range = true;   // false: the block's Z is below long double's range
+        bool extended = false;  // solved again in long double
+        double nll = 0;
+        Eigen::VectorXd gradient;
+    };
+    struct Partial {
+        bool diverged = false;  // then `blocks` is empty
+        std::size_t factor_nonzeros = 0;
+        std::vector<std::pair<std::size_t, BlockTerms>> blocks;  // (block, its terms)
+    };
+    std::size_t num_blocks() const;
+    // The terms of the given blocks at theta: one factorisation, then the blocks over
+    // `threads` threads (<= 0: all cores).
+    Partial block_terms(const Eigen::VectorXd& theta, std::span<const std::size_t> blocks,
+                        int threads = 0) const;
+    // evaluate()'s result from the terms of every block (in any order; summed in block order).
+    Evaluation sum_blocks(const Partial& all) const;
+
     std::size_t num_destinations() const { return m_destinations.size(); }
     std::size_t num_trips() const { return m_num_trips; }
     // Observed feature counts summed over all trips (ordered as features.names).
@@ -84,6 +107,11 @@ class Likelihood {
     // path of every trip's Z stays in them (see PathSums' `active`).
     std::vector<char> m_active;
 };
+
+// Where a likelihood's evaluations run: empty for likelihood.evaluate(theta, threads) in this
+// process; a distributed run (mpi/) spreads the blocks over processes.
+using Evaluator = std::function<Evaluation(const Likelihood& likelihood,
+                                           const Eigen::VectorXd& theta, int threads)>;
 
 // Feature counts of one path (edge features of every edge after the first, transition
 // features of every move). Throws std::invalid_argument if a move is not a transition.

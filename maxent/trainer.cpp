@@ -8,6 +8,7 @@
 #include <limits>
 #include <ostream>
 #include <sstream>
+#include <stdexcept>
 
 namespace routepref::maxent {
 
@@ -56,7 +57,7 @@ class Objective {
     double evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& grad) {
         ++m_evaluations;
         const Eigen::VectorXd theta = u.cwiseQuotient(m_scale);
-        const Evaluation ev = m_lik.evaluate(theta, m_options.threads);
+        const Evaluation ev = maxent::evaluate(m_lik, theta, m_options);
         const double n = std::max<double>(1, static_cast<double>(ev.trips));
         if (!std::isfinite(ev.nll)) {  // outside the convergent region (or out of range)
             grad.setZero();
@@ -75,6 +76,8 @@ class Objective {
         r.gradient_norm = projected_gradient_norm(u, grad);
         if (m_options.validation) r.validation_nll = m_options.validation(u.cwiseQuotient(m_scale));
         m_history.push_back(r);
+        if (m_options.after_iteration)
+            m_options.after_iteration(u.cwiseQuotient(m_scale), m_history);
         if (m_options.progress)
             *m_options.progress << "iteration " << std::setw(3) << m_iterations << "  loss "
                                 << std::setprecision(10) << loss << "  |grad| "
@@ -143,6 +146,12 @@ class GuardedLineSearch {
 };
 
 }  // namespace
+
+Evaluation evaluate(const Likelihood& likelihood, const Eigen::VectorXd& theta,
+                    const TrainOptions& options) {
+    return options.evaluator ? options.evaluator(likelihood, theta, options.threads)
+                             : likelihood.evaluate(theta, options.threads);
+}
 
 TrainResult train(const Likelihood& likelihood, const TrainOptions& options) {
     const Eigen::Index k = likelihood.observed_total().size();
@@ -221,17 +230,47 @@ TrainResult train(const Likelihood& likelihood, const TrainOptions& options) {
 }
 
 L2Selection select_l2(const Likelihood& train_set, const Likelihood& validation,
-                      const std::vector<double>& grid, const TrainOptions& options) {
+                      const std::vector<double>& grid, const TrainOptions& options,
+                      const L2Checkpoint& resume,
+                      const std::function<void(const L2Checkpoint&)>& save) {
+    if (resume.finished.size() > grid.size())
+        throw std::invalid_argument("the checkpoint has more finished runs than the λ grid");
     L2Selection best;
     Eigen::VectorXd last;
     double best_nll = std::numeric_limits<double>::infinity();
-    for (double l2 : grid) {
-        TrainOptions o = options;
-        o.l2 = l2;
-        if (!best.grid.empty()) o.start = last;
-        TrainResult r = train(train_set, o);
+    L2Checkpoint state;
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+        const double l2 = grid[i];
+        TrainResult r;
+        if (i < resume.finished.size()) {
+            r = resume.finished[i];
+        } else {
+            TrainOptions o = options;
+            o.l2 = l2;
+            if (!best.grid.empty()) o.start = last;
+            // the λ a checkpoint stopped in: on from its last iterate, its history kept
+            const bool resumed = i == resume.finished.size() && resume.current.size() > 0;
+            if (resumed) o.start = resume.current;
+            const auto before = resumed ? resume.current_history : std::vector<IterationRecord>{};
+            if (save)
+                o.after_iteration = [&](const Eigen::VectorXd& theta,
+                                        const std::vector<IterationRecord>& history) {
+                    state.current = theta;
+                    state.current_history = before;
+                    state.current_history.insert(state.current_history.end(), history.begin(),
+                                                 history.end());
+                    save(state);
+                };
+            r = train(train_set, o);
+            r.history.insert(r.history.begin(), before.begin(), before.end());
+            r.iterations += static_cast<int>(before.size());
+        }
         last = r.theta;
-        const Evaluation ev = validation.evaluate(r.theta, options.threads);
+        state.finished.push_back(r);
+        state.current = Eigen::VectorXd();
+        state.current_history.clear();
+        if (save) save(state);
+        const Evaluation ev = evaluate(validation, r.theta, options);
         const double nll = ev.nll / std::max<double>(1, static_cast<double>(ev.trips));
         best.grid.emplace_back(l2, nll);
         best.histories.push_back(r.history);

@@ -25,6 +25,12 @@ namespace routepref::maxent {
 enum class TrainStatus { converged, iteration_limit, line_search_failed, numerical_problem };
 std::string to_string(TrainStatus s);
 
+struct IterationRecord {
+    double loss = 0;              // per trip, with the L2 term
+    double gradient_norm = 0;     // projected, in u (the convergence measure)
+    double validation_nll = NAN;  // from TrainOptions::validation
+};
+
 struct TrainOptions {
     double l2 = 0;  // lambda, in theta units, on the summed NLL
     int max_iterations = 200;
@@ -41,13 +47,16 @@ struct TrainOptions {
     // Called after every iteration with theta; its value (a validation NLL per trip) goes
     // into the history. None: the history has NaN there.
     std::function<double(const Eigen::VectorXd& theta)> validation;
+    // Where the evaluations run (the train and validation likelihoods' alike); empty: here.
+    Evaluator evaluator;
+    // Called after every iteration with theta and the history so far (a checkpoint's hook).
+    std::function<void(const Eigen::VectorXd& theta, const std::vector<IterationRecord>& history)>
+        after_iteration;
 };
 
-struct IterationRecord {
-    double loss = 0;              // per trip, with the L2 term
-    double gradient_norm = 0;     // projected, in u (the convergence measure)
-    double validation_nll = NAN;  // from TrainOptions::validation
-};
+// options.evaluator's evaluation, or the likelihood's own.
+Evaluation evaluate(const Likelihood& likelihood, const Eigen::VectorXd& theta,
+                    const TrainOptions& options);
 
 struct TrainResult {
     TrainStatus status = TrainStatus::numerical_problem;
@@ -70,9 +79,20 @@ struct L2Selection {
     std::vector<std::pair<double, double>> grid;          // (l2, validation NLL per trip)
     std::vector<std::vector<IterationRecord>> histories;  // of each l2 of the grid
 };
+// A λ-grid run under way, as a checkpoint keeps it: the results of the λs finished (in grid
+// order) and the last iterate and history of the one being trained (empty: none begun).
+struct L2Checkpoint {
+    std::vector<TrainResult> finished;
+    Eigen::VectorXd current;
+    std::vector<IterationRecord> current_history;
+};
 // Trains once per l2 in `grid`, each run starting from the previous one's optimum, and keeps
-// the best by validation NLL per trip.
+// the best by validation NLL per trip. From `resume` it goes on where that run stopped (the
+// λ under way restarts L-BFGS-B from its last iterate: the same optimum, within the
+// tolerance); `save` is called after every iteration and every λ with the state to resume from.
 L2Selection select_l2(const Likelihood& train_set, const Likelihood& validation,
-                      const std::vector<double>& grid, const TrainOptions& options);
+                      const std::vector<double>& grid, const TrainOptions& options,
+                      const L2Checkpoint& resume = {},
+                      const std::function<void(const L2Checkpoint&)>& save = {});
 
 }  // namespace routepref::maxent

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <stdexcept>
@@ -294,7 +297,108 @@ json TrainReport::to_json() const {
             {"history", runs}};
 }
 
-TrainReport train_into(store::Database& db, const Network& net, const TrainSettings& s) {
+namespace {
+
+json history_json(const std::vector<maxent::IterationRecord>& records) {
+    json history = json::array();
+    for (const auto& h : records)
+        history.push_back(
+            {h.loss, h.gradient_norm,
+             std::isfinite(h.validation_nll) ? json(h.validation_nll) : json(nullptr)});
+    return history;
+}
+
+json result_json(const maxent::TrainResult& r) {
+    const json history = history_json(r.history);
+    return {{"status", maxent::to_string(r.status)},
+            {"message", r.message},
+            {"theta", std::vector<double>(r.theta.data(), r.theta.data() + r.theta.size())},
+            {"iterations", r.iterations},
+            {"evaluations", r.evaluations},
+            {"loss", r.loss},
+            {"nll_per_trip", r.nll_per_trip},
+            {"projected_gradient_norm", r.projected_gradient_norm},
+            {"seconds", r.seconds},
+            {"history", history}};
+}
+
+std::vector<maxent::IterationRecord> history_of(const json& j) {
+    std::vector<maxent::IterationRecord> out;
+    for (const auto& h : j)
+        out.push_back({h.at(0).get<double>(), h.at(1).get<double>(),
+                       h.at(2).is_number() ? h.at(2).get<double>() : NAN});
+    return out;
+}
+
+Eigen::VectorXd vector_of(const json& j) {
+    const auto v = j.get<std::vector<double>>();
+    return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+maxent::TrainStatus status_of(const std::string& s) {
+    for (auto t : {maxent::TrainStatus::converged, maxent::TrainStatus::iteration_limit,
+                   maxent::TrainStatus::line_search_failed})
+        if (maxent::to_string(t) == s) return t;
+    return maxent::TrainStatus::numerical_problem;
+}
+
+}  // namespace
+
+maxent::L2Checkpoint read_checkpoint(const std::string& path, const json& key) {
+    maxent::L2Checkpoint c;
+    std::ifstream in(path);
+    if (!in) return c;  // none yet: a fresh run
+    json j;
+    try {
+        j = json::parse(in);
+    } catch (const json::exception& e) {
+        throw std::runtime_error(path + ": not a checkpoint (" + e.what() + ")");
+    }
+    if (j.value("run", json()) != key)
+        throw std::runtime_error(path + ": a checkpoint of another training run (" +
+                                 j.value("run", json()).dump() + "); remove it or name another");
+    for (const auto& f : j.at("finished")) {
+        maxent::TrainResult r;
+        r.status = status_of(f.at("status").get<std::string>());
+        r.message = f.at("message").get<std::string>();
+        r.theta = vector_of(f.at("theta"));
+        r.iterations = f.at("iterations").get<int>();
+        r.evaluations = f.at("evaluations").get<int>();
+        r.loss = f.at("loss").get<double>();
+        r.nll_per_trip = f.at("nll_per_trip").get<double>();
+        r.projected_gradient_norm = f.at("projected_gradient_norm").is_number()
+                                        ? f.at("projected_gradient_norm").get<double>()
+                                        : NAN;
+        r.seconds = f.at("seconds").get<double>();
+        r.history = history_of(f.at("history"));
+        c.finished.push_back(std::move(r));
+    }
+    if (!j.at("current").empty()) c.current = vector_of(j.at("current"));
+    c.current_history = history_of(j.at("current_history"));
+    return c;
+}
+
+void write_checkpoint(const std::string& path, const json& key, const maxent::L2Checkpoint& c) {
+    json finished = json::array();
+    for (const auto& r : c.finished) finished.push_back(result_json(r));
+    const json current_history = history_json(c.current_history);
+    const json j = {
+        {"run", key},
+        {"finished", finished},
+        {"current", std::vector<double>(c.current.data(), c.current.data() + c.current.size())},
+        {"current_history", current_history}};
+    // written whole, then renamed over the last one: a crash leaves one or the other
+    const std::string tmp = path + ".tmp";
+    {
+        std::ofstream out(tmp);
+        out << j.dump() << "\n";
+        if (!out) throw std::runtime_error(tmp + ": cannot write the checkpoint");
+    }
+    std::filesystem::rename(tmp, path);
+}
+
+TrainReport train_into(store::Database& db, const Network& net, const TrainSettings& s,
+                       const TrainRun& run) {
     const auto& g = net.graph;
     const auto& names = s.features.empty() ? kDefaultFeatures : s.features;
     TrainReport report;
@@ -306,39 +410,55 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
         throw std::runtime_error(
             "no training trips for this network in the database (run "
             "`routepref trips import` or `routepref sample` first)");
-    std::cerr << "training '" << s.model << "' on " << train_trips.size() << " trips ("
-              << validation_trips.size() << " for validation), features: ";
-    for (const auto& n : names) std::cerr << n << " ";
-    std::cerr << "\n";
+    if (run.progress) {
+        *run.progress << "training '" << s.model << "' on " << train_trips.size() << " trips ("
+                      << validation_trips.size() << " for validation), features: ";
+        for (const auto& n : names) *run.progress << n << " ";
+        *run.progress << "\n";
+    }
     const maxent::Likelihood train_lik(g, f, train_trips);
     const maxent::Likelihood validation_lik(g, f, validation_trips);
 
     maxent::TrainOptions to;
     to.max_iterations = s.max_iterations;
     to.threads = s.threads;
-    to.progress = &std::cerr;
+    to.progress = run.progress;
+    to.evaluator = run.evaluator;
     if (!validation_trips.empty())
         to.validation = [&](const Eigen::VectorXd& theta) {
-            const auto v = validation_lik.evaluate(theta, s.threads);
+            const auto v = maxent::evaluate(validation_lik, theta, to);
             return v.nll / static_cast<double>(std::max<std::size_t>(v.trips, 1));
         };
-    maxent::TrainResult result;
-    double l2 = 0;
-    if (s.l2 || validation_trips.empty()) {
-        to.l2 = l2 = s.l2.value_or(0.0);
-        result = maxent::train(train_lik, to);
-        report.history.emplace_back(l2, result.history);
-    } else {
-        const auto sel = maxent::select_l2(train_lik, validation_lik, {0.0, 0.1, 1.0, 10.0}, to);
-        l2 = sel.l2;
-        result = sel.result;
-        report.l2_grid = sel.grid;
-        for (std::size_t i = 0; i < sel.grid.size(); ++i)
-            report.history.emplace_back(sel.grid[i].first, sel.histories[i]);
+    // one λ given (or nothing to choose it on), else the grid; a checkpoint names the run
+    const bool chosen = !s.l2 && !validation_trips.empty();
+    const std::vector<double> grid =
+        chosen ? std::vector<double>{0.0, 0.1, 1.0, 10.0} : std::vector<double>{s.l2.value_or(0.0)};
+    maxent::L2Checkpoint resume;
+    std::function<void(const maxent::L2Checkpoint&)> save;
+    if (!s.checkpoint.empty()) {
+        const json key = {{"model", s.model},
+                          {"network_fingerprint", net.fingerprint},
+                          {"features", names},
+                          {"l2_grid", grid}};
+        resume = read_checkpoint(s.checkpoint, key);
+        if (run.progress && (!resume.finished.empty() || resume.current.size()))
+            *run.progress << "resuming from " << s.checkpoint << ": " << resume.finished.size()
+                          << " of " << grid.size() << " λ finished, "
+                          << resume.current_history.size() << " iterations into the next\n";
+        if (run.save)
+            save = [&s, key](const maxent::L2Checkpoint& c) {
+                write_checkpoint(s.checkpoint, key, c);
+            };
     }
+    const auto sel = maxent::select_l2(train_lik, validation_lik, grid, to, resume, save);
+    const double l2 = sel.l2;
+    const maxent::TrainResult& result = sel.result;
+    if (chosen) report.l2_grid = sel.grid;
+    for (std::size_t i = 0; i < sel.grid.size(); ++i)
+        report.history.emplace_back(sel.grid[i].first, sel.histories[i]);
     if (result.status == maxent::TrainStatus::numerical_problem)
         throw std::runtime_error("training failed: " + result.message);
-    const auto v = validation_lik.evaluate(result.theta, s.threads);
+    const auto v = maxent::evaluate(validation_lik, result.theta, to);
     report.status = maxent::to_string(result.status);
     report.message = result.message;
     report.iterations = result.iterations;
@@ -359,10 +479,15 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
     m.weights.assign(result.theta.data(), result.theta.data() + result.theta.size());
     m.l2 = l2;
     m.metrics_json = report.to_json().dump();
+    if (!run.save) {
+        report.model = m;
+        return report;
+    }
     db.save_model(m);
-    if (result.status != maxent::TrainStatus::converged)
-        std::cerr << "warning: training did not converge (" << report.status << ": "
-                  << result.message << "); the model was saved with that status\n";
+    if (!s.checkpoint.empty()) std::filesystem::remove(s.checkpoint);  // the model has it all
+    if (result.status != maxent::TrainStatus::converged && run.progress)
+        *run.progress << "warning: training did not converge (" << report.status << ": "
+                      << result.message << "); the model was saved with that status\n";
     report.model = *db.model(s.model);
     return report;
 }

@@ -3,6 +3,7 @@
 // GPS traces, train a model. Each reads and writes the store, shows progress on stderr and
 // returns a report; `to_json` is the report's one documented form.
 #include <cstdint>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -71,6 +72,9 @@ struct TrainSettings {
     std::optional<double> l2;           // none: chosen on the validation split from a grid
     int max_iterations = 200;
     int threads = 0;  // 0: all cores
+    // A file to keep the run's state in after every iteration and to resume from when it is
+    // there (removed once the model is saved); empty: none.
+    std::string checkpoint;
 };
 struct TrainReport {
     store::ModelRow model;  // as stored
@@ -90,6 +94,21 @@ struct TrainReport {
 };
 // Trains on the network's stored train split and saves the model. Throws if training hit a
 // numerical problem; a model that did not converge is saved with that status.
-TrainReport train_into(store::Database& db, const Network& net, const TrainSettings& settings);
+// How a training run is carried out: by default here, reporting progress on stderr and
+// saving the model; a distributed run (mpi/) brings its evaluator, and only its first
+// process reports and saves.
+// The checkpoint of a training run (JSON): `key` names the run (model, network, features,
+// λ grid); reading a missing file gives a fresh start, one of another run is refused.
+maxent::L2Checkpoint read_checkpoint(const std::string& path, const nlohmann::json& key);
+void write_checkpoint(const std::string& path, const nlohmann::json& key,
+                      const maxent::L2Checkpoint& c);
+
+struct TrainRun {
+    maxent::Evaluator evaluator;
+    bool save = true;
+    std::ostream* progress = &std::cerr;
+};
+TrainReport train_into(store::Database& db, const Network& net, const TrainSettings& settings,
+                       const TrainRun& run = {});
 
 }  // namespace routepref::pipeline

@@ -15,6 +15,7 @@ packages=(
   librsvg2-bin                  # rsvg-convert: routepref plot ... --out FILE.png
   libjs-leaflet                 # the map page of routepref serve
   chromium                      # the map page's browser test only
+  libopenmpi-dev openmpi-bin    # routepref-mpi (data-parallel training over MPI)
   wrk                           # the server's load benchmark in bench/ only
   python3-numpy python3-scipy   # for the reference in bench/ only
 )

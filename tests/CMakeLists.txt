@@ -168,6 +168,12 @@ add_test(NAME cli.browser COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/b
   ${RP} ${DRT} ${PROFILE} $<TARGET_FILE_DIR:routepref>/browser_check)
 set_tests_properties(cli.browser PROPERTIES PASS_REGULAR_EXPRESSION "browser ok" TIMEOUT 300)
 
+# training over MPI processes: 1, 2 and 4 processes give routepref train's model to the bit
+add_test(NAME cli.mpi COMMAND ${PROJECT_SOURCE_DIR}/tests/mpi_check.sh ${RP}
+  $<TARGET_FILE:routepref-mpi> ${DRT} ${PROJECT_SOURCE_DIR}/data/profiles/decisive.json
+  $<TARGET_FILE_DIR:routepref>/mpi_check)
+set_tests_properties(cli.mpi PROPERTIES PASS_REGULAR_EXPRESSION "mpi ok" TIMEOUT 600)
+
 # the figures from the command line: SVG read back by an XML parser, PNG decoded
 add_test(NAME cli.plot COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/plot_check.py ${RP}
   ${DRT} ${PROJECT_SOURCE_DIR}/data/profiles/decisive.json $<TARGET_FILE_DIR:routepref>/plot_check)

@@ -248,7 +248,9 @@ TEST(Landmarks, AStarEqualsDijkstraWithTurnCosts) {
             const auto astar = shortest_path(g, ec, tc, EdgeIndex(from), EdgeIndex(to),
                                              lm.towards(EdgeIndex(from), EdgeIndex(to)));
             ASSERT_EQ(plain.has_value(), astar.has_value());
-            if (plain) EXPECT_NEAR(plain->cost, astar->cost, 1e-9);
+            if (plain) {
+                EXPECT_NEAR(plain->cost, astar->cost, 1e-9);
+            }
         }
 }
 

@@ -18,3 +18,7 @@ target_link_libraries(routepref PRIVATE routepref_commands)
 add_executable(routepref-sim main.cpp sim_commands.cpp)
 target_compile_definitions(routepref-sim PRIVATE ROUTEPREF_SIMULATION)
 target_link_libraries(routepref-sim PRIVATE routepref_commands routepref::validation)
+
+# routepref-mpi: `train` over MPI processes (mpirun -np N routepref-mpi train ...).
+add_executable(routepref-mpi mpi_main.cpp)
+target_link_libraries(routepref-mpi PRIVATE routepref_commands routepref::mpi)

@@ -63,4 +63,32 @@ Endpoint resolve_endpoint(const graph::RoadGraph& g, const std::string& text,
     throw std::runtime_error(option + " '" + text + "' is neither an edge id nor LON,LAT");
 }
 
+nlohmann::json model_json(const store::ModelRow& m) {
+    nlohmann::json weights = nlohmann::json::object();
+    for (std::size_t i = 0; i < m.features.size(); ++i) weights[m.features[i]] = m.weights[i];
+    return {{"name", m.name},
+            {"features", m.features},
+            {"weights", weights},
+            {"l2", m.l2},
+            {"metrics", nlohmann::json::parse(m.metrics_json)},
+            {"network_fingerprint", m.network_fingerprint},
+            {"network_path", m.network_path},
+            {"vclass", m.vclass},
+            {"created", m.created}};
+}
+
+void add_train_options(CLI::App* c, TrainArgs& a) {
+    add_network_options(c, a.network, true);
+    auto& s = a.settings;
+    c->add_option("--model", s.model, "name to store the model under")->required();
+    c->add_option("--features", s.features, "comma-separated feature names")->delimiter(',');
+    c->add_option("--l2", s.l2, "L2 weight (default: chosen on the validation split)");
+    c->add_option("--max-iterations", s.max_iterations, "L-BFGS-B iterations")
+        ->capture_default_str();
+    c->add_option("--threads", s.threads, "threads (0: all cores)")->capture_default_str();
+    c->add_option("--checkpoint", s.checkpoint,
+                  "keep the run's state in this file after every iteration; resume from it");
+    add_db_option(c, a.db);
+}
+
 }  // namespace routepref::tools

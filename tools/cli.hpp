@@ -12,6 +12,8 @@
 
 #include "graph/road_graph.hpp"
 #include "pipeline/answers.hpp"
+#include "pipeline/steps.hpp"
+#include "store/database.hpp"
 
 namespace routepref::tools {
 
@@ -49,6 +51,17 @@ void print_share(const std::optional<double>& share, int width);
 
 // Writes text to a file, throwing naming it when that fails.
 void write_file(const std::string& path, const std::string& text);
+
+// A stored model as JSON: what `train` prints and `model show --json` shows.
+nlohmann::json model_json(const store::ModelRow& m);
+
+// `train`'s options, shared by routepref and routepref-mpi.
+struct TrainArgs {
+    NetworkArgs network;
+    std::string db = "routepref.db";
+    pipeline::TrainSettings settings;
+};
+void add_train_options(CLI::App* c, TrainArgs& a);
 
 using pipeline::Endpoint;
 // "EDGE_ID" or "LON,LAT" (snapped to the nearest edge). Throws std::runtime_error.

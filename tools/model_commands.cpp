@@ -18,26 +18,6 @@ using nlohmann::json;
 
 namespace {
 
-json model_json(const store::ModelRow& m) {
-    json weights = json::object();
-    for (std::size_t i = 0; i < m.features.size(); ++i) weights[m.features[i]] = m.weights[i];
-    return {{"name", m.name},
-            {"features", m.features},
-            {"weights", weights},
-            {"l2", m.l2},
-            {"metrics", json::parse(m.metrics_json)},
-            {"network_fingerprint", m.network_fingerprint},
-            {"network_path", m.network_path},
-            {"vclass", m.vclass},
-            {"created", m.created}};
-}
-
-struct TrainArgs {
-    NetworkArgs network;
-    std::string db = "routepref.db";
-    pipeline::TrainSettings settings;
-};
-
 int train(const TrainArgs& o) {
     const auto net = pipeline::load_network(o.network.net, o.network.vclass);
     store::Database db(o.db);
@@ -110,15 +90,7 @@ void add_model_commands(CLI::App& app, Runner& run) {
     auto tr = std::make_shared<TrainArgs>();
     auto* c =
         app.add_subcommand("train", "Learn feature weights from the stored trips (MaxEnt IRL)");
-    add_network_options(c, tr->network, true);
-    auto& s = tr->settings;
-    c->add_option("--model", s.model, "name to store the model under")->required();
-    c->add_option("--features", s.features, "comma-separated feature names")->delimiter(',');
-    c->add_option("--l2", s.l2, "L2 weight (default: chosen on the validation split)");
-    c->add_option("--max-iterations", s.max_iterations, "L-BFGS-B iterations")
-        ->capture_default_str();
-    c->add_option("--threads", s.threads, "threads (0: all cores)")->capture_default_str();
-    add_db_option(c, tr->db);
+    add_train_options(c, *tr);
     on_parsed(c, run, tr, train);
 
     auto mo = std::make_shared<ModelArgs>();

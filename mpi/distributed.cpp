@@ -1,0 +1,98 @@
+#include "mpi/distributed.hpp"
+
+#include <algorithm>
+#include <numeric>
+#include <stdexcept>
+
+namespace routepref::mpi {
+
+namespace {
+constexpr double kDoubleBlockCost = 1, kLongBlockCost = 5;
+}
+
+int world_rank() {
+    int r = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &r);
+    return r;
+}
+
+int world_size() {
+    int s = 1;
+    MPI_Comm_size(MPI_COMM_WORLD, &s);
+    return s;
+}
+
+DistributedEvaluator::DistributedEvaluator(MPI_Comm comm) : m_comm(comm) {
+    MPI_Comm_rank(comm, &m_rank);
+    MPI_Comm_size(comm, &m_size);
+}
+
+std::vector<std::size_t> DistributedEvaluator::share(const maxent::Likelihood& lik) const {
+    const std::size_t n = lik.num_blocks();
+    std::vector<double> cost(n, kDoubleBlockCost);
+    if (const auto it = m_cost.find(&lik); it != m_cost.end() && it->second.size() == n)
+        cost = it->second;
+    // longest processing time first; ties by block and by process, so every process computes
+    // the same assignment
+    std::vector<std::size_t> order(n);
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return cost[a] > cost[b]; });
+    std::vector<double> load(static_cast<std::size_t>(m_size), 0.0);
+    std::vector<std::size_t> mine;
+    for (auto b : order) {
+        const auto to =
+            static_cast<std::size_t>(std::min_element(load.begin(), load.end()) - load.begin());
+        load[to] += cost[b];
+        if (to == static_cast<std::size_t>(m_rank)) mine.push_back(b);
+    }
+    std::sort(mine.begin(), mine.end());
+    return mine;
+}
+
+maxent::Evaluation DistributedEvaluator::operator()(const maxent::Likelihood& lik,
+                                                    const Eigen::VectorXd& theta, int threads) {
+    const auto mine = share(lik);
+    auto partial = lik.block_terms(theta, mine, threads);
+    // every process factorises the same matrix the same way: all see divergence, or none
+    if (partial.diverged) return lik.sum_blocks(partial);
+    const auto k = static_cast<std::size_t>(theta.size());
+    const std::size_t stride = k + 4;  // block, in range, extended, nll, gradient
+    std::vector<double> sent;
+    sent.reserve(partial.blocks.size() * stride);
+    for (const auto& [b, t] : partial.blocks) {
+        sent.push_back(static_cast<double>(b));
+        sent.push_back(t.in_range ? 1 : 0);
+        sent.push_back(t.extended ? 1 : 0);
+        sent.push_back(t.in_range ? t.nll : 0);
+        for (std::size_t j = 0; j < k; ++j)
+            sent.push_back(t.in_range ? t.gradient[static_cast<Eigen::Index>(j)] : 0);
+    }
+    const int count = static_cast<int>(sent.size());
+    std::vector<int> counts(static_cast<std::size_t>(m_size)), offsets(counts.size(), 0);
+    MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, m_comm);
+    std::partial_sum(counts.begin(), counts.end() - 1, offsets.begin() + 1);
+    std::vector<double> all(static_cast<std::size_t>(offsets.back() + counts.back()));
+    MPI_Allgatherv(sent.data(), count, MPI_DOUBLE, all.data(), counts.data(), offsets.data(),
+                   MPI_DOUBLE, m_comm);
+    m_bytes += all.size() * sizeof(double);
+
+    maxent::Likelihood::Partial whole;
+    whole.factor_nonzeros = partial.factor_nonzeros;
+    auto& cost = m_cost[&lik];
+    cost.assign(lik.num_blocks(), kDoubleBlockCost);
+    for (std::size_t at = 0; at + stride <= all.size(); at += stride) {
+        maxent::Likelihood::BlockTerms t;
+        const auto b = static_cast<std::size_t>(all[at]);
+        t.in_range = all[at + 1] != 0;
+        t.extended = all[at + 2] != 0;
+        t.nll = all[at + 3];
+        t.gradient =
+            Eigen::Map<const Eigen::VectorXd>(all.data() + at + 4, static_cast<Eigen::Index>(k));
+        if (b >= cost.size()) throw std::runtime_error("a process sent an unknown block");
+        cost[b] = t.extended ? kLongBlockCost : kDoubleBlockCost;
+        whole.blocks.emplace_back(b, std::move(t));
+    }
+    return lik.sum_blocks(whole);
+}
+
+}  // namespace routepref::mpi

@@ -1,0 +1,85 @@
+// routepref-mpi: `routepref train` over MPI processes (mpi/distributed.hpp), run as
+//   mpirun -np N routepref-mpi train --net NET --db DB --model NAME [...]
+// with the options of `routepref train` and the same model, to the bit, for any N. A separate
+// binary so that routepref does not link MPI. The first process prints the model and saves
+// it; a process that fails ends the whole job (MPI_Abort) before anything is saved.
+#include <mpi.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <streambuf>
+
+#include "mpi/distributed.hpp"
+#include "pipeline/network.hpp"
+#include "pipeline/steps.hpp"
+#include "store/database.hpp"
+#include "tools/cli.hpp"
+
+namespace {
+
+// Where the other processes' progress goes: nowhere.
+struct NullBuffer : std::streambuf {
+    int overflow(int c) override { return c; }
+};
+
+int train(const routepref::tools::TrainArgs& a) {
+    using namespace routepref;
+    const int rank = mpi::world_rank();
+    const auto net = pipeline::load_network(a.network.net, a.network.vclass);
+    // the first process opens (and, where needed, migrates) the store before the others read
+    std::unique_ptr<store::Database> db;
+    if (rank == 0) db = std::make_unique<store::Database>(a.db);
+    MPI_Barrier(MPI_COMM_WORLD);
+    if (rank != 0) db = std::make_unique<store::Database>(a.db);
+    pipeline::TrainRun run;
+    auto evaluator = std::make_shared<mpi::DistributedEvaluator>(MPI_COMM_WORLD);
+    run.evaluator = [evaluator](const maxent::Likelihood& l, const Eigen::VectorXd& t, int n) {
+        return (*evaluator)(l, t, n);
+    };
+    run.save = rank == 0;
+    run.progress = rank == 0 ? &std::cerr : nullptr;
+    const auto report = pipeline::train_into(*db, net, a.settings, run);
+    if (rank == 0) {
+        auto out = tools::model_json(report.model);
+        out["processes"] = mpi::world_size();
+        out["bytes_received_per_process"] = evaluator->bytes_received();
+        std::cout << out.dump(2) << "\n";
+    }
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    MPI_Init(&argc, &argv);
+    const int rank = routepref::mpi::world_rank();
+    NullBuffer null;
+    std::streambuf* saved = nullptr;
+    if (rank != 0) saved = std::cerr.rdbuf(&null);  // loading messages: once, from the first
+    CLI::App app{"routepref-mpi: routepref train over MPI processes (mpirun -np N ...)"};
+    app.require_subcommand(1);
+    routepref::tools::TrainArgs args;
+    auto* c = app.add_subcommand("train", "Learn feature weights from the stored trips, over MPI");
+    routepref::tools::add_train_options(c, args);
+    int rc = 0;
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        rc = app.exit(e);
+        MPI_Finalize();
+        return rc;
+    }
+    try {
+        rc = train(args);
+    } catch (const std::exception& e) {
+        if (saved) std::cerr.rdbuf(saved);
+        std::fprintf(stderr, "routepref-mpi: process %d of %d: %s\n", rank,
+                     routepref::mpi::world_size(), e.what());
+        MPI_Abort(MPI_COMM_WORLD, 1);
+    }
+    if (saved) std::cerr.rdbuf(saved);
+    MPI_Finalize();
+    return rc;
+}
