@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # routepref-mpi against routepref on DRT (1500 sampled trips of the decisive profile): the
 # model trained by 1, 2 and 4 processes (and 2 processes x 2 threads) equals the one-process
-# `routepref train` to the bit: weights, λ, iterations and the whole per-iteration history.
+# `routepref train` to the bit: weights, λ, iterations and the whole per-iteration history;
+# a process killed mid-run fails the job and keeps the stored model, and --checkpoint resumes.
 # Usage: mpi_check.sh ROUTEPREF ROUTEPREF_MPI NET PROFILE WORKDIR
 set -euo pipefail
 RP=$(realpath "$1"); RPMPI=$(realpath "$2"); NET=$3; PROFILE=$(realpath "$4"); WORK=$5
@@ -35,5 +36,49 @@ for run in runs:
         assert m["metrics"][key] == one["metrics"][key], (run, key)
     print(f"{p} processes x {t} threads: the same model ({m['metrics']['iterations']} iterations, "
           f"{m['bytes_received_per_process']} bytes received per process)")
+print("mpi same model ok")
+PY
+
+# A process killed mid-run: the job fails with a message naming it, the stored model stays as
+# it was, and the run resumes from its checkpoint to the same optimum. Process 1 is stopped
+# at the first progress line (the run has ~90 iterations left), then killed.
+"$RP" train --net "$NET" --db "$db" --model kept --max-iterations 2 >/dev/null 2>&1 || true
+before=$("$RP" model show kept --db "$db" --json)
+ck=$WORK/kept.checkpoint
+"${MPIRUN[@]}" -np 2 "$RPMPI" train --net "$NET" --db "$db" --model kept --threads 1 \
+  --checkpoint "$ck" > "$WORK/killed.json" 2> "$WORK/killed.err" &
+job=$!
+victim=""
+for _ in $(seq 3000); do
+  if grep -q "iteration" "$WORK/killed.err" 2>/dev/null; then
+    for p in $(pgrep -f "routepref-mpi train" || true); do
+      grep -qz "^OMPI_COMM_WORLD_RANK=1$" "/proc/$p/environ" 2>/dev/null && victim=$p
+    done
+    [ -n "$victim" ] && { kill -STOP "$victim"; break; }
+  fi
+  sleep 0.01
+done
+[ -n "$victim" ] || { echo "no process 1 to kill"; exit 1; }
+sleep 0.5
+kill -KILL "$victim"
+rc=0; wait "$job" || rc=$?
+[ "$rc" -ne 0 ] || { echo "the job exited 0 with a process killed"; exit 1; }
+grep -qiE "signal 9|killed" "$WORK/killed.err" || { echo "no message about the killed process"; tail "$WORK/killed.err"; exit 1; }
+after=$("$RP" model show kept --db "$db" --json)
+[ "$before" = "$after" ] || { echo "the stored model changed"; exit 1; }
+[ -s "$ck" ] || { echo "no checkpoint was kept"; exit 1; }
+"${MPIRUN[@]}" -np 2 "$RPMPI" train --net "$NET" --db "$db" --model kept --threads 1 \
+  --checkpoint "$ck" > "$WORK/resumed.json" 2> "$WORK/resumed.err" ||
+  { tail -20 "$WORK/resumed.err"; exit 1; }
+grep -q "resuming from" "$WORK/resumed.err" || { echo "did not resume"; exit 1; }
+[ ! -e "$ck" ] || { echo "the checkpoint outlived the saved model"; exit 1; }
+/usr/bin/python3 - "$WORK" <<'PY'
+import json, sys
+work = sys.argv[1]
+one, resumed = (json.load(open(f"{work}/{n}.json")) for n in ("one", "resumed"))
+assert resumed["l2"] == one["l2"] and resumed["metrics"]["status"] == "converged"
+for f, w in one["weights"].items():
+    assert abs(resumed["weights"][f] - w) <= 2e-3 * max(1.0, abs(w)), (f, resumed["weights"][f], w)
+print("killed process: the job failed, the model was kept, the checkpoint resumed to the optimum")
 print("mpi ok")
 PY
