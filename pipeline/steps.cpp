@@ -424,7 +424,7 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
     to.threads = s.threads;
     to.progress = run.progress;
     to.evaluator = run.evaluator;
-    if (!validation_trips.empty())
+    if (s.validation_history && !validation_trips.empty())
         to.validation = [&](const Eigen::VectorXd& theta) {
             const auto v = maxent::evaluate(validation_lik, theta, to);
             return v.nll / static_cast<double>(std::max<std::size_t>(v.trips, 1));

@@ -72,6 +72,9 @@ struct TrainSettings {
     std::optional<double> l2;           // none: chosen on the validation split from a grid
     int max_iterations = 200;
     int threads = 0;  // 0: all cores
+    // The validation NLL after every iteration in the history (what `plot training` draws):
+    // one more factorisation per iteration, about +55 % training time on Porto. Off: NaN there.
+    bool validation_history = false;
     // A file to keep the run's state in after every iteration and to resume from when it is
     // there (removed once the model is saved); empty: none.
     std::string checkpoint;

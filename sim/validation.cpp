@@ -257,6 +257,7 @@ ValidationReport validate(store::Database& db, const pipeline::Network& net,
     r.matching_seconds = seconds();
 
     pipeline::TrainSettings ts;
+    ts.validation_history = true;  // DRT: cheap, and the figures show it
     ts.model = s.model.empty() ? "validate-" + p.name : s.model;
     ts.features = p.features;
     ts.l2 = s.l2;

@@ -23,7 +23,7 @@ def run(*args, ok=True):
 
 
 run("sample", "--net", net, "--profile", profile, "--trips", "300", "--db", db)
-run("train", "--net", net, "--model", "p", "--db", db)
+run("train", "--net", net, "--model", "p", "--db", db, "--validation-history")
 run("eval", "--model", "p", "--db", db, "--out", os.path.join(work, "eval.json"))
 ns = "{http://www.w3.org/2000/svg}"
 

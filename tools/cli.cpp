@@ -86,6 +86,9 @@ void add_train_options(CLI::App* c, TrainArgs& a) {
     c->add_option("--max-iterations", s.max_iterations, "L-BFGS-B iterations")
         ->capture_default_str();
     c->add_option("--threads", s.threads, "threads (0: all cores)")->capture_default_str();
+    c->add_flag("--validation-history", s.validation_history,
+                "the validation NLL after every iteration too (for plot training; one more "
+                "factorisation per iteration)");
     c->add_option("--checkpoint", s.checkpoint,
                   "keep the run's state in this file after every iteration; resume from it");
     add_db_option(c, a.db);
