@@ -156,13 +156,19 @@ TEST(ShortestPath, EqualsBruteForceWithTurnCosts) {
     }
 }
 
-TEST(EdgeSearch, BackwardDistancesAreCostsToTheStart) {
-    const RoadGraph g = testing::grid_graph(3, 3, 7);
-    std::mt19937 rng(5);
+// Edge and transition costs drawn uniformly from [0, 5).
+std::pair<Eigen::VectorXd, Eigen::VectorXd> random_costs(const RoadGraph& g, unsigned seed) {
+    std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(0.0, 5.0);
     Eigen::VectorXd ec(g.num_edges()), tc(g.num_transitions());
     for (auto& c : ec) c = u(rng);
     for (auto& c : tc) c = u(rng);
+    return {ec, tc};
+}
+
+TEST(EdgeSearch, BackwardDistancesAreCostsToTheStart) {
+    const RoadGraph g = testing::grid_graph(3, 3, 7);
+    const auto [ec, tc] = random_costs(g, 5);
     EdgeSearch backward(g, EdgeSearch::Direction::backward);
     for (std::uint32_t start = 0; start < g.num_edges(); start += 5) {
         backward.start_at(EdgeIndex(start));
@@ -177,11 +183,7 @@ TEST(EdgeSearch, BackwardDistancesAreCostsToTheStart) {
 
 TEST(Landmarks, BoundsAreAdmissibleAndExactAtTheLandmarks) {
     const RoadGraph g = testing::grid_graph(3, 3, 7);
-    std::mt19937 rng(13);
-    std::uniform_real_distribution<double> u(0.0, 5.0);
-    Eigen::VectorXd ec(g.num_edges()), tc(g.num_transitions());
-    for (auto& c : ec) c = u(rng);
-    for (auto& c : tc) c = u(rng);
+    const auto [ec, tc] = random_costs(g, 13);
     const Landmarks lm(g, ec, tc, 4);
     ASSERT_EQ(lm.edges().size(), 4u);
     const auto n = g.num_edges();
@@ -236,11 +238,7 @@ turn cb ba
 
 TEST(Landmarks, AStarEqualsDijkstraWithTurnCosts) {
     const RoadGraph g = testing::grid_graph(8, 8, 3);
-    std::mt19937 rng(17);
-    std::uniform_real_distribution<double> u(0.0, 5.0);
-    Eigen::VectorXd ec(g.num_edges()), tc(g.num_transitions());
-    for (auto& c : ec) c = u(rng);
-    for (auto& c : tc) c = u(rng);
+    const auto [ec, tc] = random_costs(g, 17);
     const Landmarks lm(g, ec, tc);
     for (std::uint32_t from = 0; from < g.num_edges(); from += 11)
         for (std::uint32_t to = 0; to < g.num_edges(); to += 7) {
