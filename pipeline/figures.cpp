@@ -41,9 +41,7 @@ std::string probability(double p) {
 }  // namespace
 
 std::string costs_figure(const OpenModel& m) {
-    // without the move cost every move pays (maxent/move_cost.hpp): it is no preference
-    const Eigen::VectorXd learned = m.routes.edge_cost().array() - m.move_cost;
-    return plot::cost_map(m.network.graph, learned, m.routes.transition_cost(),
+    return plot::cost_map(m.network.graph, m.preference_edge_cost(), m.routes.transition_cost(),
                           "Learned costs of model '" + m.row.name + "'");
 }
 

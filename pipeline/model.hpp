@@ -30,6 +30,9 @@ struct OpenModel {
     double move_cost = 0;   // charged on every move (maxent/move_cost.hpp); 0 in older models
     predict::RouteModel routes;
 
+    // The learned edge costs without the move cost every move pays (maxent/move_cost.hpp):
+    // what the drivers prefer and avoid, as the cost map and the map page colour it.
+    Eigen::VectorXd preference_edge_cost() const { return routes.edge_cost().array() - move_cost; }
     // The network's stored trips of one split ("" for all), whole.
     std::vector<maxent::Trip> trips(const std::string& split) const;
     // The destinations of the train split, smoothed: the prior of destination questions.

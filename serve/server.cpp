@@ -52,11 +52,10 @@ struct Served {
 };
 
 // The network as GeoJSON lines, each with its edge id and its colour on the cost map
-// (plot::cost_colours of the learned cost without the move cost every move pays).
+// (plot::cost_colours of OpenModel::preference_edge_cost).
 std::string network_geojson(const pipeline::OpenModel& m) {
     const auto& g = m.network.graph;
-    const Eigen::VectorXd learned = m.routes.edge_cost().array() - m.move_cost;
-    const auto colours = plot::cost_colours(g, learned);
+    const auto colours = plot::cost_colours(g, m.preference_edge_cost());
     json features = json::array();
     for (std::uint32_t e = 0; e < g.num_edges(); ++e) {
         json coords = json::array();

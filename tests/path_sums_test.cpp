@@ -34,18 +34,26 @@ double spectral_radius(const Eigen::MatrixXd& m) {
     return Eigen::EigenSolver<Eigen::MatrixXd>(m, false).eigenvalues().cwiseAbs().maxCoeff();
 }
 
+// A 3 x 4 grid under learned-looking weights, and G = (I - M)^-1 by Eigen's dense LU.
+struct Grid {
+    graph::RoadGraph g = testing::grid_graph(3, 4, 11);
+    Eigen::VectorXd ec, tc;
+    Eigen::MatrixXd inverse;
+    Grid() {
+        const auto f = graph::compute_features(g, kFeatures);
+        graph::costs(f, (Eigen::VectorXd(5) << 0.2, 0.003, 0.8, 0.4, 1.5).finished(), ec, tc);
+        const auto n = static_cast<Eigen::Index>(g.num_edges());
+        inverse = (Eigen::MatrixXd::Identity(n, n) - dense_m(g, ec, tc)).partialPivLu().inverse();
+    }
+};
+
 template <typename Scalar>
 void expect_equals_dense_inverse(std::size_t width) {
-    const auto g = testing::grid_graph(3, 4, 11);
-    const auto f = graph::compute_features(g, kFeatures);
-    const Eigen::VectorXd theta = (Eigen::VectorXd(5) << 0.2, 0.003, 0.8, 0.4, 1.5).finished();
-    Eigen::VectorXd ec, tc;
-    graph::costs(f, theta, ec, tc);
+    const Grid grid;
+    const auto& [g, ec, tc, inverse] = grid;
     const PathSums sums(g, ec, tc);
     ASSERT_TRUE(sums.convergent());
     const auto n = static_cast<Eigen::Index>(g.num_edges());
-    const Eigen::MatrixXd inverse =
-        (Eigen::MatrixXd::Identity(n, n) - dense_m(g, ec, tc)).partialPivLu().inverse();
     BasicBlock<Scalar> col(g.num_edges(), width), row(g.num_edges(), width);
     const std::size_t nn = g.num_edges();
     auto col_of = [&](std::size_t c) { return (3 * c + 1) % nn; };
@@ -75,15 +83,9 @@ TEST(PathSums, SolvesEqualTheDenseInverseForEveryBlockWidth) {
 
 template <typename Scalar>
 void expect_pairs_equal_the_dense_inverse_and_the_solve() {
-    const auto g = testing::grid_graph(3, 4, 11);
-    const auto f = graph::compute_features(g, kFeatures);
-    const Eigen::VectorXd theta = (Eigen::VectorXd(5) << 0.2, 0.003, 0.8, 0.4, 1.5).finished();
-    Eigen::VectorXd ec, tc;
-    graph::costs(f, theta, ec, tc);
+    const Grid grid;
+    const auto& [g, ec, tc, inverse] = grid;
     const PathSums sums(g, ec, tc);
-    const auto n = static_cast<Eigen::Index>(g.num_edges());
-    const Eigen::MatrixXd inverse =
-        (Eigen::MatrixXd::Identity(n, n) - dense_m(g, ec, tc)).partialPivLu().inverse();
     const Scalar s = 8;  // a scale, as RouteModel::log_partition uses
     for (std::uint32_t to = 0; to < g.num_edges(); to += 3) {
         BasicBlock<Scalar> col(g.num_edges(), 1);

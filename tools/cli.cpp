@@ -94,4 +94,15 @@ void add_train_options(CLI::App* c, TrainArgs& a) {
     add_db_option(c, a.db);
 }
 
+std::vector<graph::EdgeIndex> edges_option(const graph::RoadGraph& g,
+                                           const std::vector<std::string>& ids) {
+    std::vector<graph::EdgeIndex> edges;
+    for (const auto& id : ids) {
+        const auto e = g.find_edge(id);
+        if (!e) throw std::runtime_error("--edges: unknown edge '" + id + "'");
+        edges.push_back(*e);
+    }
+    return edges;
+}
+
 }  // namespace routepref::tools

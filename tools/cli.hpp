@@ -63,6 +63,10 @@ struct TrainArgs {
 };
 void add_train_options(CLI::App* c, TrainArgs& a);
 
+// --edges ID,ID,... -> edges of g; throws naming an unknown id.
+std::vector<graph::EdgeIndex> edges_option(const graph::RoadGraph& g,
+                                           const std::vector<std::string>& ids);
+
 using pipeline::Endpoint;
 // "EDGE_ID" or "LON,LAT" (snapped to the nearest edge). Throws std::runtime_error.
 Endpoint resolve_endpoint(const graph::RoadGraph& g, const std::string& text,

@@ -2,7 +2,6 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "pipeline/figures.hpp"
 #include "tools/cli.hpp"
@@ -16,25 +15,13 @@ struct PlotArgs {
     std::string db = "routepref.db";
     std::string model;
     std::string out;
-    std::int64_t trip = 0;  // route, destination: a stored trip
-    std::string from, to;   // route: or two endpoints
-    double fraction = 0.5;  // destination: the share of the trip seen
-    std::string edges;      // destination: or the trip so far
-    std::string profile;    // weights: the true weights
-    std::string report;     // eval: the report file
+    std::int64_t trip = 0;           // route, destination: a stored trip
+    std::string from, to;            // route: or two endpoints
+    double fraction = 0.5;           // destination: the share of the trip seen
+    std::vector<std::string> edges;  // destination: or the trip so far, as edge ids
+    std::string profile;             // weights: the true weights
+    std::string report;              // eval: the report file
 };
-
-std::vector<graph::EdgeIndex> edge_list(const graph::RoadGraph& g, const std::string& text) {
-    std::vector<graph::EdgeIndex> out;
-    std::stringstream s(text);
-    for (std::string id; std::getline(s, id, ',');) {
-        const auto e = g.find_edge(id);
-        if (!e) throw std::runtime_error("--edges: no edge '" + id + "' in the network");
-        out.push_back(*e);
-    }
-    if (out.empty()) throw std::runtime_error("--edges: no edges given");
-    return out;
-}
 
 int plot(const PlotArgs& o) {
     std::string svg;
@@ -72,7 +59,7 @@ int plot(const PlotArgs& o) {
                     1, static_cast<std::size_t>(o.fraction * static_cast<double>(trip.size())));
                 observed.assign(trip.begin(), trip.begin() + static_cast<std::ptrdiff_t>(seen));
             } else if (!o.edges.empty()) {
-                observed = edge_list(g, o.edges);
+                observed = edges_option(g, o.edges);
             } else {
                 throw std::runtime_error("plot destination needs --trip or --edges");
             }
@@ -100,7 +87,8 @@ void add_plot_commands(CLI::App& app, Runner& run) {
     c->add_option("--to", a->to, "route: EDGE_ID or LON,LAT");
     c->add_option("--fraction", a->fraction, "destination: share of the trip seen")
         ->check(CLI::Range(0.0, 1.0));
-    c->add_option("--edges", a->edges, "destination: the trip so far, comma-separated edge ids");
+    c->add_option("--edges", a->edges, "destination: the trip so far, comma-separated edge ids")
+        ->delimiter(',');
     c->add_option("--profile", a->profile, "weights: the drivers' true profile (JSON)")
         ->check(CLI::ExistingFile);
     c->add_option("--report", a->report, "eval: an eval report (--out of routepref eval)")

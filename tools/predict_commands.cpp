@@ -33,15 +33,7 @@ struct DestinationArgs {
 
 // The trip so far: edge ids, or a file of LON,LAT lines matched onto the network.
 std::vector<EdgeIndex> observed_edges(const graph::RoadGraph& g, const DestinationArgs& o) {
-    std::vector<EdgeIndex> edges;
-    if (!o.edges.empty()) {
-        for (const auto& id : o.edges) {
-            const auto e = g.find_edge(id);
-            if (!e) throw std::runtime_error("--edges: unknown edge '" + id + "'");
-            edges.push_back(*e);
-        }
-        return edges;
-    }
+    if (!o.edges.empty()) return edges_option(g, o.edges);
     std::ifstream in(o.trace);
     if (!in) throw std::runtime_error(o.trace + ": cannot open trace");
     std::vector<graph::GpsPoint> fixes;
