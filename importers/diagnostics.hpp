@@ -3,11 +3,57 @@
 // recoverable problems (each warning names the object, the bad value and the fallback).
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace routepref::importers {
+
+// True when the bytes are well-formed UTF-8 (no overlongs, surrogates or code points past
+// U+10FFFF): what the store's JSON and every output format need.
+inline bool valid_utf8(std::string_view s) {
+    for (std::size_t i = 0; i < s.size();) {
+        const auto c = static_cast<unsigned char>(s[i]);
+        std::size_t n = c < 0x80           ? 1
+                        : (c >> 5) == 0x6  ? 2
+                        : (c >> 4) == 0xE  ? 3
+                        : (c >> 3) == 0x1E ? 4
+                                           : 0;
+        if (n == 0 || i + n > s.size()) return false;
+        std::uint32_t cp = n == 1 ? c : c & (0x7F >> n);
+        for (std::size_t k = 1; k < n; ++k) {
+            const auto d = static_cast<unsigned char>(s[i + k]);
+            if ((d >> 6) != 0x2) return false;
+            cp = (cp << 6) | (d & 0x3F);
+        }
+        static constexpr std::uint32_t kLeast[] = {0, 0, 0x80, 0x800, 0x10000};
+        if (cp < kLeast[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+        i += n;
+    }
+    return true;
+}
+
+// A value from a file as an error message shows it: quoted, at most 60 bytes of it (then
+// "... (N bytes)"), bytes that are not printable ASCII as \xNN, so that a message is short
+// and valid UTF-8 whatever the file held.
+inline std::string shown(std::string_view s) {
+    constexpr std::size_t kShown = 60;
+    std::string out = "'";
+    for (std::size_t i = 0; i < std::min(s.size(), kShown); ++i) {
+        const auto c = static_cast<unsigned char>(s[i]);
+        if (c >= 0x20 && c < 0x7F) {
+            out += static_cast<char>(c);
+        } else {
+            static constexpr char kHex[] = "0123456789abcdef";
+            out.append("\\x").append(1, kHex[c >> 4]).append(1, kHex[c & 0xF]);
+        }
+    }
+    out += "'";
+    if (s.size() > kShown) out += "... (" + std::to_string(s.size()) + " bytes)";
+    return out;
+}
 
 // The 1-based line of a byte offset into a text (pugixml reports offsets); 0 when the offset
 // is unknown (negative).

@@ -1,8 +1,11 @@
 #include "importers/osm_reader.hpp"
 
+#include <expat.h>
+
 #include <algorithm>
 #include <charconv>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <iostream>
 #include <map>
@@ -11,10 +14,13 @@
 #include <osmium/handler/node_locations_for_ways.hpp>
 #include <osmium/index/map/flex_mem.hpp>
 #include <osmium/io/any_input.hpp>
+#include <osmium/io/error.hpp>
 #include <osmium/visitor.hpp>
 #include <set>
 #include <unordered_map>
 #include <unordered_set>
+
+#include "importers/sumo_net.hpp"  // read_maybe_gzipped
 
 namespace routepref::importers {
 
@@ -49,7 +55,7 @@ bool is_car_highway(std::string_view h) { return defaults_for(h).priority > 0 ||
 std::optional<double> number_prefix(std::string_view s, std::size_t* used) {
     double v = 0;
     auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (ec != std::errc()) return std::nullopt;
+    if (ec != std::errc() || !std::isfinite(v)) return std::nullopt;  // nor "nan" or "inf"
     *used = static_cast<std::size_t>(p - s.data());
     return v;
 }
@@ -103,7 +109,13 @@ class Collector : public osmium::handler::Handler {
         OsmWay way;
         way.id = w.id();
         way.highway = highway;
-        if (const char* name = t["name"]) way.name = name;
+        if (const char* name = t["name"]) {
+            if (valid_utf8(name))
+                way.name = name;
+            else
+                m_diag.warn("way " + std::to_string(w.id()) + ": name " + shown(name) +
+                            " is not valid UTF-8, left out");
+        }
         for (const auto& nr : w.nodes()) {
             if (!nr.location().valid()) {
                 m_diag.warn("way " + std::to_string(w.id()) + ": node " + std::to_string(nr.ref()) +
@@ -134,7 +146,7 @@ class Collector : public osmium::handler::Handler {
             if (!v) return std::nullopt;
             const auto kmh = parse_maxspeed_kmh(v);
             if (!kmh && std::string_view(v) != "none")
-                m_diag.warn("way " + std::to_string(w.id()) + ": " + key + "=" + v +
+                m_diag.warn("way " + std::to_string(w.id()) + ": " + key + "=" + shown(v) +
                             " not understood, using the " + std::string(h) + " default");
             return kmh ? std::optional<double>(*kmh / 3.6) : std::nullopt;
         };
@@ -147,9 +159,9 @@ class Collector : public osmium::handler::Handler {
             if (!v) return std::nullopt;
             std::size_t used = 0;
             const auto n = number_prefix(v, &used);
-            if (!n || *n < 1) {
-                m_diag.warn("way " + std::to_string(w.id()) + ": " + key + "=" + v +
-                            " not understood");
+            if (!n || *n < 1 || *n > kMostLanes) {
+                m_diag.warn("way " + std::to_string(w.id()) + ": " + key + "=" + shown(v) +
+                            " not understood, using the " + std::string(h) + " default");
                 return std::nullopt;
             }
             return static_cast<int>(*n);
@@ -237,7 +249,9 @@ std::optional<double> parse_maxspeed_kmh(std::string_view v) {
             zone.remove_prefix(4);
             if (!zone.empty() && zone.front() == ':') zone.remove_prefix(1);
             std::size_t used = 0;
-            if (auto n = number_prefix(zone, &used); n && used == zone.size()) return *n;
+            if (auto n = number_prefix(zone, &used);
+                n && used == zone.size() && *n > 0 && *n <= kFastestKmh)
+                return *n;
             return std::nullopt;
         }
         if (zone == "urban") return 50.0;
@@ -250,7 +264,7 @@ std::optional<double> parse_maxspeed_kmh(std::string_view v) {
     }
     std::size_t used = 0;
     const auto n = number_prefix(v, &used);
-    if (!n || *n <= 0) return std::nullopt;
+    if (!n || *n <= 0 || *n > kFastestKmh) return std::nullopt;
     std::string_view unit = v.substr(used);
     while (!unit.empty() && unit.front() == ' ') unit.remove_prefix(1);
     if (unit.empty() || unit == "km/h" || unit == "kmh" || unit == "kph") return *n;
@@ -261,6 +275,38 @@ std::optional<double> parse_maxspeed_kmh(std::string_view v) {
 
 namespace {
 
+// libosmium's errors for bad values ("wrong format for coordinate: 'abc'", "illegal id:
+// '99...'") quote the value but name no line. On such an error, and only then, the XML is
+// scanned once more (expat) for the first element with an attribute of that value: its line.
+// 0 when the message quotes nothing or no attribute holds it.
+std::size_t line_of_quoted_value(const std::string& path, const std::string& message) {
+    const auto close = message.rfind('\'');
+    const auto open = close == std::string::npos ? close : message.rfind('\'', close - 1);
+    if (open == std::string::npos) return 0;
+    struct Scan {
+        std::string value;
+        XML_Parser parser;
+        std::size_t line = 0;
+    } scan{message.substr(open + 1, close - open - 1), XML_ParserCreate(nullptr), 0};
+    XML_SetUserData(scan.parser, &scan);
+    XML_SetStartElementHandler(scan.parser, [](void* data, const XML_Char*, const XML_Char** a) {
+        auto& sc = *static_cast<Scan*>(data);
+        for (std::size_t i = 0; a[i] && a[i + 1]; i += 2)
+            if (sc.value == a[i + 1] && !sc.line) {
+                sc.line = XML_GetCurrentLineNumber(sc.parser);
+                XML_StopParser(sc.parser, XML_FALSE);
+            }
+    });
+    try {
+        const std::string text = read_maybe_gzipped(path);
+        XML_Parse(scan.parser, text.data(),
+                  static_cast<int>(std::min<std::size_t>(text.size(), INT_MAX)), XML_TRUE);
+    } catch (const ParseError&) {
+    }
+    XML_ParserFree(scan.parser);
+    return scan.line;
+}
+
 // The car ways, their nodes' locations, signals and turn restrictions of an OSM file.
 void collect(const std::string& path, Collector& collector) {
     try {
@@ -269,11 +315,24 @@ void collect(const std::string& path, Collector& collector) {
         Index index;  // sparse for small extracts, dense for large ones
         osmium::handler::NodeLocationsForWays<Index> locations(index);
         locations.ignore_errors();  // a way's missing node is reported by the collector
-        osmium::io::Reader reader(path);
+        // Gzipped XML is inflated here, under read_maybe_gzipped's cap, not by libosmium,
+        // which would inflate a bomb without bound. PBF blobs have libosmium's own cap.
+        std::string inflated;
+        const bool gzipped_xml = path.ends_with(".osm.gz");
+        if (gzipped_xml) inflated = read_maybe_gzipped(path);
+        osmium::io::Reader reader(gzipped_xml
+                                      ? osmium::io::File(inflated.data(), inflated.size(), "osm")
+                                      : osmium::io::File(path));
         osmium::apply(reader, locations, collector);
         reader.close();
+    } catch (const ParseError&) {
+        throw;
+    } catch (const osmium::xml_error& e) {
+        throw ParseError(path, e.line, std::string("malformed OSM XML: ") + e.error_string);
     } catch (const std::exception& e) {
-        throw ParseError(path, 0, std::string("cannot read OSM data: ") + e.what());
+        const std::string what = e.what();
+        throw ParseError(path, path.ends_with(".pbf") ? 0 : line_of_quoted_value(path, what),
+                         "cannot read OSM data: " + what);
     }
 }
 

@@ -42,6 +42,10 @@ graph::RoadGraph read_osm(const std::string& path, const OsmOptions& options,
 
 // "50", "50 km/h", "30 mph", "10 knots", "walk", "PT:urban", "DE:zone30", "RU:living_street"...
 // nullopt for "none", "signals", "variable" and anything unreadable.
+// Speeds above kFastestKmh, NaN and infinities are not understood (nullopt).
 std::optional<double> parse_maxspeed_kmh(std::string_view value);
+constexpr double kFastestKmh = 360;
+// lanes=N beyond this is not understood (the class default is used, with a warning).
+constexpr int kMostLanes = 16;
 
 }  // namespace routepref::importers

@@ -17,6 +17,10 @@ namespace routepref::importers {
 using graph::LonLat;
 using graph::XY;
 
+std::size_t inflate_limit(std::size_t compressed_bytes) {
+    return std::max<std::size_t>(kInflateFloor, kInflateRatio * compressed_bytes);
+}
+
 std::string read_maybe_gzipped(const std::string& path) {
     std::FILE* raw = std::fopen(path.c_str(), "rb");
     if (!raw) throw ParseError(path, 0, "cannot open file");
@@ -37,10 +41,21 @@ std::string read_maybe_gzipped(const std::string& path) {
     gzFile f = gzopen(path.c_str(), "rb");
     if (!f) throw ParseError(path, 0, "cannot open file");
     gzbuffer(f, 1 << 18);
-    data.reserve(static_cast<std::size_t>(size) * 8);  // typical XML compression ratio
+    const std::size_t limit = inflate_limit(static_cast<std::size_t>(std::max(0L, size)));
+    data.reserve(std::min(limit, static_cast<std::size_t>(size) * 8));  // typical XML ratio
     char buffer[1 << 16];
     int n;
-    while ((n = gzread(f, buffer, sizeof buffer)) > 0) data.append(buffer, n);
+    while ((n = gzread(f, buffer, sizeof buffer)) > 0) {
+        if (data.size() + static_cast<std::size_t>(n) > limit) {
+            gzclose(f);
+            throw ParseError(path, 0,
+                             "inflates past " + std::to_string(limit) + " bytes (" +
+                                 std::to_string(kInflateRatio) +
+                                 " times its size, or 256 MiB for small files): refused as a "
+                                 "decompression bomb");
+        }
+        data.append(buffer, static_cast<std::size_t>(n));
+    }
     int err = 0;
     const char* msg = gzerror(f, &err);
     const std::string error = (n < 0 || err < 0) ? std::string(msg) : std::string();
@@ -137,7 +152,11 @@ class Reader {
             std::distance(net.children("edge").begin(), net.children("edge").end())));
         for (pugi::xml_node e : net.children("edge")) read_edge(e);
         for (pugi::xml_node c : net.children("connection")) read_connection(c);
-        return std::move(m_builder).build();
+        auto graph = std::move(m_builder).build();
+        if (graph.num_edges() == 0)
+            throw ParseError(m_path, 0,
+                             "no edges that vehicle class '" + m_options.vclass + "' may use");
+        return graph;
     }
 
   private:
@@ -164,8 +183,8 @@ class Reader {
         double v = 0;
         auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
         if (ec != std::errc() || p != s.data() + s.size() || !std::isfinite(v))
-            fail(n, std::string("<") + n.name() + "> attribute " + name + "=\"" + std::string(s) +
-                        "\" is not a number");
+            fail(n, std::string("<") + n.name() + "> attribute " + name + "=" + shown(s) +
+                        " is not a number");
         return v;
     }
 
@@ -174,7 +193,7 @@ class Reader {
         for_each_word(n.attribute(name).value(), [&](std::string_view w) {
             const auto comma = w.find(',');
             if (comma == std::string_view::npos)
-                fail(n, std::string(name) + " point '" + std::string(w) + "' lacks a comma");
+                fail(n, std::string(name) + " point " + shown(w) + " lacks a comma");
             const auto second = w.find(',', comma + 1);  // a z coordinate may follow
             points.push_back({parse_double(n, name, w.substr(0, comma)),
                               parse_double(n, name, w.substr(comma + 1, second - comma - 1))});
@@ -220,6 +239,8 @@ class Reader {
     void read_edge(pugi::xml_node e) {
         const std::string_view id_view = e.attribute("id").value();
         if (id_view.empty()) fail(e, "<edge> without id");
+        if (id_view.size() > 1024 || !valid_utf8(id_view))
+            fail(e, "edge id " + shown(id_view) + " is not an id (at most 1024 bytes of UTF-8)");
         EdgeInfo& info = m_edges[id_view];
         const std::string_view function = e.attribute("function").value();
         if (!function.empty() && function != "normal") return;
@@ -243,6 +264,11 @@ class Reader {
         graph::EdgeSpec spec;
         spec.id = id;
         spec.name = e.attribute("name").value();
+        if (!valid_utf8(spec.name)) {
+            m_diag.warn("edge " + shown(id) + ": name " + shown(spec.name) +
+                        " is not valid UTF-8, left out");
+            spec.name.clear();
+        }
         spec.from_junction = e.attribute("from").value();
         spec.to_junction = e.attribute("to").value();
         if (spec.from_junction.empty() || spec.to_junction.empty())
@@ -261,7 +287,11 @@ class Reader {
                 m_diag.warn("edge '" + id + "': lane without speed, using 13.89 m/s");
             }
             const double speed = number(lane, "speed", 13.89);
-            if (speed <= 0) fail(lane, "edge '" + id + "': speed must be positive");
+            if (speed <= 0) fail(lane, "edge " + shown(id) + ": speed must be positive");
+            if (speed > kFastest)
+                fail(lane, "edge " + shown(id) + ": speed " + std::to_string(speed) +
+                               " m/s is faster than any road (at most " +
+                               std::to_string(static_cast<int>(kFastest)) + " m/s)");
             spec.speed_mps = std::max(spec.speed_mps, speed);
         }
         const pugi::xml_node first = usable.front();
@@ -316,6 +346,8 @@ class Reader {
         }
         const EdgeInfo& a = lookup(c, from, "from", m_last_from);
         const EdgeInfo& b = lookup(c, to, "to", m_last_to);
+        if (from == to && &a == &b && a.normal)
+            fail(c, "connection from edge " + shown(from) + " to itself");
         if (!a.normal || !b.normal) return;  // internal lanes
         const double from_lane =
             from_lane_s.empty() ? -1 : parse_double(c, "fromLane", from_lane_s);

@@ -29,7 +29,14 @@ struct SumoNetOptions {
 graph::RoadGraph read_sumo_net(const std::string& path, const SumoNetOptions& options,
                                Diagnostics& diagnostics);
 
-// Reads a whole file, gunzipping it if it is gzip-compressed. Throws ParseError.
+// The fastest lane speed a network may give (m/s, 360 km/h); faster is refused as no road's.
+constexpr double kFastest = 100;
+
+// Reads a whole file, gunzipping it if it is gzip-compressed. Throws ParseError, also when a
+// gzipped file inflates past inflate_limit(its size): kInflateRatio times its size, at least
+// kInflateFloor bytes. Real XML inflates 5 to 20 times; a bomb (zeros) 1000 times.
+constexpr std::size_t kInflateRatio = 200, kInflateFloor = std::size_t{256} << 20;
+std::size_t inflate_limit(std::size_t compressed_bytes);
 std::string read_maybe_gzipped(const std::string& path);
 
 }  // namespace routepref::importers

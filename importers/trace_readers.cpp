@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <pugixml.hpp>
@@ -13,11 +14,37 @@ namespace routepref::importers {
 
 namespace {
 
+// A finite number and nothing else (from_chars alone also takes "nan" and "inf").
 bool parse_number(std::string_view s, double& v) {
     while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
     while (!s.empty() && (s.back() == ' ' || s.back() == '\r')) s.remove_suffix(1);
     auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    return !s.empty() && ec == std::errc() && p == s.data() + s.size();
+    return !s.empty() && ec == std::errc() && p == s.data() + s.size() && std::isfinite(v);
+}
+
+// What is wrong with a fix, or nothing. Times beyond 1e10 s (the year 2286) are no clock's;
+// speeds beyond 1000 m/s are no car's.
+std::string bad_fix(const graph::GpsPoint& p, bool lonlat) {
+    if (std::abs(p.t) > 1e10) return "time " + std::to_string(p.t) + " s is out of range";
+    if (lonlat && std::abs(p.lat) > 90)
+        return "latitude " + std::to_string(p.lat) + " is beyond ±90";
+    if (lonlat && std::abs(p.lon) > 180)
+        return "longitude " + std::to_string(p.lon) + " is beyond ±180";
+    if (!std::isnan(p.speed) && (p.speed < 0 || p.speed > 1000))
+        return "speed " + std::to_string(p.speed) + " m/s is out of range";
+    if (!std::isnan(p.heading) && std::abs(p.heading) > 720)
+        return "heading " + std::to_string(p.heading) + " is out of range";
+    return {};
+}
+
+// What is wrong with a trace id, or nothing: it names the trace in the store and in every
+// output, so it must be short and valid UTF-8.
+std::string bad_id(std::string_view id) {
+    constexpr std::size_t kLongest = 256;
+    if (id.size() > kLongest)
+        return "trace id " + shown(id) + " is longer than " + std::to_string(kLongest) + " bytes";
+    if (!valid_utf8(id)) return "trace id " + shown(id) + " is not valid UTF-8";
+    return {};
 }
 
 // Days from 1970-01-01 to a proleptic Gregorian date (Howard Hinnant's algorithm).
@@ -70,6 +97,7 @@ class CsvReader {
         if (!m_in) throw ParseError(path, 0, "cannot open file");
         std::string line;
         if (!std::getline(m_in, line)) throw ParseError(path, 1, "empty file");
+        if (line.starts_with("\xEF\xBB\xBF")) line.erase(0, 3);  // a UTF-8 byte order mark
         m_header = split_csv(line);
     }
     // The column's index, or npos when the header lacks it.
@@ -81,7 +109,7 @@ class CsvReader {
     std::size_t column(const std::string& name) const {
         const auto it = std::find(m_header.begin(), m_header.end(), name);
         if (it == m_header.end())
-            throw ParseError(m_path, 1, "no column '" + name + "' in the header");
+            throw ParseError(m_path, 1, "no column " + shown(name) + " in the header");
         return static_cast<std::size_t>(it - m_header.begin());
     }
     // Calls f(fields) for every non-blank row. A row with the wrong number of fields, or one
@@ -102,7 +130,7 @@ class CsvReader {
     }
     std::size_t line() const { return m_number; }
     [[noreturn]] void fail(const std::string& what) const {
-        throw ParseError(m_path, m_number, what + " in row: " + m_line.substr(0, 200));
+        throw ParseError(m_path, m_number, what + " in row: " + shown(m_line));
     }
 
   private:
@@ -172,30 +200,59 @@ std::vector<Trace> read_csv_traces(const std::string& path, const CsvColumns& c,
     const auto ci = csv.column(c.id), ct = csv.column(c.time), cla = csv.column(c.lat),
                clo = csv.column(c.lon), cs = csv.optional_column(c.speed),
                ch = csv.optional_column(c.heading);
-    std::map<std::string, Trace> by_id;
+    struct Rows {
+        Trace trace;
+        std::vector<std::size_t> lines;  // of each point
+    };
+    std::map<std::string, Rows> by_id;
     std::vector<std::string> order;
+    const Rows* previous = nullptr;  // the trace of the row before
     csv.rows([&](const std::vector<std::string>& f) {
         graph::GpsPoint p;
         if (!parse_time(f[ct], p.t))
-            csv.fail("time '" + f[ct] + "' is neither ISO 8601 nor Unix seconds");
-        if (!parse_number(f[cla], p.lat) || p.lat < -90 || p.lat > 90)
-            csv.fail("lat '" + f[cla] + "' is not a latitude");
-        if (!parse_number(f[clo], p.lon) || p.lon < -180 || p.lon > 180)
-            csv.fail("lon '" + f[clo] + "' is not a longitude");
+            csv.fail("time " + shown(f[ct]) + " is neither ISO 8601 nor Unix seconds");
+        if (!parse_number(f[cla], p.lat)) csv.fail("lat " + shown(f[cla]) + " is not a latitude");
+        if (!parse_number(f[clo], p.lon)) csv.fail("lon " + shown(f[clo]) + " is not a longitude");
         if (cs != std::string::npos && !f[cs].empty() && !parse_number(f[cs], p.speed))
-            csv.fail("speed '" + f[cs] + "' is not a number");
+            csv.fail("speed " + shown(f[cs]) + " is not a number");
         if (ch != std::string::npos && !f[ch].empty() && !parse_number(f[ch], p.heading))
-            csv.fail("heading '" + f[ch] + "' is not a number");
+            csv.fail("heading " + shown(f[ch]) + " is not a number");
+        if (const auto bad = bad_fix(p, true); !bad.empty()) csv.fail(bad);
+        if (const auto bad = bad_id(f[ci]); !bad.empty()) csv.fail(bad);
         auto [it, inserted] = by_id.try_emplace(f[ci]);
-        if (inserted) it->second.id = f[ci], it->second.line = csv.line(), order.push_back(f[ci]);
-        it->second.points.push_back(p);
+        Rows& rows = it->second;
+        if (inserted) {
+            rows.trace.id = f[ci], rows.trace.line = csv.line(), order.push_back(f[ci]);
+        } else if (previous != &rows && !rows.trace.resumed_line) {
+            rows.trace.resumed_line = csv.line();
+        }
+        rows.trace.points.push_back(p);
+        rows.lines.push_back(csv.line());
+        previous = &rows;
     });
     std::vector<Trace> out;
     for (const auto& id : order) {
-        Trace& t = by_id[id];
-        std::stable_sort(
-            t.points.begin(), t.points.end(),
-            [](const graph::GpsPoint& a, const graph::GpsPoint& b) { return a.t < b.t; });
+        Rows& rows = by_id[id];
+        std::vector<std::size_t> k(rows.lines.size());
+        for (std::size_t i = 0; i < k.size(); ++i) k[i] = i;
+        const auto& pts = rows.trace.points;
+        std::stable_sort(k.begin(), k.end(),
+                         [&](std::size_t a, std::size_t b) { return pts[a].t < pts[b].t; });
+        Trace t{rows.trace.id, {}, rows.trace.line, rows.trace.resumed_line};
+        std::size_t last = 0;  // the row of the point kept last
+        for (std::size_t i : k) {
+            if (!t.points.empty() && pts[i].t == t.points.back().t) {
+                ParseError e(path, rows.lines[i],
+                             "trace " + shown(id) + " repeats the time " +
+                                 std::to_string(pts[i].t) + " of line " +
+                                 std::to_string(rows.lines[last]));
+                if (!skipped) throw e;
+                skipped->push_back(e);
+                continue;
+            }
+            t.points.push_back(pts[i]);
+            last = i;
+        }
         out.push_back(std::move(t));
     }
     return out;
@@ -214,6 +271,8 @@ std::vector<Trace> read_gpx(const std::string& path, std::vector<ParseError>* sk
         if (t.id.empty()) t.id = "trk" + std::to_string(k);
         ++k;
         t.line = line_at_offset(text, trk.offset_debug());
+        if (const auto bad = bad_id(t.id); !bad.empty()) throw ParseError(path, t.line, bad);
+        std::size_t last_line = 0;  // of the point kept last
         for (pugi::xml_node seg : trk.children("trkseg"))
             for (pugi::xml_node pt : seg.children("trkpt"))
                 guarded(skipped, [&] {
@@ -223,10 +282,19 @@ std::vector<Trace> read_gpx(const std::string& path, std::vector<ParseError>* sk
                         !parse_number(pt.attribute("lon").value(), p.lon))
                         throw ParseError(path, line, "<trkpt> needs numeric lat and lon");
                     if (!parse_time(pt.child_value("time"), p.t))
-                        throw ParseError(path, line,
-                                         std::string("<trkpt> time '") + pt.child_value("time") +
-                                             "' not understood");
+                        throw ParseError(
+                            path, line,
+                            "<trkpt> time " + shown(pt.child_value("time")) + " not understood");
+                    if (const auto bad = bad_fix(p, true); !bad.empty())
+                        throw ParseError(path, line, "<trkpt> " + bad);
+                    if (!t.points.empty() && p.t <= t.points.back().t)
+                        throw ParseError(
+                            path, line,
+                            std::string("<trkpt> time ") +
+                                (p.t == t.points.back().t ? "repeats" : "goes back from") +
+                                " the time of line " + std::to_string(last_line));
                     t.points.push_back(p);
+                    last_line = line;
                 });
         out.push_back(std::move(t));
     }
@@ -240,26 +308,42 @@ std::vector<Trace> read_fcd(const std::string& path, std::vector<ParseError>* sk
     if (!root) throw ParseError(path, 0, "no <fcd-export>: not SUMO floating car data");
     std::map<std::string, std::size_t> index;
     std::vector<Trace> out;
+    auto line = [&](pugi::xml_node n) { return line_at_offset(text, n.offset_debug()); };
     auto number = [&](pugi::xml_node n, const char* name) {
         double v = 0;
         if (!parse_number(n.attribute(name).value(), v))
-            throw ParseError(path, line_at_offset(text, n.offset_debug()),
-                             std::string("<") + n.name() + "> " + name + "=\"" +
-                                 n.attribute(name).value() + "\" is not a number");
+            throw ParseError(path, line(n),
+                             std::string("<") + n.name() + "> " + name + "=" +
+                                 shown(n.attribute(name).value()) + " is not a number");
         return v;
     };
+    double last_time = -std::numeric_limits<double>::infinity();
     for (pugi::xml_node step : root.children("timestep"))
         guarded(skipped, [&] {
             const double t = number(step, "time");
+            if (t <= last_time)
+                throw ParseError(path, line(step),
+                                 "<timestep> time " + std::to_string(t) +
+                                     " does not follow the one before (" +
+                                     std::to_string(last_time) + ")");
+            last_time = t;
             for (pugi::xml_node v : step.children("vehicle"))
                 guarded(skipped, [&] {
                     graph::GpsPoint p{number(v, "x"), number(v, "y"), t};
                     if (v.attribute("speed")) p.speed = number(v, "speed");
                     if (v.attribute("angle")) p.heading = number(v, "angle");
                     const std::string id = v.attribute("id").value();
+                    if (auto bad = bad_fix(p, false); !bad.empty())
+                        throw ParseError(path, line(v), "<vehicle> " + bad);
+                    if (auto bad = bad_id(id); !bad.empty()) throw ParseError(path, line(v), bad);
                     auto [it, inserted] = index.try_emplace(id, out.size());
-                    if (inserted) out.push_back({id, {}, line_at_offset(text, v.offset_debug())});
-                    out[it->second].points.push_back(p);
+                    if (inserted) out.push_back({id, {}, line(v)});
+                    auto& points = out[it->second].points;
+                    if (!points.empty() && points.back().t == t)
+                        throw ParseError(
+                            path, line(v),
+                            "vehicle " + shown(id) + " appears twice in one <timestep>");
+                    points.push_back(p);
                 });
         });
     return out;
@@ -272,9 +356,10 @@ std::vector<Trace> read_porto_csv(const std::string& path, std::vector<ParseErro
     std::vector<Trace> trips;
     csv.rows([&](const std::vector<std::string>& f) {
         auto bad = [&](const std::string& what) { csv.fail(what); };
+        if (const auto wrong = bad_id(f[c_id]); !wrong.empty()) bad(wrong);
         Trace trip{f[c_id], {}, csv.line()};
         double t0 = 0;
-        if (!parse_number(f[c_time], t0)) bad("TIMESTAMP is not a number");
+        if (!parse_number(f[c_time], t0)) bad("TIMESTAMP " + shown(f[c_time]) + " is not a number");
         // [[lon,lat],[lon,lat],...]: read the numbers in order, two per point
         const std::string& poly = f[c_poly];
         std::vector<double> v;
@@ -289,12 +374,16 @@ std::vector<Trace> read_porto_csv(const std::string& path, std::vector<ParseErro
             } else if (c == '[' || c == ']' || c == ',' || c == ' ') {
                 ++i;
             } else {
-                bad(std::string("POLYLINE has '") + c + "'");
+                bad("POLYLINE has " + shown(std::string_view(&poly[i], 1)));
             }
         }
         if (v.size() % 2) bad("POLYLINE has an odd number of coordinates");
-        for (std::size_t k = 0; k + 1 < v.size(); k += 2)
-            trip.points.push_back({v[k], v[k + 1], t0 + 15.0 * static_cast<double>(k / 2)});
+        for (std::size_t k = 0; k + 1 < v.size(); k += 2) {
+            const graph::GpsPoint p{v[k], v[k + 1], t0 + 15.0 * static_cast<double>(k / 2)};
+            if (const auto wrong = bad_fix(p, true); !wrong.empty())
+                bad("POLYLINE point " + std::to_string(k / 2) + ": " + wrong);
+            trip.points.push_back(p);
+        }
         trips.push_back(std::move(trip));
     });
     return trips;

@@ -26,6 +26,9 @@ struct Trace {
     std::string id;
     std::vector<graph::GpsPoint> points;
     std::size_t line = 0;
+    // CSV: the first line where the trace's rows resume after another trace's (0 if they are
+    // contiguous): the rows are still read as one trace, sorted by time.
+    std::size_t resumed_line = 0;
 };
 
 struct CsvColumns {
@@ -33,6 +36,11 @@ struct CsvColumns {
     std::string speed = "speed", heading = "heading";  // optional: read when in the header
 };
 
+// Every fix is checked: finite numbers, latitudes within ±90 and longitudes within ±180
+// (CSV, GPX, Porto), times within ±1e10 s that increase along a trace (a CSV trace's rows are
+// sorted first, so only a repeated time is wrong there), speeds of 0 to 1000 m/s; trace ids
+// are at most 256 bytes of valid UTF-8. A file's values are shown in messages cut to 60
+// bytes, with bytes that are not printable ASCII escaped.
 // With `skipped`, a malformed row (CSV), point (GPX) or vehicle sample (FCD) is recorded
 // there and left out instead of failing the read; a file that cannot be read at all (no
 // header column, malformed XML) still fails.

@@ -101,6 +101,9 @@ ReadFile read_trace_file(const std::string& path, const TraceImportSettings& s) 
                                  "; stored as '" + row.name + "'");
             first_line.emplace(row.name, t.line);
         }
+        if (t.resumed_line)
+            d.warnings.push_back(path + ":" + std::to_string(t.resumed_line) + ": rows of trace '" +
+                                 t.id + "' resume after other traces' rows; read as one trace");
         row.line = t.line;
         row.points = t.points;
         d.points += row.points.size();

@@ -48,7 +48,17 @@ SampleReport sample_into(store::Database& db, const Network& net, const Profile&
     // the network in the key: the same profile and seed on another network are other trips
     report.source = "sample:" + p.name + ":net=" + net.fingerprint +
                     ":seed=" + std::to_string(seed) + ":n=" + std::to_string(n);
+    // The weights are not in the key (it names the draw, and the trips' splits hash it): the
+    // profile is recorded beside it, and the same key with other weights is refused.
+    const std::string profile =
+        json{{"name", p.name}, {"features", p.features}, {"weights", p.weights}}.dump();
     if (db.has_source(report.source)) {
+        if (const auto stored = db.sample_profile(report.source); stored && *stored != profile)
+            throw std::invalid_argument("profile '" + p.name +
+                                        "' was sampled on this network with seed " +
+                                        std::to_string(seed) + " and " + std::to_string(n) +
+                                        " trips before, with other weights (" + *stored +
+                                        "); give these weights another profile name");
         std::cerr << "these trips (" << report.source << ") are already stored, nothing added\n";
         return report;
     }
@@ -64,7 +74,10 @@ SampleReport sample_into(store::Database& db, const Network& net, const Profile&
         edges += static_cast<double>(r.edges.size());
         rows.push_back(std::move(r));
     }
-    db.add_trips(network_id(db, net), rows);
+    db.transaction([&] {
+        db.add_trips(network_id(db, net), rows);
+        db.record_sample(report.source, profile);
+    });
     report.added = rows.size();
     report.mean_edges = edges / std::max<double>(1, static_cast<double>(rows.size()));
     return report;

@@ -3,12 +3,32 @@
 #include <sqlite3.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <nlohmann/json.hpp>
 
 namespace routepref::store {
 
 namespace {
+
+// How long a write waits for another process's write to end: 60 s, or
+// ROUTEPREF_BUSY_TIMEOUT_MS.
+int busy_timeout_ms() {
+    const char* v = std::getenv("ROUTEPREF_BUSY_TIMEOUT_MS");
+    return v && *v ? std::atoi(v) : 60000;
+}
+
+StoreError busy_error(sqlite3* db) {
+    return StoreError(std::string(sqlite3_db_filename(db, "main")) +
+                      ": database is busy: another process kept it locked for more than " +
+                      std::to_string(busy_timeout_ms() / 1000.0).substr(0, 4) +
+                      " s; nothing was changed, run the step again");
+}
+
+StoreError corrupt_error(sqlite3* db) {
+    return StoreError(std::string(sqlite3_db_filename(db, "main")) + ": " + sqlite3_errmsg(db) +
+                      ": not a routepref database, or a corrupt one; it is left as it is");
+}
 
 // RAII prepared statement with typed binds.
 class Statement {
@@ -46,6 +66,8 @@ class Statement {
         const int rc = sqlite3_step(m_stmt);
         if (rc == SQLITE_ROW) return true;
         if (rc == SQLITE_DONE) return false;
+        if ((rc & 0xff) == SQLITE_BUSY || (rc & 0xff) == SQLITE_LOCKED) throw busy_error(m_db);
+        if ((rc & 0xff) == SQLITE_CORRUPT || rc == SQLITE_NOTADB) throw corrupt_error(m_db);
         throw StoreError(std::string("SQL error: ") + sqlite3_errmsg(m_db));
     }
     void reset() {
@@ -148,8 +170,24 @@ const char* const kMigrations[] = {
     // 3: the vehicle class a model was trained for: its edge set, and so its network, depends
     // on it. Models stored before were all trained for passenger cars.
     R"(ALTER TABLE models ADD COLUMN vclass TEXT NOT NULL DEFAULT 'passenger';)",
+    // 4: the profile each sampled draw came from, so that the same name and seed with other
+    // weights is recognised as another draw, not as one already stored.
+    R"(CREATE TABLE samples (
+         source TEXT PRIMARY KEY,      -- the trips' source
+         profile TEXT NOT NULL);       -- JSON: {"name", "features", "weights"})",
 };
 static_assert(std::size(kMigrations) == Database::kSchemaVersion);
+
+// Times as the store keeps them (a JSON array). JSON has no NaN or infinity, and a null in a
+// stored trip would break every later read of the log, so a non-finite time is refused here,
+// before anything is written.
+std::string times_json(const std::vector<double>& times, const std::string& source) {
+    for (double t : times)
+        if (!std::isfinite(t))
+            throw StoreError("trip from '" + source + "': time " + std::to_string(t) +
+                             " is not finite; nothing was stored");
+    return nlohmann::json(times).dump();
+}
 
 }  // namespace
 
@@ -170,9 +208,13 @@ Database::Database(const std::string& path) : m_path(path) {
         sqlite3_close(m_db);
         throw StoreError(path + ": cannot open database: " + msg);
     }
-    sqlite3_busy_timeout(m_db, 5000);
+    sqlite3_busy_timeout(m_db, busy_timeout_ms());
     try {
-        exec("PRAGMA foreign_keys = ON; PRAGMA journal_mode = WAL;");
+        // The first read finds a file that is not a database, or a corrupt header, before
+        // anything is written; corrupt pages further in are reported when they are read.
+        exec("PRAGMA foreign_keys = ON");
+        schema_version();
+        exec("PRAGMA journal_mode = WAL");
         migrate();
     } catch (...) {
         sqlite3_close(m_db);
@@ -184,9 +226,12 @@ Database::~Database() { sqlite3_close(m_db); }
 
 void Database::exec(const std::string& sql) const {
     char* err = nullptr;
-    if (sqlite3_exec(m_db, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+    const int rc = sqlite3_exec(m_db, sql.c_str(), nullptr, nullptr, &err);
+    if (rc != SQLITE_OK) {
         const std::string msg = err ? err : "unknown error";
         sqlite3_free(err);
+        if ((rc & 0xff) == SQLITE_BUSY || (rc & 0xff) == SQLITE_LOCKED) throw busy_error(m_db);
+        if ((rc & 0xff) == SQLITE_CORRUPT || rc == SQLITE_NOTADB) throw corrupt_error(m_db);
         throw StoreError(m_path + ": " + msg);
     }
 }
@@ -198,16 +243,25 @@ int Database::schema_version() const {
 }
 
 void Database::migrate() {
-    const int version = schema_version();
-    if (version > kSchemaVersion)
-        throw StoreError(m_path + ": database schema version " + std::to_string(version) +
-                         " is newer than this routepref understands (" +
-                         std::to_string(kSchemaVersion) + ")");
-    for (int v = version; v < kSchemaVersion; ++v)
-        transaction([&] {
+    auto refuse_newer = [&](int version) {
+        if (version > kSchemaVersion)
+            throw StoreError(m_path + ": database schema version " + std::to_string(version) +
+                             " is newer than this routepref understands (" +
+                             std::to_string(kSchemaVersion) + "); it is left as it is");
+    };
+    refuse_newer(schema_version());
+    if (schema_version() == kSchemaVersion) return;
+    // The version is read again inside the write transaction: two processes that open a new
+    // database at once both see version 0 outside it, and the second would otherwise run
+    // the first migration again ("table networks already exists").
+    transaction([&] {
+        const int version = schema_version();
+        refuse_newer(version);
+        for (int v = version; v < kSchemaVersion; ++v) {
             exec(kMigrations[v]);
             exec("PRAGMA user_version = " + std::to_string(v + 1));
-        });
+        }
+    });
 }
 
 void Database::transaction(const std::function<void()>& f) {
@@ -259,7 +313,7 @@ std::size_t Database::add_trips(std::int64_t network_id, const std::vector<TripR
             if (t.times.empty())
                 add.bind_null(3);
             else
-                add.bind(3, nlohmann::json(t.times).dump());
+                add.bind(3, times_json(t.times, t.source));
             add.bind(4, t.source).bind(5, t.split);
             add.step();
             add.reset();
@@ -345,6 +399,9 @@ bool Database::add_trace_file(const TraceFileRow& file, const std::vector<TraceR
             const std::int64_t trace_id = sqlite3_last_insert_rowid(m_db);
             for (std::size_t k = 0; k < t.points.size(); ++k) {
                 const auto& p = t.points[k];
+                if (!std::isfinite(p.t) || !std::isfinite(p.lon) || !std::isfinite(p.lat))
+                    throw StoreError(file.path + ": trace '" + t.name + "' point " +
+                                     std::to_string(k) + " is not finite; nothing was stored");
                 add_point.bind(1, trace_id).bind(2, static_cast<std::int64_t>(k));
                 add_point.bind(3, p.t).bind(4, p.lon).bind(5, p.lat);
                 if (std::isnan(p.speed))
@@ -433,11 +490,11 @@ void Database::add_matches(std::int64_t network_id, const std::vector<MatchRow>&
             const std::int64_t match_id = sqlite3_last_insert_rowid(m_db);
             for (const auto& t : m.trips) {
                 add_trip.bind(1, network_id).bind(2, nlohmann::json(t.edges).dump());
-                add_trip.bind(3, nlohmann::json(t.times).dump()).bind(4, t.source);
+                add_trip.bind(3, times_json(t.times, t.source)).bind(4, t.source);
                 add_trip.bind(5, t.split).bind(6, match_id);
                 add_trip.bind(7, static_cast<std::int64_t>(t.first_point));
                 add_trip.bind(8, static_cast<std::int64_t>(t.last_point));
-                add_trip.bind(9, nlohmann::json(t.exit_times).dump()).bind(10, t.confidence);
+                add_trip.bind(9, times_json(t.exit_times, t.source)).bind(10, t.confidence);
                 add_trip.step();
                 add_trip.reset();
             }
@@ -454,6 +511,21 @@ bool Database::has_source_prefix(const std::string& prefix) const {
     Statement q(m_db, "SELECT 1 FROM trips WHERE source >= ? AND source < ? LIMIT 1");
     q.bind(1, prefix).bind(2, upper);
     return q.step();
+}
+
+std::optional<std::string> Database::sample_profile(const std::string& source) const {
+    Statement q(m_db, "SELECT profile FROM samples WHERE source = ?");
+    q.bind(1, source);
+    if (!q.step()) return std::nullopt;
+    return q.text(0);
+}
+
+void Database::record_sample(const std::string& source, const std::string& profile_json) {
+    transaction([&] {
+        Statement add(m_db, "INSERT OR REPLACE INTO samples (source, profile) VALUES (?, ?)");
+        add.bind(1, source).bind(2, profile_json);
+        add.step();
+    });
 }
 
 bool Database::has_source(const std::string& source) const {

@@ -83,7 +83,7 @@ std::string split_for(const std::string& key);
 
 class Database {
   public:
-    static constexpr int kSchemaVersion = 3;
+    static constexpr int kSchemaVersion = 4;
 
     // Opens (creating if needed) and migrates to kSchemaVersion. Refuses a newer schema.
     explicit Database(const std::string& path);
@@ -107,6 +107,9 @@ class Database {
     std::vector<TripRow> trips(const std::string& fingerprint, const std::string& split = "") const;
     // Whether any trip with this source is stored (imports are idempotent by source).
     bool has_source(const std::string& source) const;
+    // The profile (JSON) a sampled draw with this source came from, when it was recorded.
+    std::optional<std::string> sample_profile(const std::string& source) const;
+    void record_sample(const std::string& source, const std::string& profile_json);
     // Whether any trip's source starts with `prefix` (non-empty).
     bool has_source_prefix(const std::string& prefix) const;
 

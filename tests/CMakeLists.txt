@@ -119,7 +119,7 @@ add_test(NAME cli.malformed_net COMMAND ${RP} net-info --net ${PROJECT_SOURCE_DI
 set_tests_properties(cli.malformed_net PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.malformed_net_message COMMAND ${RP} net-info --net ${PROJECT_SOURCE_DIR}/tests/fixtures/bad_length.net.xml)
 set_tests_properties(cli.malformed_net_message PROPERTIES
-  PASS_REGULAR_EXPRESSION "bad_length.net.xml:5: <lane> attribute length=\"abc\" is not a number")
+  PASS_REGULAR_EXPRESSION "bad_length.net.xml:5: <lane> attribute length='abc' is not a number")
 
 # trips, traces, match
 # the same file under three paths: its three trips are stored once

@@ -206,7 +206,7 @@ TEST(SumoNet, MalformedNonNumericLength) {
     const std::string good = slurp(kData + "/cross.net.xml");
     const std::string bad = replace_once(good, R"(id="EC_0" index="0" speed="8.33" length="95.00")",
                                          R"(id="EC_0" index="0" speed="8.33" length="9five")");
-    expect_error_at(bad, line_of(bad, "9five"), "length=\"9five\" is not a number");
+    expect_error_at(bad, line_of(bad, "9five"), "length='9five' is not a number");
 }
 
 TEST(SumoNet, MalformedConnectionToUnknownEdge) {

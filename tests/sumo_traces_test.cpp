@@ -86,7 +86,7 @@ TEST(SumoTraces, MatchedEdgesAgreeWithSumosRoutes) {
         std::normal_distribution<double> noise(0, 5.0);  // metres
         std::size_t edges = 0, hits = 0;
         double len_all = 0, len_hit = 0, got_all = 0, got_true = 0;
-        for (const auto& [id, points, line] : fcd) {
+        for (const auto& [id, points, line, resumed] : fcd) {
             if (!truth.count(id)) continue;
             std::vector<graph::GpsPoint> trace;  // no times: no outlier check
             double first_t = 0, last_t = 0;

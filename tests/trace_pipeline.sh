@@ -70,7 +70,7 @@ before=$(sqlite3 "$db" "SELECT count(*) FROM traces")
 if "$RP" traces import "$FIX/traces_good.csv" "$FIX/traces_bad.csv" $COLS --db "$db" 2> err.txt >/dev/null; then
   echo "a malformed row must fail the import"; exit 1
 fi
-grep -q "traces_bad.csv:4: lat 'north' is not a latitude in row: car3" err.txt || { cat err.txt; exit 1; }
+grep -q "traces_bad.csv:4: lat 'north' is not a latitude in row: 'car3" err.txt || { cat err.txt; exit 1; }
 [ "$(sqlite3 "$db" "SELECT count(*) FROM traces")" = "$before" ] || { echo "half-written import"; exit 1; }
 "$RP" traces import "$FIX/traces_good.csv" "$FIX/traces_bad.csv" $COLS --skip-bad --db "$db" > ok.json 2>/dev/null
 grep -q "traces_bad.csv:4: lat 'north'" ok.json

@@ -65,7 +65,7 @@ TEST(TraceReaders, SkipBadLeavesOutMalformedRowsAndReportsEach) {
     EXPECT_EQ(skipped[0].line(), 3u);
     EXPECT_EQ(skipped[1].line(), 5u);
     EXPECT_EQ(skipped[2].line(), 6u);
-    EXPECT_NE(std::string(skipped[1].what()).find("in row: b,yesterday"), std::string::npos);
+    EXPECT_NE(std::string(skipped[1].what()).find("in row: 'b,yesterday"), std::string::npos);
 
     const auto gpx = write("skip.gpx",
                            "<gpx><trk><trkseg>\n"
@@ -129,7 +129,7 @@ TEST(TraceReaders, CsvGroupsByIdSortsByTimeAndMapsColumns) {
         FAIL() << "expected a ParseError";
     } catch (const ParseError& e) {
         EXPECT_NE(std::string(e.what()).find(
-                      "routepref_traces_b.csv:3: lon 'east' is not a longitude in row: "
+                      "routepref_traces_b.csv:3: lon 'east' is not a longitude in row: '"
                       "1,1372636860,41.1,east"),
                   std::string::npos)
             << e.what();
