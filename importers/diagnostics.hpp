@@ -35,13 +35,11 @@ inline bool valid_utf8(std::string_view s) {
     return true;
 }
 
-// A value from a file as an error message shows it: quoted, at most 60 bytes of it (then
-// "... (N bytes)"), bytes that are not printable ASCII as \xNN, so that a message is short
-// and valid UTF-8 whatever the file held.
-inline std::string shown(std::string_view s) {
-    constexpr std::size_t kShown = 60;
-    std::string out = "'";
-    for (std::size_t i = 0; i < std::min(s.size(), kShown); ++i) {
+// At most `max` bytes of s, bytes that are not printable ASCII as \xNN, then "... (N bytes)"
+// when s was longer: a message stays short and valid UTF-8 whatever a file held.
+inline std::string escaped(std::string_view s, std::size_t max) {
+    std::string out;
+    for (std::size_t i = 0; i < std::min(s.size(), max); ++i) {
         const auto c = static_cast<unsigned char>(s[i]);
         if (c >= 0x20 && c < 0x7F) {
             out += static_cast<char>(c);
@@ -50,9 +48,15 @@ inline std::string shown(std::string_view s) {
             out.append("\\x").append(1, kHex[c >> 4]).append(1, kHex[c & 0xF]);
         }
     }
-    out += "'";
-    if (s.size() > kShown) out += "... (" + std::to_string(s.size()) + " bytes)";
+    if (s.size() > max) out += "... (" + std::to_string(s.size()) + " bytes)";
     return out;
+}
+
+// A value from a file as an error message shows it: quoted, escaped, at most 60 bytes.
+inline std::string shown(std::string_view s) {
+    const std::string e = escaped(s, 60);
+    const auto tail = e.rfind("... (");
+    return s.size() > 60 ? "'" + e.substr(0, tail) + "'" + e.substr(tail) : "'" + e + "'";
 }
 
 // The 1-based line of a byte offset into a text (pugixml reports offsets); 0 when the offset

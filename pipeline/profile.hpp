@@ -14,8 +14,9 @@ struct Profile {
     Eigen::VectorXd theta() const;  // the weights, ordered as features
 };
 
-// {"name": "...", "weights": {"travel_time": 1.0, ...}}. Throws naming the file on unknown
-// features or negative weights.
+// {"name": "...", "weights": {"travel_time": 1.0, ...}}. Throws importers::ParseError
+// ("FILE:LINE: what") on malformed JSON, unknown features, and weights outside 0..kHeaviest.
+constexpr double kHeaviest = 1e6;
 Profile read_profile(const std::string& path);
 
 }  // namespace routepref::pipeline

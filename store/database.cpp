@@ -2,10 +2,12 @@
 
 #include <sqlite3.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 namespace routepref::store {
 
@@ -18,11 +20,17 @@ int busy_timeout_ms() {
     return v && *v ? std::atoi(v) : 60000;
 }
 
-StoreError busy_error(sqlite3* db) {
-    return StoreError(std::string(sqlite3_db_filename(db, "main")) +
-                      ": database is busy: another process kept it locked for more than " +
-                      std::to_string(busy_timeout_ms() / 1000.0).substr(0, 4) +
-                      " s; nothing was changed, run the step again");
+BusyError busy_error(sqlite3* db) {
+    return BusyError(std::string(sqlite3_db_filename(db, "main")) +
+                     ": database is busy: another process kept it locked for more than " +
+                     std::to_string(busy_timeout_ms() / 1000.0).substr(0, 4) +
+                     " s; nothing was changed, run the step again");
+}
+
+StoreError full_error(sqlite3* db) {
+    return StoreError(std::string(sqlite3_db_filename(db, "main")) + ": the disk is full (" +
+                      sqlite3_errmsg(db) +
+                      "); nothing of this step was stored, what was stored before is kept");
 }
 
 StoreError corrupt_error(sqlite3* db) {
@@ -68,6 +76,7 @@ class Statement {
         if (rc == SQLITE_DONE) return false;
         if ((rc & 0xff) == SQLITE_BUSY || (rc & 0xff) == SQLITE_LOCKED) throw busy_error(m_db);
         if ((rc & 0xff) == SQLITE_CORRUPT || rc == SQLITE_NOTADB) throw corrupt_error(m_db);
+        if ((rc & 0xff) == SQLITE_FULL) throw full_error(m_db);
         throw StoreError(std::string("SQL error: ") + sqlite3_errmsg(m_db));
     }
     void reset() {
@@ -213,9 +222,22 @@ Database::Database(const std::string& path) : m_path(path) {
         // The first read finds a file that is not a database, or a corrupt header, before
         // anything is written; corrupt pages further in are reported when they are read.
         exec("PRAGMA foreign_keys = ON");
-        schema_version();
-        exec("PRAGMA journal_mode = WAL");
-        migrate();
+        // Switching to WAL and the first reads of a database another connection is creating
+        // can be refused as busy without SQLite's busy handler being asked: retried here for
+        // as long as the handler would wait.
+        const auto give_up =
+            std::chrono::steady_clock::now() + std::chrono::milliseconds(busy_timeout_ms());
+        for (;;) {
+            try {
+                schema_version();
+                exec("PRAGMA journal_mode = WAL");
+                migrate();
+                break;
+            } catch (const BusyError&) {
+                if (std::chrono::steady_clock::now() > give_up) throw;
+                std::this_thread::sleep_for(std::chrono::milliseconds(20));
+            }
+        }
     } catch (...) {
         sqlite3_close(m_db);
         throw;
@@ -232,6 +254,7 @@ void Database::exec(const std::string& sql) const {
         sqlite3_free(err);
         if ((rc & 0xff) == SQLITE_BUSY || (rc & 0xff) == SQLITE_LOCKED) throw busy_error(m_db);
         if ((rc & 0xff) == SQLITE_CORRUPT || rc == SQLITE_NOTADB) throw corrupt_error(m_db);
+        if ((rc & 0xff) == SQLITE_FULL) throw full_error(m_db);
         throw StoreError(m_path + ": " + msg);
     }
 }

@@ -24,6 +24,11 @@ class StoreError : public std::runtime_error {
   public:
     using std::runtime_error::runtime_error;
 };
+// Another connection held the lock for longer than the busy timeout; nothing was changed.
+class BusyError : public StoreError {
+  public:
+    using StoreError::StoreError;
+};
 
 struct TripRow {
     std::int64_t id = 0;

@@ -191,3 +191,21 @@ set_tests_properties(cli.demo PROPERTIES ENVIRONMENT SUMO_HOME=/usr/share/sumo)
 # ---- plot/
 routepref_test(plot_test plot_test.cpp)
 target_link_libraries(plot_test PRIVATE routepref::plot routepref::importers pugixml::pugixml)
+
+# ---- hostile input and files (issue 19): readers, networks, profiles, the store
+routepref_test(hostile_input_test hostile_input_test.cpp)
+target_link_libraries(hostile_input_test PRIVATE routepref::importers routepref::pipeline routepref::store ZLIB::ZLIB nlohmann_json::nlohmann_json Threads::Threads)
+
+# faults and concurrent use of one database, row counts checked before and after
+foreach(part concurrent killed full_disk)
+  add_test(NAME cli.faults_${part} COMMAND ${PROJECT_SOURCE_DIR}/tests/faults_check.sh ${RP}
+    $<TARGET_FILE:routepref-sim> ${PROFILE} ${part})
+endforeach()
+set_tests_properties(cli.faults_concurrent PROPERTIES PASS_REGULAR_EXPRESSION "concurrent use ok" TIMEOUT 300)
+set_tests_properties(cli.faults_killed PROPERTIES PASS_REGULAR_EXPRESSION "killed steps ok" TIMEOUT 300)
+set_tests_properties(cli.faults_full_disk PROPERTIES PASS_REGULAR_EXPRESSION "full disk ok" SKIP_RETURN_CODE 77)
+# the same profile name and seed with other weights is another draw: refused, nothing added
+add_test(NAME cli.sample_other_weights_refused COMMAND sh -c
+  "D=$<TARGET_FILE_DIR:routepref>/cli_weights.db; rm -f $D*; sed 's/\"turn_left\": 1.2/\"turn_left\": 2.5/' ${PROFILE} > $D.json && ${RP} sample --net ${DRT} --profile ${PROFILE} --trips 50 --db $D >/dev/null 2>&1 && ${RP} sample --net ${DRT} --profile ${PROFILE} --trips 50 --db $D 2>/dev/null | grep -q '\"added\":0' && ! ${RP} sample --net ${DRT} --profile $D.json --trips 50 --db $D && test $(sqlite3 $D 'SELECT count(*) FROM trips') = 50")
+set_tests_properties(cli.sample_other_weights_refused PROPERTIES
+  PASS_REGULAR_EXPRESSION "profile 'cautious' was sampled on this network with seed 1 and 50 trips before, with other weights")
