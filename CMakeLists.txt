@@ -4,6 +4,9 @@ project(routepref VERSION 0.1.0 LANGUAGES CXX)
 # Targets only: every flag below is attached to a target, never set globally.
 option(ROUTEPREF_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(ROUTEPREF_BUILD_BENCH "Build the benchmarks in bench/" ON)
+# The libFuzzer targets in fuzz/ (clang only; the `fuzz` preset): every target of ours is then
+# built with -fsanitize=fuzzer-no-link,address,undefined.
+option(ROUTEPREF_FUZZ "Build the fuzz targets in fuzz/ (clang)" OFF)
 
 find_package(Boost 1.74 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -37,6 +40,15 @@ add_library(routepref_options INTERFACE)
 target_compile_features(routepref_options INTERFACE cxx_std_20)
 target_compile_options(routepref_options INTERFACE -Wall -Wextra -Wpedantic)
 target_include_directories(routepref_options INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+if(ROUTEPREF_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "ROUTEPREF_FUZZ needs clang++ (libFuzzer): use the fuzz preset")
+  endif()
+  target_compile_options(routepref_options INTERFACE
+    -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer)
+  target_link_options(routepref_options INTERFACE -fsanitize=address,undefined)
+endif()
 
 add_subdirectory(graph)
 add_subdirectory(importers)
@@ -57,4 +69,7 @@ if(ROUTEPREF_BUILD_TESTS)
 endif()
 if(ROUTEPREF_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(ROUTEPREF_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -23,10 +23,10 @@ void read_rows(const std::string& path, std::size_t columns, F&& row) {
         for (std::size_t c = 0; c < columns; ++c) {
             while (p < end && (*p == ' ' || *p == '\t')) ++p;
             auto [q, ec] = std::from_chars(p, end, v[c]);
-            if (ec != std::errc())
+            if (ec != std::errc() || !std::isfinite(v[c]))
                 throw ParseError(
                     path, n,
-                    "expected " + std::to_string(columns) + " numbers, got '" + line + "'");
+                    "expected " + std::to_string(columns) + " numbers, got " + shown(line));
             p = q;
         }
         row(v, n);
@@ -44,7 +44,9 @@ KubickaTrack read_kubicka(const std::string& folder) {
     track.name = name;
 
     std::vector<graph::LonLat> nodes;
-    read_rows(base + ".nodes", 2, [&](const std::vector<double>& v, std::size_t) {
+    read_rows(base + ".nodes", 2, [&](const std::vector<double>& v, std::size_t n) {
+        if (std::abs(v[0]) > 180 || std::abs(v[1]) > 90)
+            throw ParseError(base + ".nodes", n, "not a longitude and latitude");
         nodes.push_back({v[0], v[1]});
     });
     if (nodes.empty()) throw ParseError(base + ".nodes", 0, "no nodes");
@@ -54,9 +56,10 @@ KubickaTrack read_kubicka(const std::string& folder) {
     graph::RoadGraphBuilder builder;
     std::vector<std::pair<std::uint32_t, std::uint32_t>> arcs;
     read_rows(base + ".arcs", 2, [&](const std::vector<double>& v, std::size_t n) {
-        const auto a = static_cast<std::size_t>(v[0]), b = static_cast<std::size_t>(v[1]);
-        if (v[0] < 0 || v[1] < 0 || a >= nodes.size() || b >= nodes.size())
+        const auto count = static_cast<double>(nodes.size());
+        if (!(v[0] >= 0 && v[0] < count && v[1] >= 0 && v[1] < count))  // before any cast
             throw ParseError(base + ".arcs", n, "node number out of range");
+        const auto a = static_cast<std::size_t>(v[0]), b = static_cast<std::size_t>(v[1]);
         graph::EdgeSpec e;
         e.id = std::to_string(arcs.size());
         e.from_junction = std::to_string(a);
@@ -85,7 +88,9 @@ KubickaTrack read_kubicka(const std::string& folder) {
                 uturn ? graph::TurnClass::uturn : graph::turn_class_from_angle(angle), angle);
         }
     track.graph = std::move(builder).build();
-    read_rows(base + ".track", 3, [&](const std::vector<double>& v, std::size_t) {
+    read_rows(base + ".track", 3, [&](const std::vector<double>& v, std::size_t n) {
+        if (std::abs(v[0]) > 180 || std::abs(v[1]) > 90 || std::abs(v[2]) > 1e10)
+            throw ParseError(base + ".track", n, "not a longitude, latitude and time");
         track.points.push_back({v[0], v[1], v[2]});
     });
     read_rows(base + ".route", 1, [&](const std::vector<double>& v, std::size_t n) {

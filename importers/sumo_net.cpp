@@ -241,7 +241,9 @@ class Reader {
         if (id_view.empty()) fail(e, "<edge> without id");
         if (id_view.size() > 1024 || !valid_utf8(id_view))
             fail(e, "edge id " + shown(id_view) + " is not an id (at most 1024 bytes of UTF-8)");
-        EdgeInfo& info = m_edges[id_view];
+        const auto [at, fresh] = m_edges.try_emplace(id_view);
+        if (!fresh) fail(e, "edge " + shown(id_view) + " is defined twice");
+        EdgeInfo& info = at->second;
         const std::string_view function = e.attribute("function").value();
         if (!function.empty() && function != "normal") return;
         const std::string id(id_view);
@@ -323,7 +325,7 @@ class Reader {
         if (last.second && last.first == id) return *last.second;
         const auto it = m_edges.find(id);
         if (it == m_edges.end())
-            fail(c, std::string("connection ") + role + " unknown edge '" + std::string(id) + "'");
+            fail(c, std::string("connection ") + role + " unknown edge " + shown(id));
         last = {id, &it->second};
         return it->second;
     }
@@ -353,11 +355,9 @@ class Reader {
             from_lane_s.empty() ? -1 : parse_double(c, "fromLane", from_lane_s);
         const double to_lane = to_lane_s.empty() ? -1 : parse_double(c, "toLane", to_lane_s);
         if (from_lane < 0 || from_lane >= a.lane_allowed.size())
-            fail(c, "connection from '" + std::string(from) + "': no lane '" +
-                        std::string(from_lane_s) + "'");
+            fail(c, "connection from '" + std::string(from) + "': no lane " + shown(from_lane_s));
         if (to_lane < 0 || to_lane >= b.lane_allowed.size())
-            fail(c, "connection to '" + std::string(to) + "': no lane '" + std::string(to_lane_s) +
-                        "'");
+            fail(c, "connection to '" + std::string(to) + "': no lane " + shown(to_lane_s));
         if (!a.lane_allowed[static_cast<std::size_t>(from_lane)] ||
             !b.lane_allowed[static_cast<std::size_t>(to_lane)] || !a.index.valid() ||
             !b.index.valid())
@@ -371,7 +371,7 @@ class Reader {
             turn = graph::TurnClass::uturn;
         else if (dir != "s") {
             m_diag.warn("connection '" + std::string(from) + "' -> '" + std::string(to) +
-                        "': dir '" + std::string(dir) + "', read as straight");
+                        "': dir " + shown(dir) + ", read as straight");
         }
         m_builder.add_transition(a.index, b.index, turn);
     }

@@ -28,11 +28,11 @@ EdgeSequence resolve(const std::vector<std::string>& ids, const graph::RoadGraph
         const auto e = g.find_edge(id);
         if (!e)
             throw ParseError(path, line,
-                             "unknown edge '" + id + "' (not a car edge of the network)");
+                             "unknown edge " + shown(id) + " (not a car edge of the network)");
         if (!seq.edges.empty() && !g.find_transition(seq.edges.back(), *e))
             throw ParseError(
                 path, line,
-                "no transition from '" + g.edge_id(seq.edges.back()) + "' to '" + id + "'");
+                "no transition from '" + g.edge_id(seq.edges.back()) + "' to " + shown(id));
         seq.edges.push_back(*e);
     }
     if (seq.edges.empty()) throw ParseError(path, line, "empty trip");
@@ -65,10 +65,9 @@ std::vector<EdgeSequence> read_trip_file(const std::string& path, const graph::R
         for (pugi::xml_node v : doc.child("routes").children("vehicle")) {
             const pugi::xml_node route = v.child("route");
             if (!route)
-                throw ParseError(
-                    path, line_at_offset(text, v.offset_debug()),
-                    "vehicle '" + std::string(v.attribute("id").value()) +
-                        "' has no <route> (routes referenced by id are not supported)");
+                throw ParseError(path, line_at_offset(text, v.offset_debug()),
+                                 "vehicle " + shown(v.attribute("id").value()) +
+                                     " has no <route> (routes referenced by id are not supported)");
             out.push_back(resolve(split_ids(route.attribute("edges").value()), g, path,
                                   line_at_offset(text, route.offset_debug())));
         }

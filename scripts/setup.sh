@@ -18,6 +18,7 @@ packages=(
   libopenmpi-dev openmpi-bin    # routepref-mpi (data-parallel training over MPI)
   wrk                           # the server's load benchmark in bench/ only
   python3-numpy python3-scipy   # for the reference in bench/ only
+  clang libclang-rt-14-dev libomp-dev  # the libFuzzer targets (scripts/fuzz.sh)
 )
 missing=()
 for p in "${packages[@]}"; do
