@@ -194,19 +194,12 @@ bool parse_time(std::string_view s, double& seconds) {
     return true;
 }
 
-std::vector<Trace> read_csv_traces(const std::string& path, const CsvColumns& c,
-                                   std::vector<ParseError>* skipped) {
+void read_csv_fixes(const std::string& path, const CsvColumns& c, std::vector<ParseError>* skipped,
+                    const CsvFixSink& on_fix) {
     CsvReader csv(path, skipped);
     const auto ci = csv.column(c.id), ct = csv.column(c.time), cla = csv.column(c.lat),
                clo = csv.column(c.lon), cs = csv.optional_column(c.speed),
                ch = csv.optional_column(c.heading);
-    struct Rows {
-        Trace trace;
-        std::vector<std::size_t> lines;  // of each point
-    };
-    std::map<std::string, Rows> by_id;
-    std::vector<std::string> order;
-    const Rows* previous = nullptr;  // the trace of the row before
     csv.rows([&](const std::vector<std::string>& f) {
         graph::GpsPoint p;
         if (!parse_time(f[ct], p.t))
@@ -219,17 +212,32 @@ std::vector<Trace> read_csv_traces(const std::string& path, const CsvColumns& c,
             csv.fail("heading " + shown(f[ch]) + " is not a number");
         if (const auto bad = bad_fix(p, true); !bad.empty()) csv.fail(bad);
         if (const auto bad = bad_id(f[ci]); !bad.empty()) csv.fail(bad);
-        auto [it, inserted] = by_id.try_emplace(f[ci]);
-        Rows& rows = it->second;
-        if (inserted) {
-            rows.trace.id = f[ci], rows.trace.line = csv.line(), order.push_back(f[ci]);
-        } else if (previous != &rows && !rows.trace.resumed_line) {
-            rows.trace.resumed_line = csv.line();
-        }
-        rows.trace.points.push_back(p);
-        rows.lines.push_back(csv.line());
-        previous = &rows;
+        on_fix(f[ci], p, csv.line());
     });
+}
+
+std::vector<Trace> read_csv_traces(const std::string& path, const CsvColumns& c,
+                                   std::vector<ParseError>* skipped) {
+    struct Rows {
+        Trace trace;
+        std::vector<std::size_t> lines;  // of each point
+    };
+    std::map<std::string, Rows> by_id;
+    std::vector<std::string> order;
+    const Rows* previous = nullptr;  // the trace of the row before
+    read_csv_fixes(path, c, skipped,
+                   [&](const std::string& id, const graph::GpsPoint& p, std::size_t line) {
+                       auto [it, inserted] = by_id.try_emplace(id);
+                       Rows& rows = it->second;
+                       if (inserted) {
+                           rows.trace.id = id, rows.trace.line = line, order.push_back(id);
+                       } else if (previous != &rows && !rows.trace.resumed_line) {
+                           rows.trace.resumed_line = line;
+                       }
+                       rows.trace.points.push_back(p);
+                       rows.lines.push_back(line);
+                       previous = &rows;
+                   });
     std::vector<Trace> out;
     for (const auto& id : order) {
         Rows& rows = by_id[id];

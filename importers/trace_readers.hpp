@@ -13,6 +13,7 @@
 //    when the run used --fcd-output.geo), with its speed and angle.
 //  - The Porto taxi CSV (ECML/PKDD 2015): one trip per row, POLYLINE a JSON list of [lon, lat]
 //    every 15 s from TIMESTAMP (Unix seconds).
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -46,6 +47,13 @@ struct CsvColumns {
 // header column, malformed XML) still fails.
 std::vector<Trace> read_csv_traces(const std::string& path, const CsvColumns& columns = {},
                                    std::vector<ParseError>* skipped = nullptr);
+// The same file row by row, in file order, each fix checked as above but not grouped, sorted
+// or checked for repeated times: for imports whose memory must not grow with the file. The
+// sink gets the trace id, the fix and its line.
+using CsvFixSink =
+    std::function<void(const std::string& id, const graph::GpsPoint& fix, std::size_t line)>;
+void read_csv_fixes(const std::string& path, const CsvColumns& columns,
+                    std::vector<ParseError>* skipped, const CsvFixSink& on_fix);
 std::vector<Trace> read_gpx(const std::string& path, std::vector<ParseError>* skipped = nullptr);
 std::vector<Trace> read_fcd(const std::string& path, std::vector<ParseError>* skipped = nullptr);
 std::vector<Trace> read_porto_csv(const std::string& path,

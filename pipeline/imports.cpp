@@ -4,6 +4,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <sstream>
 
 #include "importers/network.hpp"
@@ -60,14 +61,17 @@ TripImportReport import_trip_files(store::Database& db, const Network& net,
 
 namespace {
 
-// The hash of the file's bytes, hex: the same content imported twice is recognised.
+// The hash of the file's bytes, hex, read in chunks: the same content imported twice is
+// recognised, and a large file is never held whole.
 std::string file_hash(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw std::runtime_error(path + ": cannot open file");
-    std::ostringstream bytes;
-    bytes << in.rdbuf();
+    std::vector<char> chunk(1 << 20);
+    std::uint64_t h = content_hash({});
+    while (in.read(chunk.data(), static_cast<std::streamsize>(chunk.size())) || in.gcount() > 0)
+        h = content_hash({chunk.data(), static_cast<std::size_t>(in.gcount())}, h);
     std::ostringstream out;
-    out << std::hex << content_hash(bytes.str());
+    out << std::hex << h;
     return out.str();
 }
 
@@ -101,9 +105,6 @@ ReadFile read_trace_file(const std::string& path, const TraceImportSettings& s) 
                                  "; stored as '" + row.name + "'");
             first_line.emplace(row.name, t.line);
         }
-        if (t.resumed_line)
-            d.warnings.push_back(path + ":" + std::to_string(t.resumed_line) + ": rows of trace '" +
-                                 t.id + "' resume after other traces' rows; read as one trace");
         row.line = t.line;
         row.points = t.points;
         d.points += row.points.size();
@@ -135,13 +136,84 @@ json TraceImportReport::to_json() const {
     return {{"files", list}, {"imported_traces", imported_traces}};
 }
 
+namespace {
+
+// A GPS CSV imported as it is read, inside the caller's transaction: its memory does not grow
+// with the file (the fixes go straight to the store, which sorts the traces that came out of
+// time order). The same checks and outcomes as reading it whole.
+TraceFileReport stream_csv_file(store::Database& db, const std::string& path,
+                                const TraceImportSettings& s) {
+    TraceFileReport f{path, "csv", 0, 0, {}, {}, false};
+    const std::string hash = file_hash(path);
+    if (db.has_trace_file(hash)) {
+        std::cerr << path << ": already imported, nothing added\n";
+        return f;
+    }
+    store::TraceFileWriter writer(db, {path, hash, "csv", {}});
+    std::vector<importers::ParseError> skipped;
+    std::size_t fixes = 0;
+    importers::read_csv_fixes(
+        path, s.columns, s.skip_bad ? &skipped : nullptr,
+        [&](const std::string& id, const graph::GpsPoint& p, std::size_t line) {
+            if (const auto earlier = writer.add(id, line, p)) {
+                importers::ParseError e(path, line,
+                                        "trace '" + id + "' repeats the time " +
+                                            std::to_string(p.t) + " of line " +
+                                            std::to_string(earlier));
+                if (!s.skip_bad) throw e;
+                skipped.push_back(e);
+            }
+            if (++fixes % 1000000 == 0)
+                std::cerr << path << ": " << fixes / 1000000 << "M fixes read\n";
+        });
+    for (const auto& r : writer.sort_traces(s.skip_bad)) {
+        importers::ParseError e(path, r.first_line,
+                                "trace '" + r.trace + "' repeats the time " + std::to_string(r.t) +
+                                    " (its rows are out of time order)");
+        if (!s.skip_bad) throw e;
+        skipped.push_back(e);
+    }
+    for (const auto& e : skipped) f.skipped_rows.push_back(e.what());
+    writer.set_skipped(f.skipped_rows);
+    for (const auto& [id, line] : writer.resumed())
+        f.warnings.push_back(path + ":" + std::to_string(line) + ": rows of trace '" + id +
+                             "' resume after other traces' rows; read as one trace");
+    f.traces = writer.traces(), f.points = writer.points(), f.imported = true;
+    std::cerr << path << ": " << f.traces << " traces, " << f.points << " points (csv)";
+    if (!skipped.empty()) std::cerr << ", " << skipped.size() << " bad rows skipped";
+    std::cerr << "\n";
+    for (std::size_t i = 0; i < std::min<std::size_t>(skipped.size(), 5); ++i)
+        std::cerr << "  skipped " << skipped[i].what() << "\n";
+    for (std::size_t i = 0; i < std::min<std::size_t>(f.warnings.size(), 5); ++i)
+        std::cerr << "  warning: " << f.warnings[i] << "\n";
+    return f;
+}
+
+}  // namespace
+
 TraceImportReport import_trace_files(store::Database& db, const std::vector<std::string>& paths,
                                      const TraceImportSettings& settings) {
-    std::vector<ReadFile> files;
-    for (const auto& path : paths) files.push_back(read_trace_file(path, settings));
+    // XML files are read whole first (they are documents); a CSV streams inside the
+    // transaction. Either way one bad file imports nothing.
+    std::vector<std::string> formats;
+    std::vector<std::optional<ReadFile>> files;
+    for (const auto& path : paths) {
+        formats.push_back(settings.format == "auto" ? importers::detect_trace_format(path)
+                                                    : settings.format);
+        TraceImportSettings one = settings;
+        one.format = formats.back();
+        files.push_back(formats.back() == "csv" ? std::nullopt
+                                                : std::optional(read_trace_file(path, one)));
+    }
     TraceImportReport report;
     db.transaction([&] {
-        for (const auto& d : files) {
+        for (std::size_t i = 0; i < paths.size(); ++i) {
+            if (!files[i]) {
+                report.files.push_back(stream_csv_file(db, paths[i], settings));
+                report.imported_traces += report.files.back().traces;
+                continue;
+            }
+            const auto& d = *files[i];
             TraceFileReport f{d.file.path, d.file.reader, 0, 0, d.file.skipped, d.warnings, false};
             f.imported = db.add_trace_file(d.file, d.traces);
             if (f.imported) {

@@ -7,8 +7,7 @@ namespace routepref::pipeline {
 
 using graph::EdgeIndex;
 
-std::uint64_t content_hash(std::string_view bytes) {
-    std::uint64_t h = 14695981039346656037ull;
+std::uint64_t content_hash(std::string_view bytes, std::uint64_t h) {
     for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
     return h;
 }

@@ -15,7 +15,8 @@
 namespace routepref::pipeline {
 
 // FNV-1a 64 of some bytes: recognises content stored before.
-std::uint64_t content_hash(std::string_view bytes);
+// FNV-1a; a hash of the bytes so far as `h` continues it (a file hashed chunk by chunk).
+std::uint64_t content_hash(std::string_view bytes, std::uint64_t h = 14695981039346656037ull);
 
 std::vector<std::string> edge_ids(const graph::RoadGraph& g,
                                   const std::vector<graph::EdgeIndex>& edges);

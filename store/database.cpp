@@ -2,12 +2,14 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <unordered_map>
 
 namespace routepref::store {
 
@@ -606,6 +608,144 @@ std::vector<ModelRow> Database::models() const {
     std::vector<ModelRow> out;
     while (q.step()) out.push_back(read_model(q));
     return out;
+}
+
+struct TraceFileWriter::Impl {
+    struct State {
+        std::int64_t id;
+        std::size_t first_line, last_line;
+        std::int64_t next_seq = 0;
+        double last_t;
+        bool sorted = true, resumed = false;
+    };
+    Database& db;
+    sqlite3* handle;
+    std::int64_t file_id = 0;
+    Statement add_trace, add_point;
+    std::unordered_map<std::string, State> traces;
+    const State* previous = nullptr;
+    std::size_t points = 0;
+    std::vector<std::pair<std::string, std::size_t>> resumed;
+    std::vector<std::string> unsorted;  // in the order found
+
+    Impl(Database& d, sqlite3* h)
+        : db(d),
+          handle(h),
+          add_trace(h, "INSERT INTO traces (file_id, name, line) VALUES (?, ?, ?)"),
+          add_point(h,
+                    "INSERT INTO points (trace_id, seq, t, lon, lat, speed, heading) "
+                    "VALUES (?, ?, ?, ?, ?, ?, ?)") {}
+};
+
+TraceFileWriter::TraceFileWriter(Database& db, const TraceFileRow& file)
+    : m(std::make_unique<Impl>(db, db.handle())) {
+    if (db.m_depth == 0) throw StoreError("TraceFileWriter needs an open transaction");
+    Statement add_file(db.handle(),
+                       "INSERT INTO trace_files (path, content_hash, reader, skipped) "
+                       "VALUES (?, ?, ?, ?)");
+    add_file.bind(1, file.path).bind(2, file.content_hash).bind(3, file.reader);
+    add_file.bind(4, nlohmann::json(file.skipped).dump());
+    add_file.step();
+    m->file_id = sqlite3_last_insert_rowid(db.handle());
+}
+
+TraceFileWriter::~TraceFileWriter() = default;
+
+std::size_t TraceFileWriter::add(const std::string& trace, std::size_t line,
+                                 const graph::GpsPoint& p) {
+    if (!std::isfinite(p.t) || !std::isfinite(p.lon) || !std::isfinite(p.lat))
+        throw StoreError("trace '" + trace + "': a fix that is not finite; nothing was stored");
+    auto it = m->traces.find(trace);
+    if (it == m->traces.end()) {
+        m->add_trace.bind(1, m->file_id).bind(2, trace).bind(3, static_cast<std::int64_t>(line));
+        m->add_trace.step();
+        m->add_trace.reset();
+        it = m->traces
+                 .emplace(trace, Impl::State{sqlite3_last_insert_rowid(m->handle), line, line, 0,
+                                             p.t, true, false})
+                 .first;
+    } else {
+        auto& s = it->second;
+        if (p.t == s.last_t) return s.last_line;
+        if (m->previous != &s && !s.resumed) {
+            s.resumed = true;
+            m->resumed.emplace_back(trace, line);
+        }
+        if (p.t < s.last_t && s.sorted) {
+            s.sorted = false;
+            m->unsorted.push_back(trace);
+        }
+    }
+    auto& s = it->second;
+    auto& q = m->add_point;
+    q.bind(1, s.id).bind(2, s.next_seq++).bind(3, p.t).bind(4, p.lon).bind(5, p.lat);
+    if (std::isnan(p.speed))
+        q.bind_null(6);
+    else
+        q.bind(6, p.speed);
+    if (std::isnan(p.heading))
+        q.bind_null(7);
+    else
+        q.bind(7, p.heading);
+    q.step();
+    q.reset();
+    s.last_t = std::max(s.last_t, p.t);
+    s.last_line = line;
+    m->previous = &s;
+    ++m->points;
+    return 0;
+}
+
+std::vector<TraceFileWriter::Repeat> TraceFileWriter::sort_traces(bool drop_repeats) {
+    std::vector<Repeat> repeats;
+    sqlite3* h = m->handle;
+    Statement find(h,
+                   "SELECT t, count(*) FROM points WHERE trace_id = ? GROUP BY t "
+                   "HAVING count(*) > 1 ORDER BY t");
+    Statement drop(h,
+                   "DELETE FROM points WHERE trace_id = ?1 AND t = ?2 AND seq > (SELECT min(seq) "
+                   "FROM points WHERE trace_id = ?1 AND t = ?2)");
+    // New positions by time, ties in arrival order; negative first so that no two rows share
+    // a key on the way.
+    Statement renumber(h,
+                       "UPDATE points SET seq = -1 - r.position FROM (SELECT seq AS old, "
+                       "row_number() OVER (ORDER BY t, seq) - 1 AS position FROM points WHERE "
+                       "trace_id = ?1) AS r WHERE points.trace_id = ?1 AND points.seq = r.old");
+    Statement flip(h, "UPDATE points SET seq = -1 - seq WHERE trace_id = ?");
+    for (const auto& name : m->unsorted) {
+        const auto& s = m->traces.at(name);
+        find.bind(1, s.id);
+        std::vector<double> times;
+        while (find.step()) times.push_back(find.real(0));
+        find.reset();
+        for (double t : times) {
+            repeats.push_back({name, s.first_line, t});
+            if (!drop_repeats) continue;
+            drop.bind(1, s.id).bind(2, t);
+            drop.step();
+            drop.reset();
+            m->points -= static_cast<std::size_t>(sqlite3_changes(h));
+        }
+        renumber.bind(1, s.id);
+        renumber.step();
+        renumber.reset();
+        flip.bind(1, s.id);
+        flip.step();
+        flip.reset();
+    }
+    return repeats;
+}
+
+void TraceFileWriter::set_skipped(const std::vector<std::string>& skipped) {
+    Statement set(m->handle, "UPDATE trace_files SET skipped = ? WHERE id = ?");
+    set.bind(1, nlohmann::json(skipped).dump()).bind(2, m->file_id);
+    set.step();
+}
+
+std::size_t TraceFileWriter::traces() const { return m->traces.size(); }
+std::size_t TraceFileWriter::points() const { return m->points; }
+const std::vector<std::pair<std::string, std::size_t>>& TraceFileWriter::resumed() const {
+    return m->resumed;
 }
 
 }  // namespace routepref::store

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -140,11 +141,46 @@ class Database {
     sqlite3* handle() const { return m_db; }
 
   private:
+    friend class TraceFileWriter;
     void exec(const std::string& sql) const;
     void migrate();
     sqlite3* m_db = nullptr;
     std::string m_path;
     int m_depth = 0;  // open transaction() calls
+};
+
+// One trace file written while it is read, so that an import's memory does not grow with the
+// file. Inside the caller's transaction: the file's row goes in at construction, each trace at
+// its first point, and points in the order they come; then the points of every trace
+// whose fixes came out of time order in time order (sort_traces).
+class TraceFileWriter {
+  public:
+    TraceFileWriter(Database& db, const TraceFileRow& file);  // db must be in a transaction
+    ~TraceFileWriter();
+    TraceFileWriter(const TraceFileWriter&) = delete;
+    TraceFileWriter& operator=(const TraceFileWriter&) = delete;
+
+    // The line of the trace's fix with the same time, when `p` repeats one it is given after
+    // (then nothing is stored: the caller refuses the file or skips the row); else 0.
+    std::size_t add(const std::string& trace, std::size_t line, const graph::GpsPoint& p);
+    struct Repeat {
+        std::string trace;
+        std::size_t first_line;  // where the trace starts
+        double t;
+    };
+    // After the last fix: sorts the traces that came out of order. Times they repeat are
+    // returned; with drop_repeats the first fix of each time is kept and the others removed.
+    std::vector<Repeat> sort_traces(bool drop_repeats);
+    // The file's rows left out (--skip-bad), known only once it is read.
+    void set_skipped(const std::vector<std::string>& skipped);
+    std::size_t traces() const;
+    std::size_t points() const;
+    // Traces whose rows resume after other traces' rows: (name, the line where they resume).
+    const std::vector<std::pair<std::string, std::size_t>>& resumed() const;
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> m;
 };
 
 }  // namespace routepref::store

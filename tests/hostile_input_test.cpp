@@ -5,7 +5,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <thread>
 
 #include "importers/diagnostics.hpp"
@@ -13,6 +15,7 @@
 #include "importers/osm_reader.hpp"
 #include "importers/sumo_net.hpp"
 #include "importers/trace_readers.hpp"
+#include "pipeline/imports.hpp"
 #include "pipeline/profile.hpp"
 #include "store/database.hpp"
 
@@ -257,6 +260,10 @@ TEST(HostileSumo, HugeSpeedsSelfConnectionsAndEmptyNetworksAreRefused) {
                                        "toLane=\"0\" dir=\"t\"/>\n"));
     expect_error([&] { importers::read_sumo_net(self, {}, d); }, self, 8,
                  "connection from edge 'a' to itself");
+    auto negative = sumo_net("10", "");
+    negative.replace(negative.find("length=\"100\""), 12, "length=\"-5\"");
+    const auto neg = write("negative.net.xml", negative);
+    expect_error([&] { importers::read_sumo_net(neg, {}, d); }, neg, 3, "negative length");
     const auto empty = write("empty.net.xml", "<net>\n</net>\n");
     expect_error([&] { importers::read_sumo_net(empty, {}, d); }, empty, 0,
                  "no edges that vehicle class 'passenger' may use");
@@ -340,6 +347,76 @@ TEST(HostileStore, ConnectionsOpeningANewDatabaseAtOnceAllSucceed) {
         EXPECT_EQ(db.schema_version(), store::Database::kSchemaVersion);
         for (int k = 0; k < 4; ++k) EXPECT_EQ(db.trips("fp" + std::to_string(k)).size(), 0u);
     }
+}
+
+}  // namespace
+}  // namespace routepref
+
+namespace routepref {
+namespace {
+
+// The streamed CSV import (fixes straight into the store) against the reader that holds the
+// whole file (importers::read_csv_traces, which groups and sorts in memory): the same traces,
+// fixes in the same order, the same rows left out.
+TEST(StreamedImport, EqualsTheWholeFileReaderOnShuffledInterleavedTraces) {
+    std::mt19937 rng(7);
+    std::string csv = "id,time,lat,lon,speed\n";
+    struct Row {
+        int trace, k;
+    };
+    std::vector<Row> rows;
+    for (int trace = 0; trace < 12; ++trace)
+        for (int k = 0; k < 40; ++k) rows.push_back({trace, k});
+    std::shuffle(rows.begin(), rows.end(), rng);  // interleaved, and out of time order
+    for (const auto& r : rows) {
+        // every 13th fix of a trace repeats the time of the one before
+        const int t = r.k % 13 == 12 ? r.k - 1 : r.k;
+        csv += "car" + std::to_string(r.trace) + "," + std::to_string(1000 + t) + "," +
+               std::to_string(41.1 + r.k * 1e-4) + "," + std::to_string(-8.6 + r.trace * 1e-3) +
+               ",\n";
+    }
+    const auto path = write("streamed.csv", csv);
+    std::vector<ParseError> skipped;
+    const auto whole = importers::read_csv_traces(path, {}, &skipped);
+
+    const auto db_path = temp("streamed.db");
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db_path + suffix);
+    store::Database db(db_path);
+    pipeline::TraceImportSettings settings;
+    settings.skip_bad = true;
+    const auto report = pipeline::import_trace_files(db, {path}, settings);
+    ASSERT_EQ(report.files.size(), 1u);
+    EXPECT_EQ(report.files[0].skipped_rows.size(), skipped.size());
+    EXPECT_EQ(skipped.size(), 12u * 3);               // k = 12, 25, 38 in every trace
+    EXPECT_EQ(report.files[0].warnings.size(), 12u);  // every trace resumes after others
+    const auto stored = db.traces();
+    ASSERT_EQ(stored.size(), whole.size());
+    std::map<std::string, const store::TraceRow*> by_name;
+    for (const auto& t : stored) by_name[t.name] = &t;
+    for (const auto& t : whole) {
+        ASSERT_TRUE(by_name.count(t.id)) << t.id;
+        const auto& s = *by_name[t.id];
+        EXPECT_EQ(s.line, t.line);
+        ASSERT_EQ(s.points.size(), t.points.size()) << t.id;
+        for (std::size_t i = 0; i < t.points.size(); ++i) {
+            EXPECT_EQ(s.points[i].t, t.points[i].t);
+            EXPECT_EQ(s.points[i].lat, t.points[i].lat);
+            EXPECT_EQ(s.points[i].lon, t.points[i].lon);
+        }
+    }
+    // without --skip-bad the repeat refuses the file and nothing is stored
+    const auto db2_path = temp("streamed2.db");
+    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(db2_path + suffix);
+    store::Database db2(db2_path);
+    try {
+        pipeline::import_trace_files(db2, {path}, {});
+        ADD_FAILURE() << "expected a ParseError";
+    } catch (const ParseError& e) {
+        EXPECT_EQ(std::string(e.what()).rfind(path + ":", 0), 0u) << e.what();
+        EXPECT_GT(e.line(), 1u);
+        EXPECT_NE(std::string(e.what()).find("repeats the time"), std::string::npos) << e.what();
+    }
+    EXPECT_TRUE(db2.traces().empty());
 }
 
 }  // namespace
