@@ -44,8 +44,10 @@ if(ROUTEPREF_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "ROUTEPREF_FUZZ needs clang++ (libFuzzer): use the fuzz preset")
   endif()
+  # UBSan's checks stay recoverable so that fuzz/ubsan.supp can silence a known upstream
+  # report; scripts/fuzz.sh halts on every other one (UBSAN_OPTIONS=halt_on_error=1).
   target_compile_options(routepref_options INTERFACE
-    -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+    -fsanitize=fuzzer-no-link,address,undefined -fsanitize-recover=undefined
     -fno-omit-frame-pointer)
   target_link_options(routepref_options INTERFACE -fsanitize=address,undefined)
 endif()

@@ -307,6 +307,24 @@ std::size_t line_of_quoted_value(const std::string& path, const std::string& mes
     return scan.line;
 }
 
+// libosmium 2.19 reads lat="41e101" as 0 (its coordinate parser scales the mantissa in a
+// 64-bit integer that overflows), so a node would silently move to the equator. OSM writes
+// coordinates in plain decimals: any other character in a lat or lon value is refused here.
+void check_coordinates(const std::string& path, const std::string& text) {
+    for (const char* key : {" lat=\"", " lon=\"", " lat='", " lon='"}) {
+        const std::string_view k(key);
+        for (auto at = text.find(k); at != std::string::npos; at = text.find(k, at + 1)) {
+            const auto from = at + k.size();
+            const auto to = text.find(k.back(), from);
+            const std::string_view value(text.data() + from,
+                                         (to == std::string::npos ? text.size() : to) - from);
+            if (value.find_first_not_of("-+.0123456789") != std::string_view::npos)
+                throw ParseError(path, line_at_offset(text, static_cast<std::ptrdiff_t>(at)),
+                                 "coordinate " + shown(value) + " is not a plain decimal number");
+        }
+    }
+}
+
 // The car ways, their nodes' locations, signals and turn restrictions of an OSM file.
 void collect(const std::string& path, Collector& collector) {
     try {
@@ -315,13 +333,16 @@ void collect(const std::string& path, Collector& collector) {
         Index index;  // sparse for small extracts, dense for large ones
         osmium::handler::NodeLocationsForWays<Index> locations(index);
         locations.ignore_errors();  // a way's missing node is reported by the collector
-        // Gzipped XML is inflated here, under read_maybe_gzipped's cap, not by libosmium,
-        // which would inflate a bomb without bound. PBF blobs have libosmium's own cap.
-        std::string inflated;
-        const bool gzipped_xml = path.ends_with(".osm.gz");
-        if (gzipped_xml) inflated = read_maybe_gzipped(path);
-        osmium::io::Reader reader(gzipped_xml
-                                      ? osmium::io::File(inflated.data(), inflated.size(), "osm")
+        // XML (plain or gzipped) is read here, under read_maybe_gzipped's cap, not by
+        // libosmium, which would inflate a bomb without bound, and its coordinates are
+        // checked first. PBF blobs have libosmium's own cap; bz2 is left to libosmium.
+        std::string text;
+        const bool xml = path.ends_with(".osm") || path.ends_with(".osm.gz");
+        if (xml) {
+            text = read_maybe_gzipped(path);
+            check_coordinates(path, text);
+        }
+        osmium::io::Reader reader(xml ? osmium::io::File(text.data(), text.size(), "osm")
                                       : osmium::io::File(path));
         osmium::apply(reader, locations, collector);
         reader.close();

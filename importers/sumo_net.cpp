@@ -96,7 +96,7 @@ class NetProjection {
         if (!m_pj) {
             proj_context_destroy(m_ctx);
             m_ctx = nullptr;
-            throw std::runtime_error("PROJ cannot use projParameter '" + proj_parameter + "'");
+            throw std::runtime_error("PROJ cannot use projParameter " + shown(proj_parameter));
         }
     }
     ~NetProjection() {

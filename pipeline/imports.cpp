@@ -175,9 +175,15 @@ TraceFileReport stream_csv_file(store::Database& db, const std::string& path,
     }
     for (const auto& e : skipped) f.skipped_rows.push_back(e.what());
     writer.set_skipped(f.skipped_rows);
-    for (const auto& [id, line] : writer.resumed())
-        f.warnings.push_back(path + ":" + std::to_string(line) + ": rows of trace '" + id +
+    // An interleaved file resumes every trace: the first warnings, then how many there were.
+    const auto& resumed = writer.resumed();
+    for (std::size_t i = 0; i < std::min(resumed.size(), importers::Diagnostics::kKept); ++i)
+        f.warnings.push_back(path + ":" + std::to_string(resumed[i].second) + ": rows of trace '" +
+                             resumed[i].first +
                              "' resume after other traces' rows; read as one trace");
+    if (resumed.size() > importers::Diagnostics::kKept)
+        f.warnings.push_back(path + ": " + std::to_string(resumed.size()) +
+                             " traces in all resume after other traces' rows");
     f.traces = writer.traces(), f.points = writer.points(), f.imported = true;
     std::cerr << path << ": " << f.traces << " traces, " << f.points << " points (csv)";
     if (!skipped.empty()) std::cerr << ", " << skipped.size() << " bad rows skipped";

@@ -47,6 +47,8 @@ run_one() {
   fi
   rm -f "$dict"
 }
+# every sanitizer report is fatal, but for the known upstream ones listed in fuzz/ubsan.supp
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$PWD/fuzz/ubsan.supp"
 export -f run_one; export bin corpus crashes seconds
 status=0
 for name in "${!dicts[@]}"; do echo "$name"; done | sort |

@@ -640,6 +640,9 @@ struct TraceFileWriter::Impl {
 TraceFileWriter::TraceFileWriter(Database& db, const TraceFileRow& file)
     : m(std::make_unique<Impl>(db, db.handle())) {
     if (db.m_depth == 0) throw StoreError("TraceFileWriter needs an open transaction");
+    // Fixes of interleaved traces land all over the points table: a larger page cache (128
+    // MiB, SQLite's default is 2 MiB) keeps its working set in memory. Memory stays bounded.
+    db.exec("PRAGMA cache_size = -131072");
     Statement add_file(db.handle(),
                        "INSERT INTO trace_files (path, content_hash, reader, skipped) "
                        "VALUES (?, ?, ?, ?)");
@@ -649,7 +652,9 @@ TraceFileWriter::TraceFileWriter(Database& db, const TraceFileRow& file)
     m->file_id = sqlite3_last_insert_rowid(db.handle());
 }
 
-TraceFileWriter::~TraceFileWriter() = default;
+TraceFileWriter::~TraceFileWriter() {
+    sqlite3_exec(m->handle, "PRAGMA cache_size = -2000", nullptr, nullptr, nullptr);
+}
 
 std::size_t TraceFileWriter::add(const std::string& trace, std::size_t line,
                                  const graph::GpsPoint& p) {

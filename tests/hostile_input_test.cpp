@@ -232,7 +232,15 @@ TEST(HostileOsm, BadValuesAndMalformedXmlNameTheirLine) {
     importers::Diagnostics d;
     const auto lon = write("badlon.osm", osm("abc", ""));
     expect_error([&] { importers::read_osm(lon, {}, d); }, lon, 5,
-                 "wrong format for coordinate: 'abc'");
+                 "coordinate 'abc' is not a plain decimal number");
+    // libosmium would read this as latitude 0 (its parser overflows)
+    const auto exponent = write("exponent.osm", osm("41e101", ""));
+    expect_error([&] { importers::read_osm(exponent, {}, d); }, exponent, 5,
+                 "coordinate '41e101' is not a plain decimal number");
+    // libosmium's own errors name no line: it is found by the value they quote
+    const auto id = write("bigid.osm", osm("-8.0", "<nd ref=\"99999999999999999999999\"/>"));
+    expect_error([&] { importers::read_osm(id, {}, d); }, id, 6,
+                 "illegal id: '99999999999999999999999'");
     const auto broken = write("broken.osm", "<osm version=\"0.6\">\n<node id=\"1\"\n</osm>\n");
     expect_error([&] { importers::read_osm(broken, {}, d); }, broken, 3, "malformed OSM XML");
 }
