@@ -75,6 +75,19 @@ std::string file_hash(const std::string& path) {
     return out.str();
 }
 
+// What one file gave, on stderr: counts, then the first rows skipped and warnings.
+void print_summary(const std::string& path, const std::string& format, std::size_t traces,
+                   std::size_t points, const std::vector<std::string>& skipped,
+                   const std::vector<std::string>& warnings) {
+    std::cerr << path << ": " << traces << " traces, " << points << " points (" << format << ")";
+    if (!skipped.empty()) std::cerr << ", " << skipped.size() << " bad rows skipped";
+    std::cerr << "\n";
+    for (std::size_t i = 0; i < std::min<std::size_t>(skipped.size(), 5); ++i)
+        std::cerr << "  skipped " << skipped[i] << "\n";
+    for (std::size_t i = 0; i < std::min<std::size_t>(warnings.size(), 5); ++i)
+        std::cerr << "  warning: " << warnings[i] << "\n";
+}
+
 struct ReadFile {
     store::TraceFileRow file;
     std::vector<store::TraceRow> traces;
@@ -110,14 +123,7 @@ ReadFile read_trace_file(const std::string& path, const TraceImportSettings& s) 
         d.points += row.points.size();
         d.traces.push_back(std::move(row));
     }
-    std::cerr << path << ": " << d.traces.size() << " traces, " << d.points << " points (" << format
-              << ")";
-    if (!skipped.empty()) std::cerr << ", " << skipped.size() << " bad rows skipped";
-    std::cerr << "\n";
-    for (std::size_t i = 0; i < std::min<std::size_t>(skipped.size(), 5); ++i)
-        std::cerr << "  skipped " << skipped[i].what() << "\n";
-    for (std::size_t i = 0; i < std::min<std::size_t>(d.warnings.size(), 5); ++i)
-        std::cerr << "  warning: " << d.warnings[i] << "\n";
+    print_summary(path, format, d.traces.size(), d.points, d.file.skipped, d.warnings);
     return d;
 }
 
@@ -185,13 +191,7 @@ TraceFileReport stream_csv_file(store::Database& db, const std::string& path,
         f.warnings.push_back(path + ": " + std::to_string(resumed.size()) +
                              " traces in all resume after other traces' rows");
     f.traces = writer.traces(), f.points = writer.points(), f.imported = true;
-    std::cerr << path << ": " << f.traces << " traces, " << f.points << " points (csv)";
-    if (!skipped.empty()) std::cerr << ", " << skipped.size() << " bad rows skipped";
-    std::cerr << "\n";
-    for (std::size_t i = 0; i < std::min<std::size_t>(skipped.size(), 5); ++i)
-        std::cerr << "  skipped " << skipped[i].what() << "\n";
-    for (std::size_t i = 0; i < std::min<std::size_t>(f.warnings.size(), 5); ++i)
-        std::cerr << "  warning: " << f.warnings[i] << "\n";
+    print_summary(path, "csv", f.traces, f.points, f.skipped_rows, f.warnings);
     return f;
 }
 

@@ -189,6 +189,23 @@ const char* const kMigrations[] = {
 };
 static_assert(std::size(kMigrations) == Database::kSchemaVersion);
 
+// Runs "INSERT INTO points (trace_id, seq, t, lon, lat, speed, heading)" for one fix; a
+// speed or heading the file did not give (NaN) is NULL.
+void insert_point(Statement& add, std::int64_t trace_id, std::int64_t seq,
+                  const graph::GpsPoint& p) {
+    add.bind(1, trace_id).bind(2, seq).bind(3, p.t).bind(4, p.lon).bind(5, p.lat);
+    if (std::isnan(p.speed))
+        add.bind_null(6);
+    else
+        add.bind(6, p.speed);
+    if (std::isnan(p.heading))
+        add.bind_null(7);
+    else
+        add.bind(7, p.heading);
+    add.step();
+    add.reset();
+}
+
 // Times as the store keeps them (a JSON array). JSON has no NaN or infinity, and a null in a
 // stored trip would break every later read of the log, so a non-finite time is refused here,
 // before anything is written.
@@ -427,18 +444,7 @@ bool Database::add_trace_file(const TraceFileRow& file, const std::vector<TraceR
                 if (!std::isfinite(p.t) || !std::isfinite(p.lon) || !std::isfinite(p.lat))
                     throw StoreError(file.path + ": trace '" + t.name + "' point " +
                                      std::to_string(k) + " is not finite; nothing was stored");
-                add_point.bind(1, trace_id).bind(2, static_cast<std::int64_t>(k));
-                add_point.bind(3, p.t).bind(4, p.lon).bind(5, p.lat);
-                if (std::isnan(p.speed))
-                    add_point.bind_null(6);
-                else
-                    add_point.bind(6, p.speed);
-                if (std::isnan(p.heading))
-                    add_point.bind_null(7);
-                else
-                    add_point.bind(7, p.heading);
-                add_point.step();
-                add_point.reset();
+                insert_point(add_point, trace_id, static_cast<std::int64_t>(k), p);
             }
         }
         added = true;
@@ -682,18 +688,7 @@ std::size_t TraceFileWriter::add(const std::string& trace, std::size_t line,
         }
     }
     auto& s = it->second;
-    auto& q = m->add_point;
-    q.bind(1, s.id).bind(2, s.next_seq++).bind(3, p.t).bind(4, p.lon).bind(5, p.lat);
-    if (std::isnan(p.speed))
-        q.bind_null(6);
-    else
-        q.bind(6, p.speed);
-    if (std::isnan(p.heading))
-        q.bind_null(7);
-    else
-        q.bind(7, p.heading);
-    q.step();
-    q.reset();
+    insert_point(m->add_point, s.id, s.next_seq++, p);
     s.last_t = std::max(s.last_t, p.t);
     s.last_line = line;
     m->previous = &s;

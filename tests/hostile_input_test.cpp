@@ -11,10 +11,12 @@
 #include <thread>
 
 #include "importers/diagnostics.hpp"
+#include "importers/kubicka.hpp"
 #include "importers/network.hpp"
 #include "importers/osm_reader.hpp"
 #include "importers/sumo_net.hpp"
 #include "importers/trace_readers.hpp"
+#include "importers/trip_file.hpp"
 #include "pipeline/imports.hpp"
 #include "pipeline/profile.hpp"
 #include "store/database.hpp"
@@ -296,6 +298,46 @@ TEST(HostileProfile, ErrorsNameTheLineOfTheWeight) {
     expect_error([&] { pipeline::read_profile(comma); }, comma, 3, "not valid JSON");
     const auto latin1 = write("latin1.json", "{\"name\": \"caf\xe9\",\n\"weights\": {}}");
     expect_error([&] { pipeline::read_profile(latin1); }, latin1, 1, "caf\\xe9");
+}
+
+// Findings of the fuzz targets, each kept as a regression test.
+TEST(FuzzFindings, SumoEdgeDefinedTwiceNamesItsLine) {
+    importers::Diagnostics d;
+    auto text = sumo_net("10", "");
+    text.replace(text.find("<edge id=\"b\""), 12, "<edge id=\"a\"");
+    const auto twice = write("twice.net.xml", text);
+    expect_error([&] { importers::read_sumo_net(twice, {}, d); }, twice, 5,
+                 "edge 'a' is defined twice");
+}
+
+TEST(FuzzFindings, ProjParameterAndUnknownTripEdgesAreEscaped) {
+    importers::Diagnostics d;
+    auto text = sumo_net("10", "");
+    text.replace(text.find("<edge"), 0,
+                 "<location netOffset=\"0,0\" projParameter=\"+proj=nonsense\xc4\"/>\n");
+    const auto proj = write("proj.net.xml", text);
+    expect_error([&] { importers::read_sumo_net(proj, {}, d); }, proj, 2, "\\xc4");
+    const auto cross = importers::read_sumo_net(ROUTEPREF_DATA_DIR "/cross.net.xml", {}, d);
+    const auto trips = write("trips.txt", "WC CN\nWC CN\xe6\n");
+    expect_error([&] { importers::read_trip_file(trips, cross); }, trips, 2,
+                 "unknown edge 'CN\\xe6'");
+}
+
+TEST(FuzzFindings, KubickaNumbersMustBeFiniteAndArcsInRangeBeforeAnyCast) {
+    const auto dir = temp("kubicka/k");
+    std::filesystem::create_directories(dir);
+    auto folder = [&](const std::string& nodes, const std::string& arcs) {
+        std::ofstream(dir + "/k.nodes") << nodes;
+        std::ofstream(dir + "/k.arcs") << arcs;
+        std::ofstream(dir + "/k.track") << "13.5 52.4 0\n";
+        std::ofstream(dir + "/k.route") << "0\n";
+    };
+    folder("13.5 52.4\nnan 52.4\n", "0 1\n");
+    expect_error([&] { importers::read_kubicka(dir); }, dir + "/k.nodes", 2,
+                 "expected 2 numbers, got 'nan 52.4'");
+    folder("13.5 52.4\n13.6 52.4\n", "0 1\n1e300 0\n");  // cast first, this was UB
+    expect_error([&] { importers::read_kubicka(dir); }, dir + "/k.arcs", 2,
+                 "node number out of range");
 }
 
 TEST(HostileStore, NonFiniteTimesAreRefusedAndNothingIsStored) {
