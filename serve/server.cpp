@@ -16,6 +16,7 @@
 
 #include "graph/features.hpp"
 #include "graph/shortest_path.hpp"
+#include "importers/diagnostics.hpp"
 #include "matching/map_matcher.hpp"
 #include "pipeline/answers.hpp"
 #include "pipeline/model.hpp"
@@ -38,7 +39,10 @@ struct Refusal {
     int status;
     std::string code, message;
 };
+// A message echoes what the request gave (an edge id, a model name); bytes that are not
+// UTF-8 are escaped, or the JSON answer could not be written at all.
 [[noreturn]] void refuse(int status, std::string code, std::string message) {
+    if (!importers::valid_utf8(message)) message = importers::escaped(message, 500);
     throw Refusal{status, std::move(code), std::move(message)};
 }
 

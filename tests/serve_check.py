@@ -148,13 +148,17 @@ bad_paths = [
     "/destination/v1/p/" + ";".join(["13.52,52.43"] * 60), "/destination/v1/p?k=0&edges=x",
     "/nearest/v1/1,2,3", "/nearest/v1/13.52,52.43;13.52,52.43", "/no/such/endpoint", "/route",
     "/route/v1/p/" + "9" * 5000 + ",1;1,1",
+    # bytes that are not UTF-8 where the server echoes what it got (an edge id, a model name,
+    # a coordinate): the answer must still be JSON
+    "/destination/v1/p?edges=%FF%FE", "/route/v1/%FFp/13.52,52.43;13.53,52.44",
+    "/route/v1/p/%FF1,1;1,1", "/network/v1/%C3%28",
 ]
 good = "/route/v1/p/13.5200,52.4300;13.5400,52.4350"
 # warm-up on 16 connections at once, so that every worker thread has its allocator arena
 # before the baseline is read
 def warm_up():
     for path in bad_paths + [good] * 5:
-        get(urllib.request.quote(path, safe="/;,?=&"))
+        get(urllib.request.quote(path, safe="/;,?=&%"))
 warm = [threading.Thread(target=warm_up) for _ in range(16)]
 for t in warm:
     t.start()
@@ -167,7 +171,7 @@ for i in range(11112):  # 10,001 hostile requests, 1,111 good ones among them
     kind = i % 10
     if kind < 7:
         path = bad_paths[rng.randrange(len(bad_paths))]
-        status, body = get(urllib.request.quote(path, safe="/;,?=&"))
+        status, body = get(urllib.request.quote(path, safe="/;,?=&%"))
         assert 400 <= status < 500 and "code" in body and "message" in body, (path, status, body)
     elif kind == 7:   # truncated request: half a request line, then the client is done
         s = socket.create_connection(("127.0.0.1", port), timeout=10)
