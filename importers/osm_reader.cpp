@@ -91,6 +91,11 @@ class Collector : public osmium::handler::Handler {
         const osmium::TagList& t = w.tags();
         const char* highway = t["highway"];
         if (!highway) return;
+        // A way given twice (merged extracts) would give every edge twice: the first is kept.
+        if (!m_way_ids.insert(w.id()).second) {
+            m_diag.warn("way " + std::to_string(w.id()) + " appears twice; the second is skipped");
+            return;
+        }
         // Junctions count every highway way, car or not (as netconvert does): a node where a
         // private driveway or a footway joins ends the edge there too.
         for (const auto& nr : w.nodes()) ++node_uses[nr.ref()];
@@ -225,6 +230,7 @@ class Collector : public osmium::handler::Handler {
     std::string m_path;
     Diagnostics& m_diag;
     std::size_t m_objects = 0;
+    std::unordered_set<std::int64_t> m_way_ids;  // highway ways read so far
 };
 
 struct Segment {  // one directed edge before it goes into the builder

@@ -310,6 +310,18 @@ TEST(FuzzFindings, SumoEdgeDefinedTwiceNamesItsLine) {
                  "edge 'a' is defined twice");
 }
 
+TEST(FuzzFindings, AnOsmWayGivenTwiceIsReadOnceWithAWarning) {
+    importers::Diagnostics once_d, twice_d;
+    const auto once = importers::read_osm(write("once.osm", osm("-8.0", "")), {}, once_d);
+    auto text = osm("-8.0", "");
+    const auto way = text.substr(text.find(" <way"), text.find("</way>") + 7 - text.find(" <way"));
+    text.insert(text.find("</osm>"), way);
+    const auto twice = importers::read_osm(write("twice.osm", text), {}, twice_d);
+    EXPECT_EQ(twice.num_edges(), once.num_edges());
+    EXPECT_EQ(twice_d.warning_count(), once_d.warning_count() + 1);
+    EXPECT_NE(twice_d.messages().back().find("way 10 appears twice"), std::string::npos);
+}
+
 TEST(FuzzFindings, ProjParameterAndUnknownTripEdgesAreEscaped) {
     importers::Diagnostics d;
     auto text = sumo_net("10", "");
