@@ -10,9 +10,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-10} jobs=${2:-2}
-cmake --preset fuzz >&2 >/dev/null
-cmake --build --preset fuzz >&2 | grep -E "error|warning" >&2 || true
-[ -x build/fuzz/fuzz/fuzz_profile ] || { echo "fuzz: the build failed" >&2; exit 1; }
+cmake --preset fuzz >/dev/null
+if ! cmake --build --preset fuzz > build/fuzz/build.log 2>&1; then
+  tail -30 build/fuzz/build.log >&2; echo "fuzz: the build failed (build/fuzz/build.log)" >&2; exit 1
+fi
 
 bin=build/fuzz/fuzz corpus=build/fuzz/corpus crashes=build/fuzz/crashes
 mkdir -p "$crashes"
