@@ -359,7 +359,7 @@ void collect(const std::string& path, Collector& collector) {
     } catch (const std::exception& e) {
         const std::string what = e.what();
         throw ParseError(path, path.ends_with(".pbf") ? 0 : line_of_quoted_value(path, what),
-                         "cannot read OSM data: " + what);
+                         "cannot read OSM data: " + escaped(what, 300));
     }
 }
 
