@@ -624,7 +624,6 @@ struct TraceFileWriter::Impl {
         double last_t;
         bool sorted = true, resumed = false;
     };
-    Database& db;
     sqlite3* handle;
     std::int64_t file_id = 0;
     Statement add_trace, add_point;
@@ -634,9 +633,8 @@ struct TraceFileWriter::Impl {
     std::vector<std::pair<std::string, std::size_t>> resumed;
     std::vector<std::string> unsorted;  // in the order found
 
-    Impl(Database& d, sqlite3* h)
-        : db(d),
-          handle(h),
+    explicit Impl(sqlite3* h)
+        : handle(h),
           add_trace(h, "INSERT INTO traces (file_id, name, line) VALUES (?, ?, ?)"),
           add_point(h,
                     "INSERT INTO points (trace_id, seq, t, lon, lat, speed, heading) "
@@ -644,7 +642,7 @@ struct TraceFileWriter::Impl {
 };
 
 TraceFileWriter::TraceFileWriter(Database& db, const TraceFileRow& file)
-    : m(std::make_unique<Impl>(db, db.handle())) {
+    : m(std::make_unique<Impl>(db.handle())) {
     if (db.m_depth == 0) throw StoreError("TraceFileWriter needs an open transaction");
     // Fixes of interleaved traces land all over the points table: a larger page cache (128
     // MiB, SQLite's default is 2 MiB) keeps its working set in memory. Memory stays bounded.
