@@ -11,7 +11,9 @@
 //  - an accepted trace that breaks what the readers promise (trace_readers.hpp): finite
 //    coordinates on Earth, times within ±1e10 s that increase along the trace, ids of at
 //    most 256 bytes of valid UTF-8;
-//  - an accepted network with a non-finite or non-positive length or speed.
+//  - an accepted network with a non-finite or non-positive length or speed;
+//  - a server query (serve/query.hpp) accepted against its promises, or refused with a status
+//    other than 400 and 413.
 #include <unistd.h>
 
 #include <cmath>
@@ -31,6 +33,7 @@
 #include "importers/trace_readers.hpp"
 #include "importers/trip_file.hpp"
 #include "pipeline/profile.hpp"
+#include "serve/query.hpp"
 
 namespace {
 
@@ -69,6 +72,67 @@ void check_message(const char* message) {
             if (i > 0 && !(p.t > t.points[i - 1].t))
                 finding("times that do not increase in trace " + t.id);
         }
+    }
+}
+
+[[maybe_unused]] void check_point(const graph::GpsPoint& p) {
+    if (!std::isfinite(p.lon) || !std::isfinite(p.lat) || std::abs(p.lat) > 90 ||
+        std::abs(p.lon) > 180)
+        finding("a query point that is not finite on the globe");
+}
+
+// A request as the server's handlers see it, from the input: the first byte picks the endpoint
+// (R: route with a model, F: the fastest baseline, D: destination, N: nearest), up to '?' is
+// the coordinates, then name=value pairs between '&' (already decoded, as httplib gives them).
+[[maybe_unused]] void run_query(const std::string& text) {
+    if (text.empty()) return;
+    const auto question = std::min(text.find('?'), text.size());
+    const std::string coordinates = text.substr(1, question - 1);
+    serve::Params params;
+    for (std::size_t at = question + 1; at < text.size();) {
+        const auto end = std::min(text.find('&', at), text.size());
+        const auto pair = text.substr(at, end - at);
+        const auto eq = std::min(pair.find('='), pair.size());
+        params.emplace(pair.substr(0, eq), eq < pair.size() ? pair.substr(eq + 1) : "");
+        at = end + 1;
+    }
+    const serve::QueryLimits limits{10, 50};
+    try {
+        switch (text[0]) {
+            case 'R':
+            case 'F': {
+                const auto q = serve::parse_route_query(text[0] == 'R' ? "p" : "fastest",
+                                                        coordinates, params, limits);
+                check_point(q.from), check_point(q.to);
+                if (q.alternatives < 1 || q.alternatives > limits.max_alternatives ||
+                    (q.baseline && q.alternatives != 1) || q.baseline != (text[0] == 'F'))
+                    finding("route alternatives out of range accepted");
+                break;
+            }
+            case 'D': {
+                const auto q = serve::parse_destination_query(coordinates, params, limits);
+                if (q.fixes.empty() == q.edge_ids.empty() || q.fixes.size() > limits.max_points ||
+                    q.edge_ids.size() > limits.max_points)
+                    finding("a destination query with fixes and edges, neither, or too many");
+                for (const auto& p : q.fixes) check_point(p);
+                for (const auto& id : q.edge_ids)
+                    if (id.empty()) finding("an empty edge id accepted");
+                if (q.k < 1 || q.k > 100 || q.cell_m < 10 || q.cell_m > 100000)
+                    finding("destination k or cell out of range accepted");
+                break;
+            }
+            case 'N':
+                check_point(serve::parse_nearest_query(coordinates));
+                break;
+            default:
+                return;
+        }
+    } catch (const serve::Refusal& r) {
+        if (r.status != 400 && r.status != 413)
+            finding("a refusal with status " + std::to_string(r.status));
+        check_message(r.message.c_str());
+    } catch (const std::exception& e) {
+        finding(std::string("the query parser threw what is not a Refusal: ") + e.what());
     }
 }
 
@@ -128,6 +192,8 @@ void run(const std::uint8_t* data, std::size_t size) {
     }
     const auto track = importers::read_kubicka(dir);
     check_graph(track.graph);
+#elif defined(ROUTEPREF_FUZZ_QUERY)
+    run_query(std::string(reinterpret_cast<const char*>(data), size));
 #elif defined(ROUTEPREF_FUZZ_PROFILE)
     const auto p = pipeline::read_profile(write_input(data, size, ".json"));
     for (double w : p.weights)

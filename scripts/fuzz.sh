@@ -7,9 +7,11 @@
 # the last line per target is its execution count.
 #   scripts/fuzz.sh 5        # the short run in the test command
 #   scripts/fuzz.sh 600      # a long one
+#   scripts/fuzz.sh 3600 3 osm_xml sumo_net kubicka   # only these targets
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-10} jobs=${2:-2}
+shift $(( $# < 2 ? $# : 2 ))
 cmake --preset fuzz >/dev/null
 if ! cmake --build --preset fuzz > build/fuzz/build.log 2>&1; then
   tail -30 build/fuzz/build.log >&2; echo "fuzz: the build failed (build/fuzz/build.log)" >&2; exit 1
@@ -27,8 +29,10 @@ seeds[porto_csv]="fuzz/seeds/porto_csv"
 seeds[trip_file]="tests/fixtures/cross_trips.txt tests/fixtures/cross_trips_bad.txt tests/fixtures/cross_routes.rou.xml"
 seeds[kubicka]="fuzz/seeds/kubicka"
 seeds[profile]="data/profiles"
+seeds[query]="fuzz/seeds/query"
 dicts=([sumo_net]=sumo_net [osm_xml]=osm_xml [csv_traces]=csv [gpx]=gpx [fcd]=fcd
-       [porto_csv]=porto_csv [trip_file]=trip_file [kubicka]=kubicka [profile]=profile)
+       [porto_csv]=porto_csv [trip_file]=trip_file [kubicka]=kubicka [profile]=profile
+       [query]=query)
 
 run_one() {
   local name=$1 dict
@@ -52,6 +56,10 @@ run_one() {
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$PWD/fuzz/ubsan.supp"
 export -f run_one; export bin corpus crashes seconds
 status=0
-for name in "${!dicts[@]}"; do echo "$name"; done | sort |
+targets=("$@"); [ ${#targets[@]} -gt 0 ] || targets=("${!dicts[@]}")
+for name in "${targets[@]}"; do
+  [ -n "${dicts[$name]:-}" ] || { echo "fuzz: no target $name (${!dicts[*]})" >&2; exit 2; }
+done
+for name in "${targets[@]}"; do echo "$name"; done | sort |
   xargs -P "$jobs" -I{} bash -c "$(declare -p seeds dicts); run_one {}" || status=1
 exit $status

@@ -4,7 +4,7 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
-add_library(routepref_serve server.cpp)
+add_library(routepref_serve server.cpp query.cpp)
 add_library(routepref::serve ALIAS routepref_serve)
 target_link_libraries(routepref_serve PUBLIC routepref::pipeline PRIVATE routepref::plot PkgConfig::HTTPLIB
   Threads::Threads)

@@ -1,9 +1,7 @@
 #include "serve/server.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <chrono>
-#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -23,6 +21,7 @@
 #include "plot/figures.hpp"
 #include "predict/destination.hpp"
 #include "serve/map_page.hpp"
+#include "serve/query.hpp"
 
 // Last: it brings <resolv.h>, whose `_res` macro breaks Eigen headers included after it.
 #include <httplib.h>
@@ -33,18 +32,6 @@ using graph::EdgeIndex;
 using nlohmann::json;
 
 namespace {
-
-// A request the server refuses: its HTTP status, the error code and what was wrong.
-struct Refusal {
-    int status;
-    std::string code, message;
-};
-// A message echoes what the request gave (an edge id, a model name); bytes that are not
-// UTF-8 are escaped, or the JSON answer could not be written at all.
-[[noreturn]] void refuse(int status, std::string code, std::string message) {
-    if (!importers::valid_utf8(message)) message = importers::escaped(message, 500);
-    throw Refusal{status, std::move(code), std::move(message)};
-}
 
 // One served model with everything its questions need, built once.
 struct Served {
@@ -80,47 +67,6 @@ std::string read_text(const std::string& path) {
     return in ? out.str() : std::string();
 }
 
-// "lon,lat;lon,lat;..." -> points; strict numbers, finite, on the globe, at most `limit`.
-std::vector<graph::GpsPoint> parse_coordinates(const std::string& text, std::size_t limit) {
-    std::vector<graph::GpsPoint> out;
-    std::size_t start = 0;
-    while (start <= text.size()) {
-        const auto end = std::min(text.find(';', start), text.size());
-        if (out.size() == limit)
-            refuse(413, "TooBig", "more than " + std::to_string(limit) + " coordinates");
-        const std::string_view pair(text.data() + start, end - start);
-        const auto at = graph::parse_lonlat(pair);
-        if (!at)
-            refuse(400, "InvalidQuery",
-                   "coordinate " + std::to_string(out.size() + 1) + " '" +
-                       std::string(pair.substr(0, 64)) + "' is not LON,LAT");
-        const double lon = at->lon, lat = at->lat;
-        if (!std::isfinite(lon) || !std::isfinite(lat) || std::abs(lon) > 180 || std::abs(lat) > 90)
-            refuse(400, "InvalidQuery",
-                   "coordinate " + std::to_string(out.size() + 1) +
-                       " is not a finite point on the globe");
-        out.push_back({lon, lat, 0});
-        start = end + 1;
-    }
-    return out;
-}
-
-// A whole number in [lo, hi] from a query parameter, or `fallback` when absent.
-int int_param(const httplib::Request& req, const char* name, int fallback, int lo, int hi) {
-    if (!req.has_param(name)) return fallback;
-    const auto v = req.get_param_value(name);
-    int n = 0;
-    const auto r = std::from_chars(v.data(), v.data() + v.size(), n);
-    if (r.ec != std::errc() || r.ptr != v.data() + v.size())
-        refuse(400, "InvalidOptions",
-               std::string(name) + " '" + v.substr(0, 32) + "' is not a whole number");
-    if (n < lo || n > hi)
-        refuse(400, "InvalidOptions",
-               std::string(name) + " must lie in [" + std::to_string(lo) + ", " +
-                   std::to_string(hi) + "]");
-    return n;
-}
-
 }  // namespace
 
 struct Server::State {
@@ -136,6 +82,7 @@ struct Server::State {
     mutable std::atomic<int> in_flight{0};
     mutable std::atomic<std::int64_t> last_start_ns{0};
 
+    QueryLimits limits() const { return {settings.max_alternatives, settings.max_points}; }
     const Served& served(const std::string& name) const {
         const auto it = models.find(name);
         if (it == models.end()) refuse(404, "NotFound", "no model '" + name + "' is served");
@@ -154,23 +101,15 @@ struct Server::State {
 
     json route(const std::string& name, const std::string& coordinates,
                const httplib::Request& req) const {
-        if (req.has_param("geometries") && req.get_param_value("geometries") != "geojson")
-            refuse(400, "InvalidOptions", "geometries: only geojson");
-        const int k = int_param(req, "alternatives", 1, 1, settings.max_alternatives);
-        const bool baseline = name == "fastest" || name == "shortest";
-        const auto& s = baseline ? *first : served(name);
-        const auto& m = *s.model;
-        const auto pts = parse_coordinates(coordinates, settings.max_points);
-        if (pts.size() != 2) refuse(400, "InvalidQuery", "a route needs exactly two coordinates");
-        if (baseline && k != 1)
-            refuse(400, "InvalidOptions",
-                   "alternatives come from a model's route distribution, not from " + name);
-        const auto& g = m.network.graph;
-        const auto from = snap(s, pts[0]), to = snap(s, pts[1]);
+        const auto q = parse_route_query(name, coordinates, req.params, limits());
+        const auto& s = q.baseline ? *first : served(name);
+        const auto& g = s.model->network.graph;
+        const auto from = snap(s, q.from), to = snap(s, q.to);
         const auto answer =
-            baseline ? pipeline::route_answer(g, name == "fastest" ? *fastest : *shortest, from, to,
-                                              1, false, name == "fastest" ? "time" : "length")
-                     : pipeline::route_answer(g, m.routes, from, to, k, true, "model:" + name);
+            q.baseline ? pipeline::route_answer(g, name == "fastest" ? *fastest : *shortest, from,
+                                                to, 1, false, name == "fastest" ? "time" : "length")
+                       : pipeline::route_answer(g, s.model->routes, from, to, q.alternatives, true,
+                                                "model:" + name);
         if (!answer)
             refuse(400, "NoRoute",
                    "no route from '" + g.edge_id(from.edge) + "' to '" + g.edge_id(to.edge) + "'");
@@ -181,46 +120,30 @@ struct Server::State {
                      const httplib::Request& req) const {
         const auto& s = served(name);
         const auto& g = s.model->network.graph;
-        const int k = int_param(req, "k", 5, 1, 100);
-        const int cell = int_param(req, "cell", 250, 10, 100000);
+        const auto q = parse_destination_query(coordinates, req.params, limits());
         std::vector<EdgeIndex> observed;
-        if (req.has_param("edges")) {
-            if (!coordinates.empty())
-                refuse(400, "InvalidQuery",
-                       "give the trip so far as coordinates or as edges, not both");
-            const auto ids = req.get_param_value("edges");
-            std::size_t start = 0;
-            while (start <= ids.size()) {
-                const auto end = std::min(ids.find(',', start), ids.size());
-                if (observed.size() == settings.max_points)
-                    refuse(413, "TooBig",
-                           "more than " + std::to_string(settings.max_points) + " edges");
-                const auto id = ids.substr(start, end - start);
-                const auto e = g.find_edge(id);
-                if (!e) refuse(400, "InvalidQuery", "unknown edge '" + id.substr(0, 64) + "'");
-                observed.push_back(*e);
-                start = end + 1;
-            }
-        } else {
-            if (coordinates.empty())
-                refuse(400, "InvalidQuery", "the trip so far: coordinates or ?edges=");
+        for (const auto& id : q.edge_ids) {
+            const auto e = g.find_edge(id);
+            if (!e) refuse(400, "InvalidQuery", "unknown edge '" + id.substr(0, 64) + "'");
+            observed.push_back(*e);
+        }
+        if (!q.fixes.empty()) {
             if (!s.matcher)
                 refuse(400, "InvalidQuery", "the network is not geo-referenced; give ?edges=");
-            const auto fixes = parse_coordinates(coordinates, settings.max_points);
             try {
-                observed = pipeline::observed_from_fixes(*s.matcher, fixes);
+                observed = pipeline::observed_from_fixes(*s.matcher, q.fixes);
             } catch (const std::invalid_argument& e) {
                 refuse(400, "NoSegment", e.what());
             }
         }
-        return pipeline::destination_answer(g, *s.destinations, observed, k, cell);
+        return pipeline::destination_answer(g, *s.destinations, observed, q.k, q.cell_m);
     }
 
     json nearest(const std::string& coordinates, const httplib::Request& req) const {
         const auto& s = req.has_param("model") ? served(req.get_param_value("model")) : *first;
-        const auto pts = parse_coordinates(coordinates, 1);
+        const auto point = parse_nearest_query(coordinates);
         const auto& g = s.model->network.graph;
-        const auto at = snap(s, pts[0]);
+        const auto at = snap(s, point);
         const auto shape = g.shape_lonlat(at.edge);
         return {{"waypoints",
                  {{{"edge", g.edge_id(at.edge)},

@@ -209,3 +209,7 @@ add_test(NAME cli.sample_other_weights_refused COMMAND sh -c
   "D=$<TARGET_FILE_DIR:routepref>/cli_weights.db; rm -f $D*; sed 's/\"turn_left\": 1.2/\"turn_left\": 2.5/' ${PROFILE} > $D.json && ${RP} sample --net ${DRT} --profile ${PROFILE} --trips 50 --db $D >/dev/null 2>&1 && ${RP} sample --net ${DRT} --profile ${PROFILE} --trips 50 --db $D 2>/dev/null | grep -q '\"added\":0' && ! ${RP} sample --net ${DRT} --profile $D.json --trips 50 --db $D && test $(sqlite3 $D 'SELECT count(*) FROM trips') = 50")
 set_tests_properties(cli.sample_other_weights_refused PROPERTIES
   PASS_REGULAR_EXPRESSION "profile 'cautious' was sampled on this network with seed 1 and 50 trips before, with other weights")
+
+# ---- serve/: the query parser
+routepref_test(query_test query_test.cpp)
+target_link_libraries(query_test PRIVATE routepref::serve)
