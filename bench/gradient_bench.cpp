@@ -78,13 +78,18 @@ int main(int argc, char** argv) {
         std::sort(s.begin(), s.end());
         return s[s.size() / 2];
     };
-    std::vector<double> factor_s;
+    // the ordering and fill pattern (once per likelihood), then the numeric factorisation
+    // (once per evaluation)
+    std::vector<double> pattern_s, factor_s;
     for (int r = 0; r < repeats; ++r) {
         Eigen::VectorXd ec, tc;
         graph::costs(f, theta, ec, tc);
         const auto t0 = Clock::now();
-        const maxent::PathSums sums(g, ec, tc);
-        factor_s.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+        const auto pattern = std::make_shared<const maxent::FactorPattern>(g);
+        const auto t1 = Clock::now();
+        const maxent::PathSums sums(pattern, ec, tc);
+        pattern_s.push_back(std::chrono::duration<double>(t1 - t0).count());
+        factor_s.push_back(std::chrono::duration<double>(Clock::now() - t1).count());
     }
     auto time_it = [&](int threads, maxent::Evaluation& ev) {
         std::vector<double> s;
@@ -153,6 +158,7 @@ int main(int argc, char** argv) {
         {"nll", ev1.nll},
         {"grad_edge", ge},
         {"grad_transition", gt},
+        {"pattern_s", median(pattern_s)},
         {"factorisation_s", median(factor_s)},
         {"seconds_1_thread", one},
         {"seconds_all_threads", all},

@@ -93,8 +93,9 @@ Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatric
     }
     search(from_origin, origins, true);
     search(to_destination, destinations, false);
-    m_active.resize(n);
-    for (std::size_t e = 0; e < n; ++e) m_active[e] = from_origin[e] && to_destination[e];
+    std::vector<char> active(n);
+    for (std::size_t e = 0; e < n; ++e) active[e] = from_origin[e] && to_destination[e];
+    m_pattern = std::make_shared<const FactorPattern>(graph, &active);
 }
 
 namespace {
@@ -216,7 +217,7 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
     Eigen::VectorXd edge_cost, transition_cost;
     graph::costs(m_features, theta, edge_cost, transition_cost);
     Partial out;
-    const PathSums sums(m_graph, edge_cost, transition_cost, &m_active);  // throws if < 0
+    const PathSums sums(m_pattern, edge_cost, transition_cost);  // throws if < 0
     out.factor_nonzeros = sums.factor_nonzeros();
     if (!sums.convergent()) {
         out.diverged = true;

@@ -21,11 +21,13 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <span>
 #include <vector>
 
 #include "graph/features.hpp"
 #include "graph/road_graph.hpp"
+#include "maxent/path_sums.hpp"
 
 namespace routepref::maxent {
 
@@ -103,9 +105,11 @@ class Likelihood {
     std::vector<Destination> m_destinations;
     Eigen::VectorXd m_observed_total;
     std::size_t m_num_trips = 0;
-    // Edges reachable from some trip's origin that can reach some trip's destination: every
-    // path of every trip's Z stays in them (see PathSums' `active`).
-    std::vector<char> m_active;
+    // The ordering and fill pattern of I - M, made once (an evaluation then only factorises
+    // numerically), on the active edges: those reachable from some trip's origin that can
+    // reach some trip's destination. Every path of every trip's Z stays in them (see
+    // PathSums' `active`).
+    std::shared_ptr<const FactorPattern> m_pattern;
 };
 
 // Where a likelihood's evaluations run: empty for likelihood.evaluate(theta, threads) in this

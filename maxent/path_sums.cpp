@@ -1,93 +1,141 @@
 #include "maxent/path_sums.hpp"
 
+#include <Eigen/OrderingMethods>
 #include <Eigen/Sparse>
-#include <Eigen/SparseLU>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 namespace routepref::maxent {
 
-PathSums::PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_cost,
-                   const Eigen::VectorXd& transition_cost, const std::vector<char>* active) {
-    if ((edge_cost.array() < 0).any() || (transition_cost.array() < 0).any())
-        throw std::invalid_argument("negative costs: weights must keep every cost >= 0");
-    const auto n = static_cast<Eigen::Index>(graph.num_edges());
-    const std::size_t nt = graph.num_transitions();
-    const auto targets = graph.transition_targets();
-    using Real = long double;
-    using Matrix = Eigen::SparseMatrix<Real>;
-    std::vector<Eigen::Triplet<Real>> entries;
-    entries.reserve(static_cast<std::size_t>(n) + nt);
-    for (Eigen::Index e = 0; e < n; ++e) entries.emplace_back(e, e, Real(1));
-    m_weight.assign(nt, Real(0));
-    for (std::size_t t = 0; t < nt; ++t) {
-        const auto k = graph.transition_sources()[t];
-        if (active && !((*active)[k] && (*active)[targets[t]])) continue;  // weight 0
-        m_weight[t] = std::exp(
-            -(static_cast<Real>(transition_cost[t]) + static_cast<Real>(edge_cost[targets[t]])));
-        entries.emplace_back(k, targets[t], -m_weight[t]);
+FactorPattern::FactorPattern(const graph::RoadGraph& graph, const std::vector<char>* active)
+    : m_graph(graph) {
+    const std::size_t n = graph.num_edges(), nt = graph.num_transitions();
+    const auto sources = graph.transition_sources(), targets = graph.transition_targets();
+    m_active_moves.assign(nt, 1);
+    if (active)
+        for (std::size_t t = 0; t < nt; ++t)
+            m_active_moves[t] = (*active)[sources[t]] && (*active)[targets[t]];
+
+    // The ordering: Eigen's COLAMD on the pattern of I - M (column a holds the moves into a).
+    // COLAMD orders for the LU, not for a Cholesky of A + A^T; road graphs are near-symmetric.
+    std::vector<Eigen::Triplet<double>> entries;
+    entries.reserve(n + nt);
+    for (std::size_t e = 0; e < n; ++e) entries.emplace_back(e, e, 1.0);
+    for (std::size_t t = 0; t < nt; ++t)
+        if (m_active_moves[t]) entries.emplace_back(sources[t], targets[t], 1.0);
+    Eigen::SparseMatrix<double> a(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+    a.setFromTriplets(entries.begin(), entries.end());
+    a.makeCompressed();
+    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> perm;
+    Eigen::COLAMDOrdering<int>()(a, perm);
+    m_position.assign(perm.indices().data(), perm.indices().data() + n);
+
+    // The moves of column j of P A P^T (a self-loop's on the diagonal).
+    std::vector<std::uint32_t> edge_at(n);
+    for (std::size_t e = 0; e < n; ++e) edge_at[m_position[e]] = static_cast<std::uint32_t>(e);
+    const auto first_in = graph.first_in(), in = graph.in_transitions();
+    m_a_start.assign(1, 0);
+    for (std::size_t j = 0; j < n; ++j) {
+        const auto e = edge_at[j];
+        for (auto i = first_in[e]; i < first_in[e + 1]; ++i) {
+            const auto t = in[i];
+            if (!m_active_moves[t]) continue;
+            m_a_row.push_back(m_position[sources[t]]);
+            m_a_transition.push_back(t);
+        }
+        m_a_start.push_back(static_cast<std::uint32_t>(m_a_row.size()));
     }
-    Matrix a(n, n);
-    a.setFromTriplets(entries.begin(), entries.end());  // sums a self-loop into the diagonal
 
-    Eigen::SparseLU<Matrix, Eigen::COLAMDOrdering<int>> lu;
-    lu.setPivotThreshold(Real(0));  // diagonal pivots (Eigen takes any nonzero diagonal)
-    lu.isSymmetric(true);           // road graphs are structurally near-symmetric
-    lu.compute(a);
-    if (lu.info() != Eigen::Success) return;  // an exactly zero pivot: singular
-    // Diagonal pivoting means one symmetric permutation: row i went where column i went.
-    const auto& pr = lu.rowsPermutation().indices();
-    const auto& pc = lu.colsPermutation().indices();
-    if (!(pr == pc)) return;  // a zero diagonal forced an off-diagonal pivot: not an M-matrix
-    m_position.assign(pc.data(), pc.data() + n);
-
-    // Copy the factors out of Eigen's supernodal storage. Column j of the supernodal L holds
-    // the rows of j's supernode: rows above j are U's part inside the supernode's diagonal
-    // block, row j is U's diagonal, rows below are L. U's remaining entries are in matrixU's
-    // sparse part.
-    const auto& l_store = lu.matrixL().m_mapL;
-    const auto& u_store = lu.matrixU().m_mapU;
-    using LIterator = std::decay_t<decltype(l_store)>::InnerIterator;
-    using UIterator = std::decay_t<decltype(u_store)>::InnerIterator;
-    std::vector<Real> diag(static_cast<std::size_t>(n), Real(0));
+    // The fill pattern, column by column: with diagonal pivots, the rows of column j of L and
+    // U are the rows reachable from A(:, j)'s through the columns of L already made (each row
+    // i < j of the column leads on to L(:, i)'s rows).
+    std::vector<std::uint32_t> mark(n, UINT32_MAX), stack, rows;
     m_l_start.assign(1, 0);
     m_u_start.assign(1, 0);
-    bool positive = true;
-    for (Eigen::Index j = 0; j < n; ++j) {
-        for (LIterator it(l_store, j); it; ++it) {
-            const auto r = it.index();
-            const Real v = it.value();
-            if (r > j) {
-                m_l_row.push_back(static_cast<std::uint32_t>(r));
-                m_long.l.push_back(v);
-            } else if (r == j) {
-                diag[static_cast<std::size_t>(j)] = v;
-            } else {
-                m_u_row.push_back(static_cast<std::uint32_t>(r));
-                m_long.u.push_back(v);
-            }
+    for (std::uint32_t j = 0; j < n; ++j) {
+        rows.clear();
+        mark[j] = j;
+        for (auto p = m_a_start[j]; p < m_a_start[j + 1]; ++p)
+            if (const auto r = m_a_row[p]; mark[r] != j) mark[r] = j, stack.push_back(r);
+        while (!stack.empty()) {
+            const auto i = stack.back();
+            stack.pop_back();
+            rows.push_back(i);
+            if (i > j) continue;
+            for (auto p = m_l_start[i]; p < m_l_start[i + 1]; ++p)
+                if (const auto r = m_l_row[p]; mark[r] != j) mark[r] = j, stack.push_back(r);
         }
-        for (UIterator it(u_store, j); it; ++it) {
-            m_u_row.push_back(static_cast<std::uint32_t>(it.index()));
-            m_long.u.push_back(it.value());
-        }
+        std::sort(rows.begin(), rows.end());
+        const auto split = std::lower_bound(rows.begin(), rows.end(), j);
+        m_u_row.insert(m_u_row.end(), rows.begin(), split);
+        m_l_row.insert(m_l_row.end(), split, rows.end());
         m_l_start.push_back(static_cast<std::uint32_t>(m_l_row.size()));
         m_u_start.push_back(static_cast<std::uint32_t>(m_u_row.size()));
-        const Real d = diag[static_cast<std::size_t>(j)];
-        positive = positive && d > 0 && std::isfinite(d);
     }
-    m_convergent = positive;
-    auto complete = [](const std::vector<Real>& v) {
-        return std::all_of(v.begin(), v.end(),
-                           [](Real x) { return x == 0 || std::abs(x) >= 1e-300L; });
+}
+
+PathSums::PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_cost,
+                   const Eigen::VectorXd& transition_cost, const std::vector<char>* active)
+    : PathSums(std::make_shared<const FactorPattern>(graph, active), edge_cost, transition_cost) {}
+
+PathSums::PathSums(std::shared_ptr<const FactorPattern> pattern, const Eigen::VectorXd& edge_cost,
+                   const Eigen::VectorXd& transition_cost)
+    : m_pattern(std::move(pattern)) {
+    if ((edge_cost.array() < 0).any() || (transition_cost.array() < 0).any())
+        throw std::invalid_argument("negative costs: weights must keep every cost >= 0");
+    const auto& pat = *m_pattern;
+    const auto& graph = pat.graph();
+    const std::size_t n = graph.num_edges(), nt = graph.num_transitions();
+    const auto targets = graph.transition_targets();
+    using Real = long double;
+    m_weight.assign(nt, Real(0));
+    for (std::size_t t = 0; t < nt; ++t)
+        if (pat.m_active_moves[t])
+            m_weight[t] = std::exp(-(static_cast<Real>(transition_cost[t]) +
+                                     static_cast<Real>(edge_cost[targets[t]])));
+
+    // Left-looking LU without pivoting on the fixed pattern: column j of A scattered into x,
+    // then each U(k, j), k < j in increasing order, is final and subtracts k's column of L.
+    // Every entry of x that the updates touch is in the pattern, so x is cleared over it.
+    auto& v = m_long;
+    v.l.resize(pat.m_l_row.size());
+    v.u.resize(pat.m_u_row.size());
+    v.inverse_diag.resize(n);
+    std::vector<Real> x(n, Real(0));
+    for (std::size_t j = 0; j < n; ++j) {
+        x[j] = 1;
+        for (auto p = pat.m_a_start[j]; p < pat.m_a_start[j + 1]; ++p)
+            x[pat.m_a_row[p]] -= m_weight[pat.m_a_transition[p]];
+        for (auto p = pat.m_u_start[j]; p < pat.m_u_start[j + 1]; ++p) {
+            const auto k = pat.m_u_row[p];
+            const Real xk = x[k];
+            v.u[p] = xk;
+            x[k] = 0;
+            if (xk == 0) continue;
+            for (auto q = pat.m_l_start[k]; q < pat.m_l_start[k + 1]; ++q)
+                x[pat.m_l_row[q]] -= v.l[q] * xk;
+        }
+        const Real d = x[j];
+        x[j] = 0;
+        // a pivot that is not positive: I - M is not a nonsingular M-matrix (path_sums.hpp)
+        if (!(d > 0) || !std::isfinite(d)) return;
+        const Real inv = 1 / d;
+        v.inverse_diag[j] = inv;
+        for (auto q = pat.m_l_start[j]; q < pat.m_l_start[j + 1]; ++q) {
+            v.l[q] = x[pat.m_l_row[q]] * inv;
+            x[pat.m_l_row[q]] = 0;
+        }
+    }
+    m_convergent = true;
+    auto complete = [](const std::vector<Real>& values) {
+        return std::all_of(values.begin(), values.end(),
+                           [](Real y) { return y == 0 || std::abs(y) >= 1e-300L; });
     };
-    m_double_complete = complete(m_long.l) && complete(m_long.u);
-    m_double.l.assign(m_long.l.begin(), m_long.l.end());
-    m_double.u.assign(m_long.u.begin(), m_long.u.end());
-    m_long.inverse_diag.resize(diag.size());
-    for (std::size_t j = 0; j < diag.size(); ++j) m_long.inverse_diag[j] = 1 / diag[j];
-    m_double.inverse_diag.assign(m_long.inverse_diag.begin(), m_long.inverse_diag.end());
+    m_double_complete = complete(v.l) && complete(v.u);
+    m_double.l.assign(v.l.begin(), v.l.end());
+    m_double.u.assign(v.u.begin(), v.u.end());
+    m_double.inverse_diag.assign(v.inverse_diag.begin(), v.inverse_diag.end());
 }
 
 template <>
@@ -203,21 +251,24 @@ void by_width(BasicBlock<S>& x, const Index& position, Solve&& solve) {
 template <typename S>
 void PathSums::solve(BasicBlock<S>& x) const {
     const auto& v = values<S>();
-    by_width(
-        x, m_position,
-        [&]<std::size_t W>(std::integral_constant<std::size_t, W>, S* work, std::size_t n) {
-            substitute_columns<W, true, false>(m_l_start, m_l_row, v.l, v.inverse_diag, work, n);
-            substitute_columns<W, false, true>(m_u_start, m_u_row, v.u, v.inverse_diag, work, n);
-        });
+    by_width(x, m_pattern->m_position,
+             [&]<std::size_t W>(std::integral_constant<std::size_t, W>, S* work, std::size_t n) {
+                 substitute_columns<W, true, false>(m_pattern->m_l_start, m_pattern->m_l_row, v.l,
+                                                    v.inverse_diag, work, n);
+                 substitute_columns<W, false, true>(m_pattern->m_u_start, m_pattern->m_u_row, v.u,
+                                                    v.inverse_diag, work, n);
+             });
 }
 
 template <typename S>
 void PathSums::solve_transposed(BasicBlock<S>& x) const {
     const auto& v = values<S>();
-    by_width(x, m_position,
+    by_width(x, m_pattern->m_position,
              [&]<std::size_t W>(std::integral_constant<std::size_t, W>, S* work, std::size_t n) {
-                 substitute_rows<W, true, true>(m_u_start, m_u_row, v.u, v.inverse_diag, work, n);
-                 substitute_rows<W, false, false>(m_l_start, m_l_row, v.l, v.inverse_diag, work, n);
+                 substitute_rows<W, true, true>(m_pattern->m_u_start, m_pattern->m_u_row, v.u,
+                                                v.inverse_diag, work, n);
+                 substitute_rows<W, false, false>(m_pattern->m_l_start, m_pattern->m_l_row, v.l,
+                                                  v.inverse_diag, work, n);
              });
 }
 
@@ -227,14 +278,15 @@ std::pair<S, S> PathSums::from_and_to(graph::EdgeIndex from, graph::EdgeIndex to
     // the two positions. Values are those of solve(), to the bit: the same updates in the
     // same order, minus the ones that only touch zeros or unwanted rows.
     const auto& v = values<S>();
-    const std::size_t n = m_position.size(), f = m_position[from.value()],
-                      t = m_position[to.value()];
+    const std::size_t n = m_pattern->m_position.size(), f = m_pattern->m_position[from.value()],
+                      t = m_pattern->m_position[to.value()];
     thread_local std::vector<S> work;
     work.assign(n, S(0));
     work[t] = s;
-    substitute_columns<1, true, false>(m_l_start, m_l_row, v.l, v.inverse_diag, work.data(), n, t);
-    substitute_columns<1, false, true>(m_u_start, m_u_row, v.u, v.inverse_diag, work.data(), n,
-                                       std::min(f, t));
+    substitute_columns<1, true, false>(m_pattern->m_l_start, m_pattern->m_l_row, v.l,
+                                       v.inverse_diag, work.data(), n, t);
+    substitute_columns<1, false, true>(m_pattern->m_u_start, m_pattern->m_u_row, v.u,
+                                       v.inverse_diag, work.data(), n, std::min(f, t));
     return {work[f], work[t]};
 }
 

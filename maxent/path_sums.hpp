@@ -21,12 +21,15 @@
 // triangular solves of a non-negative right-hand side only ever add non-negative terms, with
 // no cancellation, and every entry of G e_d is accurate to a few units in the last place.
 //
-// Factorisation: Eigen's SparseLU with a COLAMD ordering and diagonal pivots (Porto, 40k
-// edges: 0.2 s, 7 factor entries per edge); the factors are copied out into plain compressed
-// columns because Eigen's supernodal solve is slow on factors this sparse and cannot solve
-// with the transpose of the same factors (see docs/model.md for the measurements).
+// Factorisation: a COLAMD ordering (Eigen's), then a left-looking sparse LU with diagonal
+// pivots on the exact fill pattern (Gilbert and Peierls 1988), both in FactorPattern, which
+// depends only on which moves exist: it is made once per likelihood and reused for every
+// weight vector, so an evaluation pays only the numeric factorisation (Porto, 40k edges:
+// 6 factor entries per edge, see docs/model.md for the measurements). The factors are plain
+// compressed columns, which the triangular solves below use directly and transposed.
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <utility>
 #include <vector>
@@ -63,6 +66,29 @@ class BasicBlock {
 using Block = BasicBlock<double>;
 using LongBlock = BasicBlock<long double>;
 
+// The elimination structure of I - M: the fill-reducing symmetric ordering and the patterns of
+// the LU factors. It depends on the graph and the active part only, never on the weights.
+class FactorPattern {
+  public:
+    // `active` as in PathSums; copied.
+    explicit FactorPattern(const graph::RoadGraph& graph,
+                           const std::vector<char>* active = nullptr);
+    const graph::RoadGraph& graph() const { return m_graph; }
+    bool active(std::uint32_t transition) const { return m_active_moves[transition]; }
+
+  private:
+    friend class PathSums;
+    const graph::RoadGraph& m_graph;
+    std::vector<char> m_active_moves;  // per transition: both its edges are active
+    // Elimination position of each edge.
+    std::vector<std::uint32_t> m_position;
+    // The off-diagonal entries of column j of P (I - M) P^T: row positions and transitions.
+    std::vector<std::uint32_t> m_a_start, m_a_row, m_a_transition;
+    // L (unit lower, strictly lower part) and U (strictly upper part), compressed columns in
+    // elimination positions, rows in increasing order; U's diagonal apart.
+    std::vector<std::uint32_t> m_l_start, m_l_row, m_u_start, m_u_row;
+};
+
 class PathSums {
   public:
     // Move costs are transition_cost[t] + edge_cost[target(t)], all >= 0 (throws otherwise).
@@ -71,6 +97,9 @@ class PathSums {
     // it, and cycles elsewhere (a loop the paths can never reach) cannot make it diverge.
     PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_cost,
              const Eigen::VectorXd& transition_cost, const std::vector<char>* active = nullptr);
+    // The same on a pattern made before: a likelihood makes one for all its evaluations.
+    PathSums(std::shared_ptr<const FactorPattern> pattern, const Eigen::VectorXd& edge_cost,
+             const Eigen::VectorXd& transition_cost);
 
     // Spectral radius of M below 1 (every pivot positive): G exists and every Z is finite.
     // When false, nothing else may be called.
@@ -79,7 +108,7 @@ class PathSums {
     // copy lost nothing: solves in doubles lose only values of the solution below e^-708.
     bool double_factors_complete() const { return m_double_complete; }
     std::size_t factor_nonzeros() const {
-        return m_l_row.size() + m_u_row.size() + m_position.size();
+        return m_pattern->m_l_row.size() + m_pattern->m_u_row.size() + m_pattern->m_position.size();
     }
 
     // x <- G x, i.e. solves (I - M) X = B for every column of x; and x <- G^T x. In doubles
@@ -100,14 +129,10 @@ class PathSums {
     const std::vector<long double>& move_weights() const { return m_weight; }
 
   private:
+    std::shared_ptr<const FactorPattern> m_pattern;
     bool m_convergent = false;
     bool m_double_complete = false;
     std::vector<long double> m_weight;
-    // Elimination position of each edge (the fill-reducing symmetric ordering).
-    std::vector<std::uint32_t> m_position;
-    // L (unit lower, strictly lower part) and U (strictly upper part), compressed columns
-    // in elimination positions; U's diagonal apart.
-    std::vector<std::uint32_t> m_l_start, m_l_row, m_u_start, m_u_row;
     template <typename Scalar>
     struct Values {
         std::vector<Scalar> l, u, inverse_diag;  // U's diagonal inverted: x87 divides slowly
