@@ -21,6 +21,9 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Threads REQUIRED)
 find_package(MPI REQUIRED COMPONENTS CXX)  # routepref-mpi only
 find_path(OSMIUM_INCLUDE_DIR osmium/osm.hpp REQUIRED)  # libosmium ships no CMake config
+# METIS (nested-dissection orderings of the LU in maxent/path_sums.cpp) ships no CMake config
+find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
+find_library(METIS_LIBRARY metis REQUIRED)
 find_package(EXPAT REQUIRED)
 find_package(BZip2 REQUIRED)
 find_package(SUMO CONFIG QUIET)  # /usr/share/sumo/cmake/SUMOConfig.cmake

@@ -81,12 +81,16 @@ int main(int argc, char** argv) {
     // the ordering and fill pattern (once per likelihood), then the numeric factorisation
     // (once per evaluation)
     std::vector<double> pattern_s, factor_s;
+    std::string ordering;
     for (int r = 0; r < repeats; ++r) {
         Eigen::VectorXd ec, tc;
         graph::costs(f, theta, ec, tc);
         const auto t0 = Clock::now();
         const auto pattern = std::make_shared<const maxent::FactorPattern>(g);
         const auto t1 = Clock::now();
+        ordering = pattern->ordering() == maxent::FactorPattern::Ordering::colamd
+                       ? "colamd"
+                       : "nested_dissection";
         const maxent::PathSums sums(pattern, ec, tc);
         pattern_s.push_back(std::chrono::duration<double>(t1 - t0).count());
         factor_s.push_back(std::chrono::duration<double>(Clock::now() - t1).count());
@@ -158,6 +162,7 @@ int main(int argc, char** argv) {
         {"nll", ev1.nll},
         {"grad_edge", ge},
         {"grad_transition", gt},
+        {"ordering", ordering},
         {"pattern_s", median(pattern_s)},
         {"factorisation_s", median(factor_s)},
         {"seconds_1_thread", one},

@@ -7,4 +7,4 @@ add_library(routepref_maxent
   trainer.cpp)
 add_library(routepref::maxent ALIAS routepref_maxent)
 target_include_directories(routepref_maxent PRIVATE ${LBFGSPP_INCLUDE_DIR})
-target_link_libraries(routepref_maxent PUBLIC routepref::graph PRIVATE OpenMP::OpenMP_CXX)
+target_link_libraries(routepref_maxent PUBLIC routepref::graph PRIVATE OpenMP::OpenMP_CXX ${METIS_LIBRARY})

@@ -4,38 +4,49 @@
 #include <Eigen/Sparse>
 #include <algorithm>
 #include <cmath>
+#include <iostream>
 #include <stdexcept>
+
+// After <iostream>: Eigen's METIS header uses std::cerr without including it.
+#include <Eigen/MetisSupport>
 
 namespace routepref::maxent {
 
-FactorPattern::FactorPattern(const graph::RoadGraph& graph, const std::vector<char>* active)
-    : m_graph(graph) {
-    const std::size_t n = graph.num_edges(), nt = graph.num_transitions();
-    const auto sources = graph.transition_sources(), targets = graph.transition_targets();
-    m_active_moves.assign(nt, 1);
-    if (active)
-        for (std::size_t t = 0; t < nt; ++t)
-            m_active_moves[t] = (*active)[sources[t]] && (*active)[targets[t]];
+namespace {
 
-    // The ordering: Eigen's COLAMD on the pattern of I - M (column a holds the moves into a).
-    // COLAMD orders for the LU, not for a Cholesky of A + A^T; road graphs are near-symmetric.
-    std::vector<Eigen::Triplet<double>> entries;
-    entries.reserve(n + nt);
-    for (std::size_t e = 0; e < n; ++e) entries.emplace_back(e, e, 1.0);
-    for (std::size_t t = 0; t < nt; ++t)
-        if (m_active_moves[t]) entries.emplace_back(sources[t], targets[t], 1.0);
-    Eigen::SparseMatrix<double> a(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
-    a.setFromTriplets(entries.begin(), entries.end());
-    a.makeCompressed();
-    Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> perm;
+using Pattern = Eigen::SparseMatrix<double>;
+using Permutation = Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>;
+
+// COLAMD orders the columns for an LU of A (Eigen's wrapper gives each column's position).
+std::vector<std::uint32_t> colamd(const Pattern& a) {
+    Permutation perm;
     Eigen::COLAMDOrdering<int>()(a, perm);
-    m_position.assign(perm.indices().data(), perm.indices().data() + n);
+    return {perm.indices().data(), perm.indices().data() + perm.size()};
+}
 
+// METIS's nested dissection of A + A^T. Eigen's wrapper gives the edge at each position (the
+// inverse permutation, as its Cholesky solvers use it): inverted here.
+std::vector<std::uint32_t> nested_dissection(const Pattern& a) {
+    Permutation at;
+    Eigen::MetisOrdering<int>()(a, at);
+    std::vector<std::uint32_t> position(static_cast<std::size_t>(at.size()));
+    for (std::size_t j = 0; j < position.size(); ++j)
+        position[static_cast<std::size_t>(at.indices()[static_cast<Eigen::Index>(j)])] =
+            static_cast<std::uint32_t>(j);
+    return position;
+}
+
+}  // namespace
+
+void FactorPattern::structure(std::vector<std::uint32_t> position) {
+    const std::size_t n = m_graph.num_edges();
+    const auto sources = m_graph.transition_sources();
+    m_position = std::move(position);
     // The moves of column j of P A P^T (a self-loop's on the diagonal).
     std::vector<std::uint32_t> edge_at(n);
     for (std::size_t e = 0; e < n; ++e) edge_at[m_position[e]] = static_cast<std::uint32_t>(e);
-    const auto first_in = graph.first_in(), in = graph.in_transitions();
-    m_a_start.assign(1, 0);
+    const auto first_in = m_graph.first_in(), in = m_graph.in_transitions();
+    m_a_start.assign(1, 0), m_a_row.clear(), m_a_transition.clear();
     for (std::size_t j = 0; j < n; ++j) {
         const auto e = edge_at[j];
         for (auto i = first_in[e]; i < first_in[e + 1]; ++i) {
@@ -51,8 +62,8 @@ FactorPattern::FactorPattern(const graph::RoadGraph& graph, const std::vector<ch
     // U are the rows reachable from A(:, j)'s through the columns of L already made (each row
     // i < j of the column leads on to L(:, i)'s rows).
     std::vector<std::uint32_t> mark(n, UINT32_MAX), stack, rows;
-    m_l_start.assign(1, 0);
-    m_u_start.assign(1, 0);
+    m_l_start.assign(1, 0), m_l_row.clear();
+    m_u_start.assign(1, 0), m_u_row.clear();
     for (std::uint32_t j = 0; j < n; ++j) {
         rows.clear();
         mark[j] = j;
@@ -72,6 +83,51 @@ FactorPattern::FactorPattern(const graph::RoadGraph& graph, const std::vector<ch
         m_l_row.insert(m_l_row.end(), split, rows.end());
         m_l_start.push_back(static_cast<std::uint32_t>(m_l_row.size()));
         m_u_start.push_back(static_cast<std::uint32_t>(m_u_row.size()));
+    }
+}
+
+FactorPattern::FactorPattern(const graph::RoadGraph& graph, const std::vector<char>* active,
+                             Ordering ordering)
+    : m_graph(graph) {
+    const std::size_t n = graph.num_edges(), nt = graph.num_transitions();
+    const auto sources = graph.transition_sources(), targets = graph.transition_targets();
+    m_active_moves.assign(nt, 1);
+    if (active)
+        for (std::size_t t = 0; t < nt; ++t)
+            m_active_moves[t] = (*active)[sources[t]] && (*active)[targets[t]];
+
+    // The pattern of I - M: column a holds the moves into a.
+    std::vector<Eigen::Triplet<double>> entries;
+    entries.reserve(n + nt);
+    for (std::size_t e = 0; e < n; ++e) entries.emplace_back(e, e, 1.0);
+    for (std::size_t t = 0; t < nt; ++t)
+        if (m_active_moves[t]) entries.emplace_back(sources[t], targets[t], 1.0);
+    Pattern a(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+    a.setFromTriplets(entries.begin(), entries.end());
+    a.makeCompressed();
+
+    // Neither ordering wins everywhere (docs/model.md): COLAMD on street networks (Porto: 6.0
+    // factor entries per edge against 6.5), nested dissection on grids (100 x 100: 46 against
+    // 85). With `fewest_entries` both are worked out and the sparser kept: the patterns cost
+    // far less than the evaluations that reuse them.
+    if (ordering != Ordering::nested_dissection) {
+        structure(colamd(a));
+        m_ordering = Ordering::colamd;
+    }
+    if (ordering == Ordering::colamd || n < 2) return;  // METIS wants two vertices at least
+    if (ordering == Ordering::nested_dissection) {
+        structure(nested_dissection(a));
+        m_ordering = Ordering::nested_dissection;
+        return;
+    }
+    FactorPattern other(graph, active, Ordering::nested_dissection);
+    if (other.factor_entries() < factor_entries()) {
+        m_position = std::move(other.m_position);
+        m_a_start = std::move(other.m_a_start), m_a_row = std::move(other.m_a_row);
+        m_a_transition = std::move(other.m_a_transition);
+        m_l_start = std::move(other.m_l_start), m_l_row = std::move(other.m_l_row);
+        m_u_start = std::move(other.m_u_start), m_u_row = std::move(other.m_u_row);
+        m_ordering = Ordering::nested_dissection;
     }
 }
 

@@ -21,8 +21,9 @@
 // triangular solves of a non-negative right-hand side only ever add non-negative terms, with
 // no cancellation, and every entry of G e_d is accurate to a few units in the last place.
 //
-// Factorisation: a COLAMD ordering (Eigen's), then a left-looking sparse LU with diagonal
-// pivots on the exact fill pattern (Gilbert and Peierls 1988), both in FactorPattern, which
+// Factorisation: a fill-reducing ordering (COLAMD or METIS's nested dissection, whichever
+// fills less), then a left-looking sparse LU with diagonal pivots on the exact fill pattern
+// (Gilbert and Peierls 1988), both in FactorPattern, which
 // depends only on which moves exist: it is made once per likelihood and reused for every
 // weight vector, so an evaluation pays only the numeric factorisation (Porto, 40k edges:
 // 6 factor entries per edge, see docs/model.md for the measurements). The factors are plain
@@ -70,15 +71,27 @@ using LongBlock = BasicBlock<long double>;
 // the LU factors. It depends on the graph and the active part only, never on the weights.
 class FactorPattern {
   public:
+    enum class Ordering {
+        fewest_entries,     // both below, the one with fewer factor entries kept
+        colamd,             // COLAMD (Eigen's), for an LU of A
+        nested_dissection,  // METIS's nested dissection of A + A^T
+    };
     // `active` as in PathSums; copied.
-    explicit FactorPattern(const graph::RoadGraph& graph,
-                           const std::vector<char>* active = nullptr);
+    explicit FactorPattern(const graph::RoadGraph& graph, const std::vector<char>* active = nullptr,
+                           Ordering ordering = Ordering::fewest_entries);
     const graph::RoadGraph& graph() const { return m_graph; }
-    bool active(std::uint32_t transition) const { return m_active_moves[transition]; }
+    Ordering ordering() const { return m_ordering; }  // the one used
+    std::size_t factor_entries() const {
+        return m_l_row.size() + m_u_row.size() + m_position.size();
+    }
 
   private:
     friend class PathSums;
+    // Fills in everything below for the ordering `position`.
+    void structure(std::vector<std::uint32_t> position);
+
     const graph::RoadGraph& m_graph;
+    Ordering m_ordering = Ordering::colamd;
     std::vector<char> m_active_moves;  // per transition: both its edges are active
     // Elimination position of each edge.
     std::vector<std::uint32_t> m_position;

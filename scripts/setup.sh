@@ -8,6 +8,7 @@ packages=(
   build-essential cmake pkg-config git
   sumo sumo-tools
   libboost-graph-dev libeigen3-dev liblbfgspp-dev libsqlite3-dev sqlite3
+  libmetis-dev                  # nested-dissection orderings of the MaxEnt LU
   libgtest-dev libgmock-dev libbenchmark-dev
   libpugixml-dev zlib1g-dev libproj-dev
   libosmium2-dev libprotozero-dev libexpat1-dev libbz2-dev liblz4-dev

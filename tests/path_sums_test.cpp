@@ -48,10 +48,10 @@ struct Grid {
 };
 
 template <typename Scalar>
-void expect_equals_dense_inverse(std::size_t width) {
+void expect_equals_dense_inverse(std::size_t width, FactorPattern::Ordering ordering) {
     const Grid grid;
     const auto& [g, ec, tc, inverse] = grid;
-    const PathSums sums(g, ec, tc);
+    const PathSums sums(std::make_shared<const FactorPattern>(g, nullptr, ordering), ec, tc);
     ASSERT_TRUE(sums.convergent());
     const auto n = static_cast<Eigen::Index>(g.num_edges());
     BasicBlock<Scalar> col(g.num_edges(), width), row(g.num_edges(), width);
@@ -74,10 +74,27 @@ void expect_equals_dense_inverse(std::size_t width) {
         }
 }
 
-TEST(PathSums, SolvesEqualTheDenseInverseForEveryBlockWidth) {
-    for (std::size_t width : {1u, 2u, 3u, 8u}) {
-        expect_equals_dense_inverse<double>(width);
-        expect_equals_dense_inverse<long double>(width);
+TEST(PathSums, SolvesEqualTheDenseInverseForEveryBlockWidthAndOrdering) {
+    using O = FactorPattern::Ordering;
+    for (const auto ordering : {O::fewest_entries, O::colamd, O::nested_dissection})
+        for (std::size_t width : {1u, 2u, 3u, 8u}) {
+            expect_equals_dense_inverse<double>(width, ordering);
+            expect_equals_dense_inverse<long double>(width, ordering);
+        }
+}
+
+TEST(FactorPattern, KeepsTheOrderingWithFewerFactorEntries) {
+    using O = FactorPattern::Ordering;
+    for (const auto& g : {testing::grid_graph(3, 4, 11), testing::grid_graph(12, 12, 3)}) {
+        const FactorPattern best(g), colamd(g, nullptr, O::colamd),
+            nested(g, nullptr, O::nested_dissection);
+        EXPECT_EQ(best.factor_entries(),
+                  std::min(colamd.factor_entries(), nested.factor_entries()));
+        EXPECT_EQ(best.ordering(), nested.factor_entries() < colamd.factor_entries()
+                                       ? O::nested_dissection
+                                       : O::colamd);
+        // every pattern holds at least the matrix: the diagonal and each move
+        EXPECT_GE(colamd.factor_entries(), g.num_edges() + g.num_transitions());
     }
 }
 
