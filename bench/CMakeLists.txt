@@ -12,3 +12,7 @@ target_link_libraries(query_bench PRIVATE routepref::predict routepref::importer
 
 add_executable(porto_match porto_match.cpp)
 target_link_libraries(porto_match PRIVATE routepref::matching routepref::importers nlohmann_json::nlohmann_json)
+
+add_executable(se_bootstrap se_bootstrap.cpp)
+target_link_libraries(se_bootstrap PRIVATE routepref::maxent routepref::importers routepref::pipeline
+  nlohmann_json::nlohmann_json)

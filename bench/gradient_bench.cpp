@@ -4,7 +4,8 @@
 // ../shared/bench/ref_maxent.py so that the reference can run it side by side (the model's
 // move cost as one more edge feature, weight = the move cost).
 // Usage: gradient_bench NET TRIPS SEED INSTANCE.json.gz [repeats] [min_m] [max_m]
-//   -> JSON on stdout (times are medians of `repeats`; INSTANCE "-" writes none)
+//   -> JSON on stdout (times are medians of `repeats`, 1 thread and all threads in turn; the
+//   speed-up is the median of the rounds' ratios; INSTANCE "-" writes none)
 #include <sys/resource.h>
 #include <zlib.h>
 
@@ -95,17 +96,20 @@ int main(int argc, char** argv) {
         pattern_s.push_back(std::chrono::duration<double>(t1 - t0).count());
         factor_s.push_back(std::chrono::duration<double>(Clock::now() - t1).count());
     }
-    auto time_it = [&](int threads, maxent::Evaluation& ev) {
-        std::vector<double> s;
-        for (int r = 0; r < repeats; ++r) {
-            const auto t0 = Clock::now();
-            ev = lik.evaluate(theta, threads);
-            s.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
-        }
-        return median(s);
-    };
+    // 1 thread and all threads in turn, so that both see the same load on a shared machine;
+    // medians, and the median of the per-round ratios
     maxent::Evaluation ev1, ev2;
-    const double one = time_it(1, ev1), all = time_it(0, ev2);
+    std::vector<double> s1, s2, ratio;
+    for (int r = 0; r < repeats; ++r) {
+        auto t0 = Clock::now();
+        ev1 = lik.evaluate(theta, 1);
+        s1.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+        t0 = Clock::now();
+        ev2 = lik.evaluate(theta, 0);
+        s2.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+        ratio.push_back(s1.back() / s2.back());
+    }
+    const double one = median(s1), all = median(s2), speedup = median(ratio);
 
     if (instance != "-") {
         // the instance for ref_maxent.py: edge features of the state entered (and a constant
@@ -167,7 +171,7 @@ int main(int argc, char** argv) {
         {"factorisation_s", median(factor_s)},
         {"seconds_1_thread", one},
         {"seconds_all_threads", all},
-        {"speedup_all_threads", one / all},
+        {"speedup_all_threads", speedup},
         {"same_result_any_threads", ev1.nll == ev2.nll && ev1.gradient == ev2.gradient},
         {"extended_blocks", ev1.extended_blocks},
         {"solve_blocks", ev1.solve_blocks},

@@ -32,7 +32,8 @@ run() {  # name net with_reference
 import json, os, sys
 name, ours = sys.argv[1], json.load(open(sys.argv[2]))
 row = {k: ours[k] for k in ("states", "transitions", "trips", "destinations", "mean_trip_km",
-       "move_cost", "factor_nonzeros_per_edge", "factorisation_s", "seconds_1_thread",
+       "move_cost", "ordering", "factor_nonzeros_per_edge", "pattern_s", "factorisation_s",
+       "seconds_1_thread",
        "seconds_all_threads", "speedup_all_threads", "extended_blocks", "peak_rss_mb",
        "same_result_any_threads")}
 row = {"instance": name, **row}

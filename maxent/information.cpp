@@ -5,15 +5,17 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <vector>
 
 namespace routepref::maxent {
 
 Eigen::MatrixXd observed_information(const Likelihood& likelihood, const Eigen::VectorXd& theta,
-                                     int threads) {
+                                     int threads, const Evaluator& evaluator) {
     const Eigen::Index k = theta.size();
     Eigen::MatrixXd h(k, k);
     auto gradient = [&](const Eigen::VectorXd& t) {
-        const auto ev = likelihood.evaluate(t, threads);
+        const auto ev =
+            evaluator ? evaluator(likelihood, t, threads) : likelihood.evaluate(t, threads);
         if (!std::isfinite(ev.nll))
             throw std::runtime_error("the likelihood diverges next to the estimate");
         return ev.gradient;
@@ -34,13 +36,26 @@ Eigen::MatrixXd observed_information(const Likelihood& likelihood, const Eigen::
     return (h + h.transpose()) / 2;
 }
 
-Eigen::VectorXd standard_errors(const Eigen::MatrixXd& information) {
+Eigen::VectorXd standard_errors(const Eigen::MatrixXd& information, double l2) {
     const Eigen::Index k = information.rows();
-    const Eigen::LLT<Eigen::MatrixXd> llt(information);
-    if (llt.info() != Eigen::Success)
-        return Eigen::VectorXd::Constant(k, std::numeric_limits<double>::quiet_NaN());
-    const Eigen::MatrixXd inverse = llt.solve(Eigen::MatrixXd::Identity(k, k));
-    return inverse.diagonal().cwiseMax(0).cwiseSqrt();
+    Eigen::VectorXd se = Eigen::VectorXd::Constant(k, std::numeric_limits<double>::quiet_NaN());
+    if (k == 0) return se;
+    // zero up to the central differences' rounding, relative to the best-identified weight
+    const double floor = 1e-9 * std::max(1.0, information.diagonal().cwiseAbs().maxCoeff());
+    std::vector<Eigen::Index> identified;
+    for (Eigen::Index j = 0; j < k; ++j)
+        if (information(j, j) > floor) identified.push_back(j);
+    const auto n = static_cast<Eigen::Index>(identified.size());
+    Eigen::MatrixXd block(n, n);
+    for (Eigen::Index a = 0; a < n; ++a)
+        for (Eigen::Index b = 0; b < n; ++b)
+            block(a, b) = information(identified[a], identified[b]) + (a == b ? 2 * l2 : 0.0);
+    const Eigen::LLT<Eigen::MatrixXd> llt(block);
+    if (llt.info() != Eigen::Success) return se;
+    const Eigen::MatrixXd inverse = llt.solve(Eigen::MatrixXd::Identity(n, n));
+    for (Eigen::Index a = 0; a < n; ++a)
+        se[identified[a]] = std::sqrt(std::max(0.0, inverse(a, a)));
+    return se;
 }
 
 }  // namespace routepref::maxent

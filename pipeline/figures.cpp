@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -96,12 +97,23 @@ std::string training_figure(const store::ModelRow& model) {
 }
 
 std::string weights_figure(const OpenModel& m, const std::optional<Profile>& truth) {
-    const auto& g = m.network.graph;
-    const auto features = maxent::model_features(g, m.row.features, m.move_cost);
-    // the trips the model learned from, as training saw them
-    const auto trips = to_demonstrations(g, m.db.trips(m.network.fingerprint, "train"));
-    const maxent::Likelihood lik(g, features, trips);
-    const auto se = maxent::standard_errors(maxent::observed_information(lik, m.theta));
+    // the standard errors training stored; a model trained before they were kept gets them
+    // from the trips it learned from, as training saw them
+    const auto stored =
+        nlohmann::json::parse(m.row.metrics_json).value("standard_errors", nlohmann::json::array());
+    Eigen::VectorXd se(m.theta.size());
+    if (stored.size() == m.row.features.size()) {
+        for (std::size_t i = 0; i < stored.size(); ++i)
+            se[static_cast<Eigen::Index>(i)] = stored[i].is_null()
+                                                   ? std::numeric_limits<double>::quiet_NaN()
+                                                   : stored[i].get<double>();
+    } else {
+        const auto& g = m.network.graph;
+        const auto features = maxent::model_features(g, m.row.features, m.move_cost);
+        const auto trips = to_demonstrations(g, m.db.trips(m.network.fingerprint, "train"));
+        const maxent::Likelihood lik(g, features, trips);
+        se = maxent::standard_errors(maxent::observed_information(lik, m.theta), m.row.l2);
+    }
     std::vector<plot::Weight> weights;
     for (std::size_t i = 0; i < m.row.features.size(); ++i) {
         plot::Weight w;

@@ -10,6 +10,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "maxent/information.hpp"
 #include "maxent/move_cost.hpp"
 #include "maxent/sampler.hpp"
 #include "maxent/trainer.hpp"
@@ -277,6 +278,9 @@ MatchReport match_stored_traces(store::Database& db, const Network& net,
 }
 
 json TrainReport::to_json() const {
+    json errors = json::array();
+    for (double se : standard_errors)
+        errors.push_back(std::isfinite(se) ? json(se) : json(nullptr));
     json grid = json::array();
     for (const auto& [l, nll] : l2_grid)
         grid.push_back({{"l2", l}, {"validation_nll_per_trip", nll}});
@@ -307,6 +311,7 @@ json TrainReport::to_json() const {
             {"projected_gradient_norm", projected_gradient_norm},
             {"move_cost", move_cost},
             {"l2_grid", grid},
+            {"standard_errors", errors},
             {"history", runs}};
 }
 
@@ -482,6 +487,12 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
     report.train_nll_per_trip = result.nll_per_trip;
     if (v.trips) report.validation_nll_per_trip = v.nll / static_cast<double>(v.trips);
     report.projected_gradient_norm = result.projected_gradient_norm;
+    if (run.progress)
+        *run.progress << "standard errors: the observed information at the estimate ("
+                      << 2 * result.theta.size() << " evaluations) ...\n";
+    const Eigen::VectorXd se = maxent::standard_errors(
+        maxent::observed_information(train_lik, result.theta, s.threads, run.evaluator), l2);
+    report.standard_errors.assign(se.data(), se.data() + se.size());
 
     store::ModelRow m;
     m.name = s.model;

@@ -89,6 +89,9 @@ struct TrainReport {
     std::optional<double> validation_nll_per_trip;  // none without validation trips
     double projected_gradient_norm = 0, move_cost = 0;
     std::vector<std::pair<double, double>> l2_grid;  // (l2, validation NLL per trip) tried
+    // Per feature, from the observed information of the train trips at the estimate and the
+    // penalty (maxent/information.hpp); NaN for a weight the trips do not identify at all.
+    std::vector<double> standard_errors;
     // Per l2 tried (the one given, or each of the grid): loss, gradient norm and validation
     // NLL per trip after every iteration.
     std::vector<std::pair<double, std::vector<maxent::IterationRecord>>> history;

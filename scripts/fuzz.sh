@@ -8,9 +8,11 @@
 #   scripts/fuzz.sh 5        # the short run in the test command
 #   scripts/fuzz.sh 600      # a long one
 #   scripts/fuzz.sh 3600 3 osm_xml sumo_net kubicka   # only these targets
+# FUZZ_TIMEOUT (default 20 s) is the time one input may take; raise it on a loaded machine,
+# where a starved process can exceed it on an input that takes 2 s alone.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-seconds=${1:-10} jobs=${2:-2}
+seconds=${1:-10} jobs=${2:-2} timeout=${FUZZ_TIMEOUT:-20}
 shift $(( $# < 2 ? $# : 2 ))
 cmake --preset fuzz >/dev/null
 if ! cmake --build --preset fuzz > build/fuzz/build.log 2>&1; then
@@ -43,7 +45,7 @@ run_one() {
   local log=build/fuzz/$name.log
   # -rss_limit_mb: a reader that needs more than 2 GB for a file of at most 64 kB is a finding
   if "$bin/fuzz_$name" "$corpus/$name" -dict="$dict" -max_total_time="$seconds" \
-      -max_len=65536 -rss_limit_mb=2048 -timeout=20 -print_final_stats=1 \
+      -max_len=65536 -rss_limit_mb=2048 -timeout="$timeout" -print_final_stats=1 \
       -artifact_prefix="$crashes/$name-" >"$log" 2>&1; then
     echo "$name: $(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$') executions, no finding"
   else
@@ -54,7 +56,7 @@ run_one() {
 }
 # every sanitizer report is fatal, but for the known upstream ones listed in fuzz/ubsan.supp
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$PWD/fuzz/ubsan.supp"
-export -f run_one; export bin corpus crashes seconds
+export -f run_one; export bin corpus crashes seconds timeout
 status=0
 targets=("$@"); [ ${#targets[@]} -gt 0 ] || targets=("${!dicts[@]}")
 for name in "${targets[@]}"; do

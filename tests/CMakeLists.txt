@@ -146,6 +146,12 @@ add_test(NAME cli.model_other_network_refused COMMAND sh -c
   "D=$<TARGET_FILE_DIR:routepref>/cli_refuse.db; rm -f $D*; ${RP} sample --net ${A10KW} --profile ${PROFILE} --trips 100 --db $D && ${RP} train --net ${A10KW} --model x --l2 0 --db $D && ${RP} route --net ${DRT} --model x --db $D --from 13.52,52.43 --to 13.54,52.435")
 set_tests_properties(cli.model_other_network_refused PROPERTIES
   PASS_REGULAR_EXPRESSION "model 'x' was trained on network [0-9a-f]+ \\(.*A10KW/osm.net.xml\\) for vClass passenger, not on")
+# standard errors: stored with the model, shown by `model show`; on 500 trips of the decisive
+# drivers each true weight lies within 3 standard errors of its estimate
+add_test(NAME cli.model_standard_errors COMMAND sh -c
+  "D=$<TARGET_FILE_DIR:routepref>/cli_se.db; rm -f $D*; ${RP} sample --net ${DRT} --profile ${PROJECT_SOURCE_DIR}/data/profiles/decisive.json --trips 500 --seed 3 --db $D >/dev/null 2>&1 && ${RP} train --net ${DRT} --model p --l2 0 --db $D >/dev/null 2>&1 && ${EXPECT} 'len(r[\"metrics\"][\"standard_errors\"]) == len(r[\"features\"]) and all(abs(r[\"weights\"][f] - t) <= 3 * dict(zip(r[\"features\"], r[\"metrics\"][\"standard_errors\"]))[f] for f, t in {\"travel_time\": 0.5, \"traffic_light\": 5.0, \"class_residential\": 4.0, \"turn_left\": 6.0, \"turn_right\": 2.0, \"turn_uturn\": 15.0}.items())' ${RP} model show p --json --db $D && ${RP} model show p --db $D")
+set_tests_properties(cli.model_standard_errors PROPERTIES ENVIRONMENT SUMO_HOME=/usr/share/sumo
+  PASS_REGULAR_EXPRESSION "ok.*feature +weight +std. error +95 % interval.*class_service +1 +- +not identified by the trips\n +turn_left +6[.][0-9]+ +0[.][0-9]+ +\\[[0-9.]+, [0-9.]+\\]\n")
 # sample, train, then route, destination and eval with the model: each command's exit code and
 # values (the trips follow the profile, so the model's routes come closer than the fastest)
 add_test(NAME cli.predict_commands COMMAND sh -c

@@ -190,6 +190,26 @@ TEST(Information, EqualsTheEnumeratedCovarianceOfThePathFeatures) {
         EXPECT_NEAR(se[j], std::sqrt(inverse(j, j)), 1e-3 * std::sqrt(inverse(j, j)));
 }
 
+TEST(Information, StandardErrorsLeaveOutWhatTheTripsDoNotIdentify) {
+    // by hand: the inverse of [[4, 1], [1, 2]] is [[2, -1], [-1, 4]] / 7; the third weight
+    // has no information at all
+    Eigen::MatrixXd h(3, 3);
+    h << 4, 1, 0, 1, 2, 0, 0, 0, 0;
+    const Eigen::VectorXd se = standard_errors(h);
+    EXPECT_NEAR(se[0], std::sqrt(2.0 / 7), 1e-15);
+    EXPECT_NEAR(se[1], std::sqrt(4.0 / 7), 1e-15);
+    EXPECT_TRUE(std::isnan(se[2]));
+    // the penalty 2 l2 I joins the identified block only: [[5, 1], [1, 3]]^-1 = [[3, -1],
+    // [-1, 5]] / 14
+    const Eigen::VectorXd penalised = standard_errors(h, 0.5);
+    EXPECT_NEAR(penalised[0], std::sqrt(3.0 / 14), 1e-15);
+    EXPECT_NEAR(penalised[1], std::sqrt(5.0 / 14), 1e-15);
+    EXPECT_TRUE(std::isnan(penalised[2]));
+    // an identified block that is not positive definite: none
+    h(0, 1) = h(1, 0) = 3;
+    EXPECT_TRUE(standard_errors(h).array().isNaN().all());
+}
+
 TEST(Likelihood, SameBitsForAnyThreadCount) {
     const graph::RoadGraph g = testing::grid_graph(6, 6, 9);
     const auto f = graph::compute_features(g, kFeatures);

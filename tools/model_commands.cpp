@@ -4,6 +4,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 
 #include "pipeline/model.hpp"
 #include "pipeline/network.hpp"
@@ -76,10 +77,41 @@ int model(const ModelArgs& o) {
               << m->vclass << "\n"
               << "l2        " << m->l2 << "\n"
               << "status    " << j["metrics"].value("status", std::string("?")) << "\n"
-              << "weights\n";
-    for (std::size_t i = 0; i < m->features.size(); ++i)
+              << "weights   (standard errors and 95 % intervals from the observed information)\n"
+              << "  " << std::left << std::setw(22) << "feature" << std::right << std::setw(12)
+              << "weight" << std::setw(12) << "std. error"
+              << "   95 % interval\n";
+    // models trained before standard errors were kept have none
+    const auto errors = j["metrics"].value("standard_errors", json::array());
+    for (std::size_t i = 0; i < m->features.size(); ++i) {
+        const double w = m->weights[i];
         std::cout << "  " << std::left << std::setw(22) << m->features[i] << std::right
-                  << std::setprecision(6) << m->weights[i] << "\n";
+                  << std::setprecision(6) << std::setw(12) << w;
+        if (i >= errors.size()) {
+            std::cout << std::setw(12) << "-"
+                      << "\n";
+            continue;
+        }
+        if (errors[i].is_null()) {
+            std::cout << std::setw(12) << "-"
+                      << "   not identified by the trips\n";
+            continue;
+        }
+        const double se = errors[i].get<double>();
+        // weights are bounded below by 0, and so is the interval
+        std::ostringstream interval;
+        interval << std::setprecision(4) << "[" << std::max(0.0, w - 1.96 * se) << ", "
+                 << w + 1.96 * se << "]";
+        const char* flag = w == 0          ? "at the bound 0"
+                           : 1.96 * se > w ? "barely identified: the interval reaches 0"
+                                           : "";
+        std::cout << std::setw(12) << std::setprecision(4) << se << "   ";
+        if (*flag)
+            std::cout << std::left << std::setw(22) << interval.str() << std::right << " " << flag;
+        else
+            std::cout << interval.str();
+        std::cout << "\n";
+    }
     std::cout << "metrics   " << j["metrics"].dump() << "\n";
     return 0;
 }
