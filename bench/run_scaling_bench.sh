@@ -11,6 +11,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export SUMO_HOME=/usr/share/sumo
+# OpenMP's idle workers sleep between parallel regions instead of spinning: a worker spinning
+# on the other core slowed the 1-thread rounds, which run between all-thread ones, by a third
+export OMP_WAIT_POLICY=passive
 REF=${REF:-../shared/bench/ref_maxent.py}
 TRIPS=${TRIPS:-1000}
 data=build/bench-data; out=build/bench-out; mkdir -p "$data" "$out"
