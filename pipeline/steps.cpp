@@ -7,6 +7,7 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <stdexcept>
 
@@ -490,9 +491,15 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
     if (run.progress)
         *run.progress << "standard errors: the observed information at the estimate ("
                       << 2 * result.theta.size() << " evaluations) ...\n";
-    const Eigen::VectorXd se = maxent::standard_errors(
-        maxent::observed_information(train_lik, result.theta, s.threads, run.evaluator), l2);
-    report.standard_errors.assign(se.data(), se.data() + se.size());
+    try {
+        const Eigen::VectorXd se = maxent::standard_errors(
+            maxent::observed_information(train_lik, result.theta, s.threads, run.evaluator), l2);
+        report.standard_errors.assign(se.data(), se.data() + se.size());
+    } catch (const std::runtime_error& e) {  // the model is saved all the same, without them
+        report.standard_errors.assign(static_cast<std::size_t>(result.theta.size()),
+                                      std::numeric_limits<double>::quiet_NaN());
+        if (run.progress) *run.progress << "warning: no standard errors: " << e.what() << "\n";
+    }
 
     store::ModelRow m;
     m.name = s.model;
