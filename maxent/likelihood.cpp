@@ -126,6 +126,9 @@ struct BlockResult {
     bool in_range = true;  // every origin's Z is above the scalar type's safe limit
     double nll = 0;
     Eigen::VectorXd counts;  // observed - expected feature counts of the block's trips
+    // where not in range: the destinations (positions in the list solved) that are not; empty
+    // where the cause is not one destination's (an overflow of the whole block)
+    std::vector<std::size_t> out_of_range;
 };
 
 }  // namespace
@@ -148,37 +151,45 @@ struct Likelihood::BlockSolver {
           weights(s.move_weights().begin(), s.move_weights().end()),
           moves(sources.size()) {}
 
-    // Solves destinations [first, last) for `shift` z; in_range false if S cannot represent
-    // them safely (an origin's shift z at or below safe_z).
-    BlockResult run(std::size_t first, std::size_t last, S shift, S safe_z) {
+    // Solves the destinations `dests` (indices into m_destinations) for `shift` z; in_range
+    // false if S cannot represent them safely (an origin's shift z at or below safe_z), with
+    // the destinations that cannot be in out_of_range.
+    BlockResult run(std::span<const std::size_t> dests, S shift, S safe_z) {
         const std::size_t n = lik.m_graph.num_edges(), nt = sources.size();
         const auto targets = lik.m_graph.transition_targets();
-        const std::size_t cols = last - first;
+        const std::size_t cols = dests.size();
         BlockResult r;
         z.reset(n, cols);
-        for (std::size_t i = first; i < last; ++i) z(lik.m_destinations[i].edge, i - first) = shift;
+        for (std::size_t c = 0; c < cols; ++c) z(lik.m_destinations[dests[c]].edge, c) = shift;
         sums.solve(z);
         const double log_shift = static_cast<double>(std::log(shift));
         y.reset(n, cols);
-        for (std::size_t i = first; i < last; ++i) {
-            const std::size_t c = i - first;
-            const Destination& dest = lik.m_destinations[i];
+        for (std::size_t c = 0; c < cols; ++c) {
+            const Destination& dest = lik.m_destinations[dests[c]];
             const S gdd = z(dest.edge, c) / shift;  // G_dd >= 1
-            if (!(gdd >= 1) || !std::isfinite(gdd)) return {false, 0, {}};
+            bool ok = gdd >= 1 && std::isfinite(gdd);
             const S to_z = 1 / gdd;
-            for (std::size_t e = 0; e < n; ++e) z(e, c) *= to_z;  // now shift * Z(e, d)
+            for (std::size_t e = 0; ok && e < n; ++e) z(e, c) *= to_z;  // now shift * Z(e, d)
+            for (const auto& [o, count] : dest.origins)
+                ok = ok && z(o, c) > safe_z && std::isfinite(z(o, c));
+            if (!ok) {
+                r.in_range = false;
+                r.out_of_range.push_back(c);
+                continue;
+            }
+            if (!r.in_range) continue;  // only the destinations out of range are still wanted
             r.nll += theta.dot(dest.observed) + lik.m_features.move_cost * dest.moves;
             for (const auto& [o, count] : dest.origins) {
                 const S zo = z(o, c);
-                if (!(zo > safe_z) || !std::isfinite(zo)) return {false, 0, {}};
                 y(o, c) += static_cast<S>(count) / zo;
                 r.nll += count * (static_cast<double>(std::log(zo)) - log_shift);
             }
             y(dest.edge, c) -= static_cast<S>(dest.trips) / shift;
         }
+        if (!r.in_range) return r;
         sums.solve_transposed(y);
         // y_d itself would be y_d + N_d, but no move leaves d: n(d, a) = 0
-        for (std::size_t i = first; i < last; ++i) y(lik.m_destinations[i].edge, i - first) = 0;
+        for (std::size_t c = 0; c < cols; ++c) y(lik.m_destinations[dests[c]].edge, c) = 0;
         for (std::size_t t = 0; t < nt; ++t) {
             const S* ys = y.row(sources[t]);
             const S* za = z.row(targets[t]);
@@ -199,10 +210,10 @@ struct Likelihood::BlockSolver {
                 expected[f.transition_columns[j]] +=
                     c * f.transition(t, static_cast<Eigen::Index>(j));
         }
-        for (std::size_t i = first; i < last; ++i) r.counts += lik.m_destinations[i].observed;
+        for (const auto d : dests) r.counts += lik.m_destinations[d].observed;
         r.counts -= expected;
         // near the edge of the convergent region G itself is huge and y may overflow
-        if (!r.counts.allFinite() || !std::isfinite(r.nll)) return {false, 0, {}};
+        if (!r.counts.allFinite() || !std::isfinite(r.nll)) return {false, 0, {}, {}};
         return r;
     }
 };
@@ -234,12 +245,33 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
 #pragma omp for schedule(dynamic, 1)
         for (std::size_t i = 0; i < blocks.size(); ++i) {
             const std::size_t first = blocks[i] * kBlock, last = std::min(nd, first + kBlock);
-            results[i] =
-                fast.run(first, last, sums.double_factors_complete() ? kDoubleShift : 1.0, kSafeZ);
-            if (results[i].in_range) continue;
+            std::vector<std::size_t> all(last - first);
+            for (std::size_t d = first; d < last; ++d) all[d - first] = d;
+            auto& r = results[i];
+            r = fast.run(all, sums.double_factors_complete() ? kDoubleShift : 1.0, kSafeZ);
+            if (r.in_range) continue;
             extended[i] = 1;
             if (!wide) wide = std::make_unique<BlockSolver<long double>>(*this, sums, theta);
-            results[i] = wide->run(first, last, 1.0L, std::numeric_limits<long double>::min());
+            const auto min_z = std::numeric_limits<long double>::min();
+            // Long double costs several times a double solve: only the destinations that need
+            // it are solved again in it (in blocks of 1, 2 or 4 columns where they are few),
+            // the others in doubles; their sums are added in that order.
+            if (!r.out_of_range.empty() && r.out_of_range.size() < all.size()) {
+                std::vector<std::size_t> narrow, wide_ones;
+                for (std::size_t c = 0, k = 0; c < all.size(); ++c)
+                    if (k < r.out_of_range.size() && r.out_of_range[k] == c)
+                        wide_ones.push_back(all[c]), ++k;
+                    else
+                        narrow.push_back(all[c]);
+                auto a =
+                    fast.run(narrow, sums.double_factors_complete() ? kDoubleShift : 1.0, kSafeZ);
+                auto b = wide->run(wide_ones, 1.0L, min_z);
+                if (a.in_range && b.in_range) {
+                    r = {true, a.nll + b.nll, a.counts + b.counts, {}};
+                    continue;
+                }
+            }
+            r = wide->run(all, 1.0L, min_z);
         }
     }
     for (std::size_t i = 0; i < blocks.size(); ++i)

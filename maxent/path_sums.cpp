@@ -282,7 +282,7 @@ void scatter(const Index& position, const std::vector<S>& from, BasicBlock<S>& x
     }
 }
 
-// Blocks are solved W columns at a time, W fixed at compile time (1, 2 or 8).
+// Blocks are solved W columns at a time, W fixed at compile time (1, 2, 4 or 8).
 template <typename S, typename Solve>
 void by_width(BasicBlock<S>& x, const Index& position, Solve&& solve) {
     const std::size_t n = x.rows();
@@ -295,6 +295,8 @@ void by_width(BasicBlock<S>& x, const Index& position, Solve&& solve) {
         run(std::integral_constant<std::size_t, 1>{});
     else if (x.width() == 2)
         run(std::integral_constant<std::size_t, 2>{});
+    else if (x.width() <= 4)
+        run(std::integral_constant<std::size_t, 4>{});
     else if (x.width() <= 8)
         run(std::integral_constant<std::size_t, 8>{});
     else

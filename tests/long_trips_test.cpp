@@ -82,10 +82,13 @@ TEST_P(LongTrips, EqualTheScaledReferenceFarBelowTheDoubleRange) {
         if (s.front().y < best_y - 1 || (s.front().y < best_y + 1 && s.front().x < best_x))
             best_y = s.front().y, best_x = s.front().x, start = e;
     }
-    // a snake of 320 edges and its first 200 (another destination, the same origin)
+    // a snake of 320 edges, its first 200 and its first 4 (other destinations, the same
+    // origin): one block whose two long trips need long double and whose short one does not,
+    // so that the block is solved in both
     std::vector<Trip> trips = {snake(g, start, 320)};
     ASSERT_GE(trips[0].edges.size(), 300u);
     trips.push_back({{trips[0].edges.begin(), trips[0].edges.begin() + 200}});
+    trips.push_back({{trips[0].edges.begin(), trips[0].edges.begin() + 4}});
 
     const std::vector<std::string> names = {"travel_time", "length", "turn_left", "turn_right",
                                             "turn_uturn"};
