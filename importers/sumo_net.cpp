@@ -276,7 +276,12 @@ class Reader {
         if (spec.from_junction.empty() || spec.to_junction.empty())
             fail(e, "edge '" + id + "' lacks from/to");
         spec.lanes = static_cast<int>(usable.size());
-        spec.priority = static_cast<int>(number(e, "priority", 0));
+        const double priority = number(e, "priority", 0);
+        // found by fuzz_sumo_net: converting 1.2e123 to an int is undefined behaviour
+        if (!(std::abs(priority) <= kHighestPriority) || priority != std::floor(priority))
+            fail(e, "edge " + shown(id) + ": priority " + shown(e.attribute("priority").value()) +
+                        " is not a whole number from -1000000 to 1000000");
+        spec.priority = static_cast<int>(priority);
         if (!e.attribute("priority")) m_diag.warn("edge '" + id + "': no priority, using 0");
         const std::string type = e.attribute("type").value();
         bool known = false;

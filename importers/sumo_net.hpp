@@ -31,6 +31,8 @@ graph::RoadGraph read_sumo_net(const std::string& path, const SumoNetOptions& op
 
 // The fastest lane speed a network may give (m/s, 360 km/h); faster is refused as no road's.
 constexpr double kFastest = 100;
+// The largest edge priority, either sign (SUMO's are small whole numbers: -1 to about 15).
+constexpr double kHighestPriority = 1e6;
 
 // Reads a whole file, gunzipping it if it is gzip-compressed. Throws ParseError, also when a
 // gzipped file inflates past inflate_limit(its size): kInflateRatio times its size, at least

@@ -274,6 +274,15 @@ TEST(HostileSumo, HugeSpeedsSelfConnectionsAndEmptyNetworksAreRefused) {
     negative.replace(negative.find("length=\"100\""), 12, "length=\"-5\"");
     const auto neg = write("negative.net.xml", negative);
     expect_error([&] { importers::read_sumo_net(neg, {}, d); }, neg, 3, "negative length");
+    // found by fuzz_sumo_net: a priority beyond int's range (its conversion was undefined)
+    for (const char* priority : {"1.23e123", "-2000000", "2.5"}) {
+        auto text = sumo_net("10", "");
+        text.replace(text.find("priority=\"1\""), 12,
+                     std::string("priority=\"").append(priority).append("\""));
+        const auto bad = write("priority.net.xml", text);
+        expect_error([&] { importers::read_sumo_net(bad, {}, d); }, bad, 2,
+                     std::string("is not a whole number from -1000000 to 1000000"));
+    }
     const auto empty = write("empty.net.xml", "<net>\n</net>\n");
     expect_error([&] { importers::read_sumo_net(empty, {}, d); }, empty, 0,
                  "no edges that vehicle class 'passenger' may use");
