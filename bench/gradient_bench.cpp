@@ -16,8 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "graph/shortest_path.hpp"
-#include "importers/network.hpp"
+#include "bench/largest_component.hpp"
 #include "maxent/likelihood.hpp"
 #include "maxent/move_cost.hpp"
 #include "maxent/path_sums.hpp"
@@ -45,12 +44,7 @@ int main(int argc, char** argv) {
     const int repeats = argc > 5 ? std::atoi(argv[5]) : 3;
     const double min_m = argc > 6 ? std::atof(argv[6]) : 300;
     const double max_m = argc > 7 ? std::atof(argv[7]) : 0;
-    importers::Diagnostics diag;
-    const auto full = importers::load_network(argv[1], {"passenger"}, diag);
-    const auto comp = graph::strong_components(full);
-    std::vector<bool> keep(full.num_edges());
-    for (std::size_t e = 0; e < keep.size(); ++e) keep[e] = comp.component[e] == 0;
-    const auto g = graph::induced_subgraph(full, keep);
+    const auto g = bench::largest_component(argv[1]);
 
     const std::vector<std::string> names = {
         "travel_time",       "length",    "lanes",      "traffic_light",

@@ -10,8 +10,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "graph/shortest_path.hpp"
-#include "importers/network.hpp"
+#include "bench/largest_component.hpp"
 #include "maxent/information.hpp"
 #include "maxent/move_cost.hpp"
 #include "maxent/sampler.hpp"
@@ -28,12 +27,7 @@ int main(int argc, char** argv) {
     const auto profile = pipeline::read_profile(argv[2]);
     const std::size_t n_trips = std::stoul(argv[3]);
     const int refits = std::stoi(argv[4]);
-    importers::Diagnostics diag;
-    const auto full = importers::load_network(argv[1], {"passenger"}, diag);
-    const auto comp = graph::strong_components(full);
-    std::vector<bool> keep(full.num_edges());
-    for (std::size_t e = 0; e < keep.size(); ++e) keep[e] = comp.component[e] == 0;
-    const auto g = graph::induced_subgraph(full, keep);
+    const auto g = bench::largest_component(argv[1]);
     const auto f = maxent::model_features(g, profile.features, maxent::convergent_move_cost(g));
 
     auto sample = [&](const Eigen::VectorXd& theta, std::uint64_t seed) {

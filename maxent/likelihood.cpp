@@ -238,6 +238,7 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
     std::vector<BlockResult> results(blocks.size());
     std::vector<char> extended(blocks.size(), 0);
     const int n_threads = threads > 0 ? threads : omp_get_max_threads();
+    const double shift = sums.double_factors_complete() ? kDoubleShift : 1.0;
 #pragma omp parallel num_threads(n_threads)
     {
         BlockSolver<double> fast(*this, sums, theta);
@@ -248,7 +249,7 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
             std::vector<std::size_t> all(last - first);
             for (std::size_t d = first; d < last; ++d) all[d - first] = d;
             auto& r = results[i];
-            r = fast.run(all, sums.double_factors_complete() ? kDoubleShift : 1.0, kSafeZ);
+            r = fast.run(all, shift, kSafeZ);
             if (r.in_range) continue;
             extended[i] = 1;
             if (!wide) wide = std::make_unique<BlockSolver<long double>>(*this, sums, theta);
@@ -263,8 +264,7 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
                         wide_ones.push_back(all[c]), ++k;
                     else
                         narrow.push_back(all[c]);
-                auto a =
-                    fast.run(narrow, sums.double_factors_complete() ? kDoubleShift : 1.0, kSafeZ);
+                auto a = fast.run(narrow, shift, kSafeZ);
                 auto b = wide->run(wide_ones, 1.0L, min_z);
                 if (a.in_range && b.in_range) {
                     r = {true, a.nll + b.nll, a.counts + b.counts, {}};
