@@ -64,18 +64,23 @@ FeatureMatrices compute_features(const RoadGraph& graph, const std::vector<std::
     return f;
 }
 
-void costs(const FeatureMatrices& features, const Eigen::VectorXd& theta,
-           Eigen::VectorXd& edge_cost, Eigen::VectorXd& transition_cost) {
+void weight_costs(const FeatureMatrices& features, const Eigen::VectorXd& theta,
+                  Eigen::VectorXd& edge_cost, Eigen::VectorXd& transition_cost) {
     Eigen::VectorXd te(features.edge_columns.size()), tt(features.transition_columns.size());
     for (std::size_t c = 0; c < features.edge_columns.size(); ++c)
         te[c] = theta[features.edge_columns[c]];
     for (std::size_t c = 0; c < features.transition_columns.size(); ++c)
         tt[c] = theta[features.transition_columns[c]];
     edge_cost = features.edge * te;
-    edge_cost.array() += features.move_cost;
     transition_cost = features.transition.cols()
                           ? Eigen::VectorXd(features.transition * tt)
                           : Eigen::VectorXd::Zero(features.transition.rows());
+}
+
+void costs(const FeatureMatrices& features, const Eigen::VectorXd& theta,
+           Eigen::VectorXd& edge_cost, Eigen::VectorXd& transition_cost) {
+    weight_costs(features, theta, edge_cost, transition_cost);
+    edge_cost.array() += features.move_cost;
 }
 
 }  // namespace routepref::graph

@@ -43,11 +43,19 @@ struct FeatureMatrices {
     std::size_t size() const { return names.size(); }
 };
 
+// Costs per edge entered and per transition taken (>= 0): what every route question needs.
+struct RouteCosts {
+    Eigen::VectorXd edge, transition;
+};
+
 FeatureMatrices compute_features(const RoadGraph& graph, const std::vector<std::string>& names);
 
 // Per-edge and per-transition cost vectors for weights `theta` (ordered as features.names),
 // the move cost included in the edge costs.
 void costs(const FeatureMatrices& features, const Eigen::VectorXd& theta,
            Eigen::VectorXd& edge_cost, Eigen::VectorXd& transition_cost);
+// The same without the move cost: the costs of the weights alone.
+void weight_costs(const FeatureMatrices& features, const Eigen::VectorXd& theta,
+                  Eigen::VectorXd& edge_cost, Eigen::VectorXd& transition_cost);
 
 }  // namespace routepref::graph

@@ -14,6 +14,6 @@ add_library(routepref_pipeline
   trip_log.cpp)
 add_library(routepref::pipeline ALIAS routepref_pipeline)
 target_link_libraries(routepref_pipeline PUBLIC
-  routepref::importers routepref::matching routepref::maxent routepref::plot routepref::predict
+  routepref::baselines routepref::importers routepref::matching routepref::maxent routepref::plot routepref::predict
   routepref::store
   nlohmann_json::nlohmann_json)

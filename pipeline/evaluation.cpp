@@ -1,8 +1,12 @@
 #include "pipeline/evaluation.hpp"
 
+#include <chrono>
 #include <iostream>
 
+#include "baselines/learner.hpp"
 #include "graph/features.hpp"
+#include "maxent/move_cost.hpp"
+#include "pipeline/trip_log.hpp"
 
 namespace routepref::pipeline {
 
@@ -19,8 +23,7 @@ EvaluationReport evaluate_model(const OpenModel& m, const std::string& split) {
     const auto shortest = predict::one_feature_model(g, "length");
     EvaluationReport r{m.row.name, split, test.size(), {}, {}, {}};
     r.routes = {
-        predict::evaluate_routes(g, "model", predict::most_likely_routes(m.routes), test,
-                                 &m.routes),
+        model_route_metrics(g, m.row, m.routes, test, "model"),
         predict::evaluate_routes(g, "shortest_time", predict::most_likely_routes(fastest), test),
         predict::evaluate_routes(g, "shortest_distance", predict::most_likely_routes(shortest),
                                  test)};
@@ -30,6 +33,82 @@ EvaluationReport evaluate_model(const OpenModel& m, const std::string& split) {
         predict::evaluate_destinations(g, predictor, prior, test, {0.2, 0.4, 0.6, 0.8});
     r.next_edges = predict::evaluate_next_edges(g, m.routes, fastest, test);
     return r;
+}
+
+predict::RouteMetrics model_route_metrics(const graph::RoadGraph& g, const store::ModelRow& row,
+                                          const predict::RouteModel& routes,
+                                          const std::vector<maxent::Trip>& test,
+                                          const std::string& method) {
+    const auto kind = baselines::route_probability(row.learner);
+    auto metrics = predict::evaluate_routes(
+        g, method, predict::most_likely_routes(routes), test,
+        kind == baselines::RouteProbability::path_sums ? &routes : nullptr);
+    if (kind == baselines::RouteProbability::local_policy && metrics.trips) {
+        const auto metrics_json = json::parse(row.metrics_json);
+        const auto f =
+            maxent::model_features(g, row.features, metrics_json.value("move_cost", 0.0));
+        const Eigen::Map<const Eigen::VectorXd> theta(
+            row.weights.data(), static_cast<Eigen::Index>(row.weights.size()));
+        std::vector<maxent::Trip> scored;  // as evaluate_routes counts them
+        for (const auto& t : test)
+            if (t.edges.size() >= 2) scored.push_back(t);
+        metrics.nll_per_trip = baselines::local_policy_nll(row.learner, g, f, theta, scored) /
+                               static_cast<double>(metrics.trips);
+    }
+    return metrics;
+}
+
+ComparisonReport compare_learners(store::Database& db, const Network& net,
+                                  const std::vector<std::string>& learners,
+                                  const TrainSettings& settings, const std::string& split) {
+    const auto& g = net.graph;
+    const auto test = to_trips(g, db.trips(net.fingerprint, split));
+    if (test.empty())
+        throw std::runtime_error("no '" + split + "' trips for this network in " + db.path());
+    for (const auto& l : learners) baselines::check_learner(l);
+    ComparisonReport r;
+    r.split = split;
+    r.trips = test.size();
+    for (const auto& learner : learners) {
+        TrainSettings s = settings;
+        s.learner = learner;
+        s.model = "eval-" + learner;
+        s.checkpoint.clear();
+        const auto start = std::chrono::steady_clock::now();
+        const auto trained = train_into(db, net, s, TrainRun{{}, false, &std::cerr});
+        const double seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        r.train_trips = trained.train_trips;
+        const predict::RouteModel routes(g, model_costs(g, trained.model));
+        std::cerr << "evaluating " << learner << " on " << test.size() << " " << split
+                  << " trips ...\n";
+        r.learners.push_back({learner, model_route_metrics(g, trained.model, routes, test, learner),
+                              seconds, trained.learner_report});
+    }
+    const auto fastest = predict::one_feature_model(g, "travel_time");
+    const auto shortest = predict::one_feature_model(g, "length");
+    r.baselines = {
+        predict::evaluate_routes(g, "shortest_time", predict::most_likely_routes(fastest), test),
+        predict::evaluate_routes(g, "shortest_distance", predict::most_likely_routes(shortest),
+                                 test)};
+    return r;
+}
+
+json ComparisonReport::to_json() const {
+    json out = {{"trips", split},
+                {"n", trips},
+                {"train_trips", train_trips},
+                {"learners", json::array()},
+                {"baselines", json::array()}};
+    for (const auto& l : learners) {
+        auto row = predict::to_json(l.routes);
+        row["learner"] = l.learner;
+        row["train_seconds"] = l.train_seconds;
+        row["report"] = l.report;
+        out["learners"].push_back(row);
+    }
+    for (const auto& b : baselines) out["baselines"].push_back(predict::to_json(b));
+    return out;
 }
 
 json EvaluationReport::to_json() const {

@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "pipeline/model.hpp"
+#include "pipeline/network.hpp"
+#include "pipeline/steps.hpp"
 #include "predict/evaluation.hpp"
 
 namespace routepref::pipeline {
@@ -22,5 +24,32 @@ struct EvaluationReport {
 };
 // Throws when the split holds no trips of the model's network.
 EvaluationReport evaluate_model(const OpenModel& model, const std::string& split);
+
+// The most likely routes of a model (whichever learner made it, stored or not) against the
+// true ones, with its NLL per trip where its learner defines a route distribution.
+predict::RouteMetrics model_route_metrics(const graph::RoadGraph& graph, const store::ModelRow& row,
+                                          const predict::RouteModel& routes,
+                                          const std::vector<maxent::Trip>& test,
+                                          const std::string& method);
+
+// The learners side by side (`eval --learners`): each trained on the network's train split
+// with the same settings (nothing is stored), their routes on `split` next to shortest time
+// and shortest distance.
+struct LearnerRow {
+    std::string learner;
+    predict::RouteMetrics routes;
+    double train_seconds = 0;  // the whole of train_into: MaxEnt's λ grid and standard errors too
+    nlohmann::json report;     // what the learner reported (pipeline::TrainReport::learner_report)
+};
+struct ComparisonReport {
+    std::string split;
+    std::size_t train_trips = 0, trips = 0;
+    std::vector<LearnerRow> learners;
+    std::vector<predict::RouteMetrics> baselines;  // shortest_time, shortest_distance
+    nlohmann::json to_json() const;
+};
+ComparisonReport compare_learners(store::Database& db, const Network& net,
+                                  const std::vector<std::string>& learners,
+                                  const TrainSettings& settings, const std::string& split);
 
 }  // namespace routepref::pipeline

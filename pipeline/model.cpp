@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "baselines/learner.hpp"
 #include "maxent/move_cost.hpp"
 #include "pipeline/trip_log.hpp"
 
@@ -33,6 +34,14 @@ double stored_move_cost(const store::ModelRow& m) {
 
 }  // namespace
 
+graph::RouteCosts model_costs(const graph::RoadGraph& g, const store::ModelRow& m) {
+    const Eigen::Map<const Eigen::VectorXd> theta(m.weights.data(),
+                                                  static_cast<Eigen::Index>(m.weights.size()));
+    return baselines::route_costs(m.learner, g,
+                                  maxent::model_features(g, m.features, stored_move_cost(m)), theta,
+                                  nlohmann::json::parse(m.parameters_json));
+}
+
 OpenModel::OpenModel(const std::string& db_path, const std::string& name, const std::string& net)
     : db(db_path),
       row(find_model(db, db_path, name)),
@@ -40,8 +49,7 @@ OpenModel::OpenModel(const std::string& db_path, const std::string& name, const 
       theta(Eigen::Map<const Eigen::VectorXd>(row.weights.data(),
                                               static_cast<Eigen::Index>(row.weights.size()))),
       move_cost(stored_move_cost(row)),
-      routes(network.graph, maxent::model_features(network.graph, row.features, move_cost), theta) {
-}
+      routes(network.graph, model_costs(network.graph, row)) {}
 
 std::vector<maxent::Trip> OpenModel::trips(const std::string& split) const {
     return to_trips(network.graph, db.trips(network.fingerprint, split));

@@ -16,6 +16,9 @@
 
 namespace routepref::pipeline {
 
+// The route costs of a stored model on its network, whichever learner made it.
+graph::RouteCosts model_costs(const graph::RoadGraph& graph, const store::ModelRow& row);
+
 struct OpenModel {
     // `net`: the network file to use; empty: the one the model was trained on. Throws when
     // the model is missing or was trained on another network (or vehicle class).

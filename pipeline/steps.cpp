@@ -11,6 +11,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "baselines/learner.hpp"
 #include "maxent/information.hpp"
 #include "maxent/move_cost.hpp"
 #include "maxent/sampler.hpp"
@@ -313,7 +314,8 @@ json TrainReport::to_json() const {
             {"move_cost", move_cost},
             {"l2_grid", grid},
             {"standard_errors", errors},
-            {"history", runs}};
+            {"history", runs},
+            {"learner_report", learner_report}};
 }
 
 namespace {
@@ -416,10 +418,53 @@ void write_checkpoint(const std::string& path, const json& key, const maxent::L2
     std::filesystem::rename(tmp, path);
 }
 
+namespace {
+
+// train_into for the learners of baselines/: one run on the train split, no λ grid.
+TrainReport train_baseline(store::Database& db, const Network& net, const TrainSettings& s,
+                           const TrainRun& run, const graph::FeatureMatrices& f,
+                           const std::vector<maxent::Trip>& train_trips,
+                           const std::vector<maxent::Trip>& validation_trips, TrainReport report) {
+    const auto start = std::chrono::steady_clock::now();
+    const baselines::Problem problem{net.graph,    f, train_trips, validation_trips, s.threads,
+                                     run.progress, 1};
+    const auto learned = baselines::learn(s.learner, problem);
+    report.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    report.status = "finished";
+    report.train_nll_per_trip = report.projected_gradient_norm =
+        std::numeric_limits<double>::quiet_NaN();  // MaxEnt's measures: null in the metrics
+    report.train_trips = train_trips.size();
+    report.validation_trips = validation_trips.size();
+    if (!baselines::uses_move_cost(s.learner)) report.move_cost = 0;
+    report.learner_report = learned.report;
+
+    store::ModelRow m;
+    m.name = s.model;
+    m.network_fingerprint = net.fingerprint;
+    m.network_path = net.path;
+    m.vclass = net.vclass;
+    m.features = f.names;
+    m.weights.assign(learned.theta.data(), learned.theta.data() + learned.theta.size());
+    m.learner = s.learner;
+    m.parameters_json = learned.parameters.dump();
+    m.metrics_json = report.to_json().dump();
+    if (run.save) {
+        db.save_model(m);
+        report.model = *db.model(s.model);
+    } else {
+        report.model = m;
+    }
+    return report;
+}
+
+}  // namespace
+
 TrainReport train_into(store::Database& db, const Network& net, const TrainSettings& s,
                        const TrainRun& run) {
     const auto& g = net.graph;
     const auto& names = s.features.empty() ? kDefaultFeatures : s.features;
+    baselines::check_learner(s.learner);
     TrainReport report;
     report.move_cost = maxent::convergent_move_cost(g);
     const auto f = maxent::model_features(g, names, report.move_cost);
@@ -435,6 +480,8 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
         for (const auto& n : names) *run.progress << n << " ";
         *run.progress << "\n";
     }
+    if (s.learner != "maxent")
+        return train_baseline(db, net, s, run, f, train_trips, validation_trips, std::move(report));
     const maxent::Likelihood train_lik(g, f, train_trips);
     const maxent::Likelihood validation_lik(g, f, validation_trips);
 

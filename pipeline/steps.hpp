@@ -68,6 +68,7 @@ SplitReport assign_splits(store::Database& db, const Network& net, const SplitSe
 
 struct TrainSettings {
     std::string model;                  // the name it is stored under
+    std::string learner = "maxent";     // baselines::learner_names()
     std::vector<std::string> features;  // empty: kDefaultFeatures
     std::optional<double> l2;           // none: chosen on the validation split from a grid
     int max_iterations = 200;
@@ -92,14 +93,18 @@ struct TrainReport {
     // Per feature, from the observed information of the train trips at the estimate and the
     // penalty (maxent/information.hpp); NaN for a weight the trips do not identify at all.
     std::vector<double> standard_errors;
+    // What a learner other than MaxEnt reported (its iterations, distances, ...).
+    nlohmann::json learner_report;
     // Per l2 tried (the one given, or each of the grid): loss, gradient norm and validation
     // NLL per trip after every iteration.
     std::vector<std::pair<double, std::vector<maxent::IterationRecord>>> history;
     // The metrics stored with the model.
     nlohmann::json to_json() const;
 };
-// Trains on the network's stored train split and saves the model. Throws if training hit a
-// numerical problem; a model that did not converge is saved with that status.
+// Trains on the network's stored train split with settings.learner and saves the model.
+// Throws if MaxEnt training hit a numerical problem; a model that did not converge is saved
+// with that status. The other learners (baselines/) take the same features and trips; their
+// reports have no λ grid, history or standard errors.
 // How a training run is carried out: by default here, reporting progress on stderr and
 // saving the model; a distributed run (mpi/) brings its evaluator, and only its first
 // process reports and saves.

@@ -21,6 +21,17 @@ RouteModel::RouteModel(const graph::RoadGraph& graph, const graph::FeatureMatric
         throw std::invalid_argument("the model gives negative costs");
 }
 
+RouteModel::RouteModel(const graph::RoadGraph& graph, graph::RouteCosts costs)
+    : m_graph(graph),
+      m_edge_cost(std::move(costs.edge)),
+      m_transition_cost(std::move(costs.transition)) {
+    if (static_cast<std::size_t>(m_edge_cost.size()) != graph.num_edges() ||
+        static_cast<std::size_t>(m_transition_cost.size()) != graph.num_transitions())
+        throw std::invalid_argument("route costs do not match the network's edges and transitions");
+    if (!(m_edge_cost.array() >= 0).all() || !(m_transition_cost.array() >= 0).all())
+        throw std::invalid_argument("the model gives negative costs");
+}
+
 const graph::Landmarks& RouteModel::landmarks() const {
     std::call_once(m_landmarks_once, [&] {
         m_landmarks = std::make_unique<graph::Landmarks>(m_graph, m_edge_cost, m_transition_cost);

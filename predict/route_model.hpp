@@ -36,6 +36,9 @@ class RouteModel {
     // theta is ordered as features.names. Throws std::invalid_argument on negative costs.
     RouteModel(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
                const Eigen::VectorXd& theta);
+    // A model given by its costs per edge entered and per transition taken (a learner whose
+    // costs are not weights per feature, baselines/learner.hpp). Throws on negative costs.
+    RouteModel(const graph::RoadGraph& graph, graph::RouteCosts costs);
 
     const graph::RoadGraph& graph() const { return m_graph; }
     const Eigen::VectorXd& edge_cost() const { return m_edge_cost; }

@@ -186,6 +186,11 @@ const char* const kMigrations[] = {
     R"(CREATE TABLE samples (
          source TEXT PRIMARY KEY,      -- the trips' source
          profile TEXT NOT NULL);       -- JSON: {"name", "features", "weights"})",
+    // 5: which learner made a model (baselines/learner.hpp), and the parameters of learners
+    // whose model is not, or not only, weights per feature (the Markov model's counts).
+    // Models stored before were all MaxEnt.
+    R"(ALTER TABLE models ADD COLUMN learner TEXT NOT NULL DEFAULT 'maxent';
+       ALTER TABLE models ADD COLUMN parameters TEXT NOT NULL DEFAULT '{}';)",
 };
 static_assert(std::size(kMigrations) == Database::kSchemaVersion);
 
@@ -574,11 +579,12 @@ void Database::save_model(const ModelRow& m) {
         del.step();
         Statement add(m_db,
                       "INSERT INTO models (name, network_fingerprint, network_path, vclass, "
-                      "features, weights, l2, metrics) VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+                      "features, weights, l2, metrics, learner, parameters) "
+                      "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
         add.bind(1, m.name).bind(2, m.network_fingerprint).bind(3, m.network_path);
         add.bind(4, m.vclass).bind(5, nlohmann::json(m.features).dump());
         add.bind_blob(6, m.weights.data(), m.weights.size() * sizeof(double));
-        add.bind(7, m.l2).bind(8, m.metrics_json);
+        add.bind(7, m.l2).bind(8, m.metrics_json).bind(9, m.learner).bind(10, m.parameters_json);
         add.step();
     });
 }
@@ -595,11 +601,13 @@ ModelRow read_model(const Statement& q) {
     m.l2 = q.real(6);
     m.metrics_json = q.text(7);
     m.created = q.text(8);
+    m.learner = q.text(9);
+    m.parameters_json = q.text(10);
     return m;
 }
 constexpr const char* kModelColumns =
     "SELECT name, network_fingerprint, network_path, vclass, features, weights, l2, metrics, "
-    "created FROM models";
+    "created, learner, parameters FROM models";
 }  // namespace
 
 std::optional<ModelRow> Database::model(const std::string& name) const {

@@ -81,7 +81,9 @@ struct ModelRow {
     std::vector<double> weights;  // stored as raw IEEE doubles: bit-for-bit round trip
     double l2 = 0;
     std::string metrics_json = "{}";
-    std::string created;  // set by the database (UTC)
+    std::string learner = "maxent";      // baselines::learner_names(); weights per feature
+    std::string parameters_json = "{}";  // a learner's own parameters (JSON), beside them
+    std::string created;                 // set by the database (UTC)
 };
 
 // Trips are split by a hash of their key: 80 % train, 10 % validation, 10 % test.
@@ -89,7 +91,7 @@ std::string split_for(const std::string& key);
 
 class Database {
   public:
-    static constexpr int kSchemaVersion = 4;
+    static constexpr int kSchemaVersion = 5;
 
     // Opens (creating if needed) and migrates to kSchemaVersion. Refuses a newer schema.
     explicit Database(const std::string& path);

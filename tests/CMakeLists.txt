@@ -156,6 +156,11 @@ set_tests_properties(cli.model_standard_errors PROPERTIES ENVIRONMENT SUMO_HOME=
 # values (the trips follow the profile, so the model's routes come closer than the fastest)
 add_test(NAME cli.predict_commands COMMAND sh -c
   "D=$<TARGET_FILE_DIR:routepref>/cli_predict.db; rm -f $D*; ${RP} sample --net ${DRT} --profile ${PROFILE} --trips 300 --db $D >/dev/null && ${RP} train --net ${DRT} --model p --l2 0 --db $D >/dev/null && ${EXPECT} '1 <= len(r[\"features\"]) <= 3 and all(f[\"geometry\"][\"type\"] == \"LineString\" for f in r[\"features\"]) and all(0 < f[\"properties\"][\"probability\"] <= 1 for f in r[\"features\"]) and sum(f[\"properties\"][\"probability\"] for f in r[\"features\"]) <= 1 + 1e-9 and [f[\"properties\"][\"rank\"] for f in r[\"features\"]] == list(range(1, len(r[\"features\"]) + 1))' ${RP} route --model p --db $D --from 13.5200,52.4300 --to 13.5400,52.4350 -k 3 --format geojson && ${EXPECT} 'len(r[\"observed\"]) >= 3 and len(r[\"top\"]) == 3 and all(r[\"top\"][i][\"probability\"] >= r[\"top\"][i + 1][\"probability\"] for i in range(2)) and sum(t[\"probability\"] for t in r[\"top\"]) <= 1 + 1e-9 and sum(a[\"probability\"] for a in r[\"areas\"]) <= 1 + 1e-9 and all(t[\"edge\"] not in r[\"observed\"][:-1] for t in r[\"top\"])' ${RP} destination --model p --db $D --trace ${PROJECT_SOURCE_DIR}/tests/fixtures/drt_trace.txt -k 3 && ${RP} eval --model p --db $D --out $D.eval.json >/dev/null && ${EXPECT} 'r[\"n\"] > 0 and [m[\"method\"] for m in r[\"routes\"]] == [\"model\", \"shortest_time\", \"shortest_distance\"] and all(0 <= m[\"distance_match\"] <= 1 for m in r[\"routes\"]) and r[\"routes\"][0][\"distance_match\"] > r[\"routes\"][1][\"distance_match\"] and r[\"routes\"][0][\"nll_per_trip\"] > 0 and len(r[\"destinations\"]) == 12 and all(d[\"top1\"] <= d[\"top5\"] for d in r[\"destinations\"] if d[\"method\"] != \"here\") and all(d[\"top1\"] is None for d in r[\"destinations\"] if d[\"method\"] == \"here\") and [m[\"method\"] for m in r[\"next_edges\"]] == [\"model\", \"fastest\"] and r[\"next_edges\"][0][\"accuracy\"] > r[\"next_edges\"][1][\"accuracy\"]' cat $D.eval.json")
+# the learners of baselines/: train --learner, eval --learners, a stored model as in memory
+add_test(NAME cli.learners COMMAND ${PROJECT_SOURCE_DIR}/tests/learners_check.sh ${RP} ${DRT}
+  ${PROJECT_SOURCE_DIR}/data/profiles/decisive.json $<TARGET_FILE_DIR:routepref>/learners_check)
+set_tests_properties(cli.learners PROPERTIES ENVIRONMENT SUMO_HOME=/usr/share/sumo
+  PASS_REGULAR_EXPRESSION "learners ok")
 add_test(NAME cli.vclass_model COMMAND ${PROJECT_SOURCE_DIR}/tests/vclass_model.sh ${RP}
   ${PROJECT_SOURCE_DIR}/tests/fixtures)
 set_tests_properties(cli.vclass_model PROPERTIES PASS_REGULAR_EXPRESSION "bus: [0-9]+ test trips")
@@ -219,3 +224,7 @@ set_tests_properties(cli.sample_other_weights_refused PROPERTIES
 # ---- serve/: the query parser
 routepref_test(query_test query_test.cpp)
 target_link_libraries(query_test PRIVATE routepref::serve)
+
+# ---- baselines/
+routepref_test(baselines_test baselines_test.cpp)
+target_link_libraries(baselines_test PRIVATE routepref::baselines)

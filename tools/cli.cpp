@@ -5,6 +5,7 @@
 #include <iostream>
 #include <stdexcept>
 
+#include "baselines/learner.hpp"
 #include "graph/shortest_path.hpp"
 
 namespace routepref::tools {
@@ -67,6 +68,7 @@ nlohmann::json model_json(const store::ModelRow& m) {
     nlohmann::json weights = nlohmann::json::object();
     for (std::size_t i = 0; i < m.features.size(); ++i) weights[m.features[i]] = m.weights[i];
     return {{"name", m.name},
+            {"learner", m.learner},
             {"features", m.features},
             {"weights", weights},
             {"l2", m.l2},
@@ -81,6 +83,9 @@ void add_train_options(CLI::App* c, TrainArgs& a) {
     add_network_options(c, a.network, true);
     auto& s = a.settings;
     c->add_option("--model", s.model, "name to store the model under")->required();
+    c->add_option("--learner", s.learner, "maxent, or a baseline (docs/learners.md)")
+        ->check(CLI::IsMember(baselines::learner_names()))
+        ->capture_default_str();
     c->add_option("--features", s.features, "comma-separated feature names")->delimiter(',');
     c->add_option("--l2", s.l2, "L2 weight (default: chosen on the validation split)");
     c->add_option("--max-iterations", s.max_iterations, "L-BFGS-B iterations")

@@ -67,14 +67,16 @@ int model(const ModelArgs& o) {
     if (o.action == "list") return list_models(db, o.json);
     const auto m = db.model(o.name);
     if (!m) throw std::runtime_error("no model '" + o.name + "' in " + o.db);
-    const json j = model_json(*m);
+    json j = model_json(*m);
     if (o.action == "export" || o.json) {
+        if (o.action == "export") j["parameters"] = json::parse(m->parameters_json);
         std::cout << j.dump(2) << "\n";
         return 0;
     }
     std::cout << "model     " << m->name << " (" << m->created << ")\n"
               << "network   " << m->network_path << " [" << m->network_fingerprint << "], vClass "
               << m->vclass << "\n"
+              << "learner   " << m->learner << "\n"
               << "l2        " << m->l2 << "\n"
               << "status    " << j["metrics"].value("status", std::string("?")) << "\n"
               << "weights   (standard errors and 95 % intervals from the observed information)\n"
@@ -120,8 +122,8 @@ int model(const ModelArgs& o) {
 
 void add_model_commands(CLI::App& app, Runner& run) {
     auto tr = std::make_shared<TrainArgs>();
-    auto* c =
-        app.add_subcommand("train", "Learn feature weights from the stored trips (MaxEnt IRL)");
+    auto* c = app.add_subcommand(
+        "train", "Learn feature weights from the stored trips (MaxEnt IRL or a baseline learner)");
     add_train_options(c, *tr);
     on_parsed(c, run, tr, train);
 

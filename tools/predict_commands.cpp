@@ -6,6 +6,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "baselines/learner.hpp"
 #include "matching/map_matcher.hpp"
 #include "pipeline/answers.hpp"
 #include "pipeline/evaluation.hpp"
@@ -72,12 +73,52 @@ int destination(const DestinationArgs& o) {
 struct EvalArgs {
     std::string db = "routepref.db";
     std::string model;
-    std::string net;  // default: the model's network
+    std::vector<std::string> learners;  // or: train these and compare them
+    std::string net;                    // default: the model's network
+    std::string vclass = "passenger";
     std::string split = "test";
+    std::vector<std::string> features;  // for --learners (empty: the default ones)
+    int threads = 0;
     ReportArgs report;
 };
 
+void print_route_row(const predict::RouteMetrics& route, std::optional<double> seconds) {
+    std::cout << std::left << std::setw(20) << route.method << std::right << std::setprecision(3)
+              << std::setw(10) << route.distance_match << std::setw(10) << route.share_90
+              << std::setw(10) << route.exact << std::setw(11);
+    if (route.nll_per_trip)
+        std::cout << *route.nll_per_trip;
+    else
+        std::cout << "-";
+    if (seconds) std::cout << std::setprecision(1) << std::setw(11) << *seconds;
+    std::cout << "\n";
+}
+
+int eval_learners(const EvalArgs& o) {
+    if (o.net.empty()) throw std::runtime_error("eval --learners needs --net");
+    const auto net = pipeline::load_network(o.net, o.vclass);
+    store::Database db(o.db);
+    pipeline::TrainSettings settings;
+    settings.features = o.features;
+    settings.threads = o.threads;
+    const auto r = pipeline::compare_learners(db, net, o.learners, settings, o.split);
+    if (emit_json(o.report, r.to_json())) return 0;
+    std::cout << "routes (" << r.trips << " " << r.split << " trips; learners trained on "
+              << r.train_trips << " train trips)\n"
+              << std::left << std::setw(20) << "learner" << std::right << std::setw(10)
+              << "dist.match" << std::setw(10) << ">=90%" << std::setw(10) << "exact"
+              << std::setw(11) << "NLL/trip" << std::setw(11) << "train (s)"
+              << "\n"
+              << std::fixed;
+    for (const auto& l : r.learners) print_route_row(l.routes, l.train_seconds);
+    for (const auto& b : r.baselines) print_route_row(b, std::nullopt);
+    return 0;
+}
+
 int eval(const EvalArgs& o) {
+    if (o.model.empty() == o.learners.empty())
+        throw std::runtime_error("give exactly one of --model and --learners");
+    if (!o.learners.empty()) return eval_learners(o);
     const pipeline::OpenModel m(o.db, o.model, o.net);
     const auto r = pipeline::evaluate_model(m, o.split);
     if (emit_json(o.report, r.to_json())) return 0;
@@ -86,16 +127,7 @@ int eval(const EvalArgs& o) {
               << "dist.match" << std::setw(10) << ">=90%" << std::setw(10) << "exact"
               << std::setw(12) << "NLL/trip\n";
     std::cout << std::fixed;
-    for (const auto& route : r.routes) {
-        std::cout << std::left << std::setw(20) << route.method << std::right
-                  << std::setprecision(3) << std::setw(10) << route.distance_match << std::setw(10)
-                  << route.share_90 << std::setw(10) << route.exact << std::setw(11);
-        if (route.nll_per_trip)
-            std::cout << *route.nll_per_trip;
-        else
-            std::cout << "-";
-        std::cout << "\n";
-    }
+    for (const auto& route : r.routes) print_route_row(route, std::nullopt);
     std::cout << "\ndestinations\n"
               << std::left << std::setw(10) << "observed" << std::setw(10) << "method" << std::right
               << std::setw(8) << "top-1" << std::setw(8) << "top-5" << std::setw(14) << "error (m)"
@@ -144,12 +176,24 @@ void add_predict_commands(CLI::App& app, Runner& run) {
     auto ev = std::make_shared<EvalArgs>();
     auto* evc =
         app.add_subcommand("eval", "Held-out route and destination metrics against baselines");
-    evc->add_option("--model", ev->model, "trained model")->required();
+    evc->add_option("--model", ev->model, "trained model");
+    evc->add_option("--learners", ev->learners,
+                    "or: train these learners (comma-separated, docs/learners.md) on the train "
+                    "split and compare their routes; needs --net")
+        ->delimiter(',')
+        ->check(CLI::IsMember(baselines::learner_names()));
+    evc->add_option("--features", ev->features, "--learners: comma-separated feature names")
+        ->delimiter(',');
+    evc->add_option("--threads", ev->threads, "--learners: threads (0: all cores)")
+        ->capture_default_str();
+    evc->add_option("--vclass", ev->vclass, "--learners: vehicle class of the network")
+        ->capture_default_str();
     evc->add_option("--trips", ev->split, "split to evaluate on")
         ->check(CLI::IsMember({"train", "validation", "test"}))
         ->capture_default_str();
     add_report_options(evc, ev->report);
-    evc->add_option("--net", ev->net, "network (default: the model's)")->check(CLI::ExistingFile);
+    evc->add_option("--net", ev->net, "network (default: the model's; needed with --learners)")
+        ->check(CLI::ExistingFile);
     add_db_option(evc, ev->db);
     on_parsed(evc, run, ev, eval);
 }

@@ -1,0 +1,160 @@
+#include "baselines/learner.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "baselines/action.hpp"
+#include "baselines/apprenticeship.hpp"
+#include "baselines/birl.hpp"
+#include "baselines/markov.hpp"
+#include "baselines/mmp.hpp"
+#include "baselines/mwal.hpp"
+
+namespace routepref::baselines {
+
+using nlohmann::json;
+
+const std::vector<std::string>& learner_names() {
+    static const std::vector<std::string> names = {"maxent", "markov", "projection", "maxmargin",
+                                                   "mmp",    "mwal",   "action",     "birl"};
+    return names;
+}
+
+void check_learner(const std::string& name) {
+    const auto& names = learner_names();
+    if (std::find(names.begin(), names.end(), name) != names.end()) return;
+    std::string known;
+    for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+    throw std::invalid_argument("unknown learner '" + name + "' (known: " + known + ")");
+}
+
+RouteProbability route_probability(const std::string& learner) {
+    check_learner(learner);
+    if (learner == "maxent" || learner == "birl" || learner == "markov")
+        return RouteProbability::path_sums;
+    if (learner == "action") return RouteProbability::local_policy;
+    return RouteProbability::none;
+}
+
+bool is_linear(const std::string& learner) {
+    check_learner(learner);
+    return learner != "markov";
+}
+
+bool uses_move_cost(const std::string& learner) {
+    check_learner(learner);
+    return learner == "maxent" || learner == "birl" || learner == "action";
+}
+
+namespace {
+
+json vector_json(const Eigen::VectorXd& v) {
+    return std::vector<double>(v.data(), v.data() + v.size());
+}
+
+json vectors_json(const std::vector<Eigen::VectorXd>& vs) {
+    json out = json::array();
+    for (const auto& v : vs) out.push_back(vector_json(v));
+    return out;
+}
+
+}  // namespace
+
+Learned learn(const std::string& learner, const Problem& p) {
+    check_learner(learner);
+    const auto k = static_cast<Eigen::Index>(p.features.size());
+    Learned out;
+    if (learner == "maxent")
+        throw std::invalid_argument("maxent is trained by pipeline::train_into, not learn()");
+    if (learner == "markov") {
+        out.theta = Eigen::VectorXd::Zero(k);
+        const auto counts = count_moves(p.graph, p.train);
+        out.parameters = to_json(p.graph, counts);
+        out.report = {{"alpha", counts.alpha}, {"moves", out.parameters["moves"].size()}};
+    } else if (learner == "projection" || learner == "maxmargin") {
+        ApprenticeshipOptions o;
+        o.max_margin = learner == "maxmargin";
+        o.threads = p.threads;
+        o.progress = p.progress;
+        const auto r = apprenticeship(p.graph, p.features, p.train, o);
+        out.theta = r.theta;
+        out.parameters = {{"policies", vectors_json(r.policies)},
+                          {"expectations", vectors_json(r.expectations)},
+                          {"expert", vector_json(r.expert)}};
+        if (!o.max_margin) out.parameters["mixture"] = r.mixture;
+        out.report = {{"distance", r.distance},
+                      {"iterations", r.distance.size()},
+                      {"reached_epsilon", r.reached_epsilon}};
+    } else if (learner == "mmp") {
+        MmpOptions o;
+        o.threads = p.threads;
+        o.progress = p.progress;
+        const auto r = max_margin_planning(p.graph, p.features, p.train, o);
+        out.theta = r.theta;
+        out.report = {{"objective", r.objective}, {"hinge", r.hinge}, {"lambda", o.lambda}};
+    } else if (learner == "mwal") {
+        MwalOptions o;
+        o.threads = p.threads;
+        o.progress = p.progress;
+        const auto r = mwal(p.graph, p.features, p.train, o);
+        out.theta = r.theta;
+        out.parameters = {{"policies", vectors_json(r.policies)},
+                          {"expectations", vectors_json(r.expectations)},
+                          {"expert", vector_json(r.expert)}};
+        out.report = {{"game_value", r.game_value}, {"rounds", r.policies.size()}};
+    } else if (learner == "action") {
+        ActionOptions o;
+        o.threads = p.threads;
+        o.progress = p.progress;
+        const auto r = fit_action_model(p.graph, p.features, p.train, o);
+        out.theta = r.theta;
+        out.report = {{"train_nll_per_trip", r.nll_per_trip},
+                      {"evaluations", r.evaluations},
+                      {"status", r.status}};
+    } else if (learner == "birl") {
+        const maxent::Likelihood likelihood(p.graph, p.features, p.train);
+        BirlOptions o;
+        o.seed = p.seed;
+        o.threads = p.threads;
+        o.progress = p.progress;
+        const auto r = bayesian_irl(likelihood, p.features, o);
+        out.theta = r.mean;
+        out.parameters = {{"posterior_mean", vector_json(r.mean)},
+                          {"posterior_sd", vector_json(r.sd)},
+                          {"interval_95", {vector_json(r.lower), vector_json(r.upper)}},
+                          {"start", vector_json(r.start)}};
+        out.report = {
+            {"acceptance", r.acceptance}, {"samples", r.chain.size()}, {"burn_in", o.burn_in}};
+    }
+    return out;
+}
+
+graph::RouteCosts route_costs(const std::string& learner, const graph::RoadGraph& graph,
+                              const graph::FeatureMatrices& features, const Eigen::VectorXd& theta,
+                              const json& parameters) {
+    graph::RouteCosts c;
+    if (learner == "markov") {
+        const auto counts = markov_from_json(graph, parameters);
+        c.edge = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(graph.num_edges()));
+        c.transition = -move_probabilities(graph, counts).array().log();
+        return c;
+    }
+    check_learner(learner);
+    if (uses_move_cost(learner))
+        graph::costs(features, theta, c.edge, c.transition);
+    else
+        graph::weight_costs(features, theta, c.edge, c.transition);
+    return c;
+}
+
+double local_policy_nll(const std::string& learner, const graph::RoadGraph& graph,
+                        const graph::FeatureMatrices& features, const Eigen::VectorXd& theta,
+                        const std::vector<maxent::Trip>& trips, int threads) {
+    if (route_probability(learner) != RouteProbability::local_policy)
+        throw std::invalid_argument("learner '" + learner + "' has no local policy");
+    return action_nll(graph, features, theta, trips, nullptr, threads);
+}
+
+}  // namespace routepref::baselines

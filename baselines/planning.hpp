@@ -1,0 +1,41 @@
+#pragma once
+// The planner the margin and game learners call once per iteration: the least-cost route of
+// every trip under a cost, and the feature expectations of those routes. It is the "optimal
+// policy for reward w" of Abbeel & Ng, MWAL and MMP on a road network, where a policy is only
+// ever asked the way from each trip's origin to that trip's destination.
+#include <Eigen/Core>
+#include <functional>
+#include <vector>
+
+#include "graph/features.hpp"
+#include "graph/road_graph.hpp"
+#include "maxent/likelihood.hpp"
+
+namespace routepref::baselines {
+
+// The least-cost route of each trip from its origin to its destination (costs >= 0; ties go to
+// the first route found, the same for any thread count): one backward search per destination,
+// stopped once its trips' origins are settled. A trip whose destination cannot be reached from
+// its origin gets an empty route.
+std::vector<std::vector<graph::EdgeIndex>> least_cost_routes(const graph::RoadGraph& graph,
+                                                             const Eigen::VectorXd& edge_cost,
+                                                             const Eigen::VectorXd& transition_cost,
+                                                             const std::vector<maxent::Trip>& trips,
+                                                             int threads);
+
+// Feature counts of routes (maxent::path_features), averaged over them: the feature
+// expectations of a policy on these trips. Empty routes count as the trip's own route.
+Eigen::VectorXd mean_features(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
+                              const std::vector<std::vector<graph::EdgeIndex>>& routes,
+                              const std::vector<maxent::Trip>& trips);
+// The demonstrations' own feature expectations.
+Eigen::VectorXd expert_features(const graph::RoadGraph& graph,
+                                const graph::FeatureMatrices& features,
+                                const std::vector<maxent::Trip>& trips);
+
+// Per feature, the scale that puts the features on a par: the demonstrations' mean count per
+// trip (1 where it is 0). The margin and game learners work on counts divided by it, as the
+// MaxEnt trainer does (maxent/trainer.hpp).
+Eigen::VectorXd feature_scale(const Eigen::VectorXd& expert);
+
+}  // namespace routepref::baselines

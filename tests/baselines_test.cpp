@@ -1,0 +1,352 @@
+// The learners of baselines/, each on a small problem where its paper's behaviour is known,
+// against oracles that share no code with them: brute-force enumeration of the simple paths
+// of small grids, hand counts, grid searches and finite differences.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <random>
+
+#include "baselines/action.hpp"
+#include "baselines/apprenticeship.hpp"
+#include "baselines/birl.hpp"
+#include "baselines/markov.hpp"
+#include "baselines/mmp.hpp"
+#include "baselines/mwal.hpp"
+#include "baselines/planning.hpp"
+#include "maxent/move_cost.hpp"
+#include "maxent/sampler.hpp"
+#include "tests/test_graphs.hpp"
+
+namespace routepref::baselines {
+namespace {
+
+using graph::EdgeIndex;
+
+const std::vector<std::string> kFeatures = {"travel_time", "class_residential", "turn_left",
+                                            "turn_right"};
+
+// Every path from o that ends at its first visit of d and uses no edge twice (with costs >= 0
+// the least-cost route is one of them).
+std::vector<std::vector<EdgeIndex>> simple_paths(const graph::RoadGraph& g, EdgeIndex o,
+                                                 EdgeIndex d) {
+    std::vector<std::vector<EdgeIndex>> out;
+    std::vector<EdgeIndex> path{o};
+    std::vector<bool> used(g.num_edges(), false);
+    used[o.value()] = true;
+    std::function<void(std::uint32_t)> dfs = [&](std::uint32_t e) {
+        if (e == d.value()) {
+            out.push_back(path);
+            return;
+        }
+        for (auto t = g.first_out()[e]; t < g.first_out()[e + 1]; ++t) {
+            const auto a = g.transition_targets()[t];
+            if (used[a]) continue;
+            used[a] = true;
+            path.emplace_back(a);
+            dfs(a);
+            path.pop_back();
+            used[a] = false;
+        }
+    };
+    dfs(o.value());
+    return out;
+}
+
+// Feature counts of a path, summed here from the matrices: edges after the first, every move.
+Eigen::VectorXd counts(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
+                       const std::vector<EdgeIndex>& path) {
+    Eigen::VectorXd c = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(f.size()));
+    for (std::size_t i = 1; i < path.size(); ++i) {
+        for (auto t = g.first_out()[path[i - 1].value()];
+             t < g.first_out()[path[i - 1].value() + 1]; ++t)
+            if (g.transition_targets()[t] == path[i].value())
+                for (std::size_t j = 0; j < f.transition_columns.size(); ++j)
+                    c[f.transition_columns[j]] += f.transition(t, static_cast<Eigen::Index>(j));
+        for (std::size_t j = 0; j < f.edge_columns.size(); ++j)
+            c[f.edge_columns[j]] += f.edge(path[i].value(), static_cast<Eigen::Index>(j));
+    }
+    return c;
+}
+
+struct Problem {
+    graph::RoadGraph graph;
+    graph::FeatureMatrices features;
+    Eigen::VectorXd truth;
+    std::vector<maxent::Trip> trips;  // each the unique least-cost route under `truth`
+};
+
+// Trips between random pairs of a 3 x 3 grid, each the least-cost simple path under truth,
+// kept only where the runner-up costs at least 2 % more (a unique optimum with a margin).
+Problem expert_problem(unsigned seed, std::size_t trips) {
+    Problem p{testing::grid_graph(3, 3, seed), {}, {}, {}};
+    p.features = graph::compute_features(p.graph, kFeatures);
+    p.truth = Eigen::Vector4d(0.1, 3.0, 4.0, 1.0);
+    std::mt19937 rng(seed);
+    std::uniform_int_distribution<std::uint32_t> edge(
+        0, static_cast<std::uint32_t>(p.graph.num_edges() - 1));
+    for (int tries = 0; p.trips.size() < trips && tries < 100000; ++tries) {
+        const EdgeIndex o(edge(rng)), d(edge(rng));
+        if (o == d) continue;
+        double best = INFINITY, second = INFINITY;
+        std::vector<EdgeIndex> route;
+        for (const auto& path : simple_paths(p.graph, o, d)) {
+            const double c = p.truth.dot(counts(p.graph, p.features, path));
+            if (c < best)
+                second = best, best = c, route = path;
+            else if (c < second)
+                second = c;
+        }
+        if (route.size() >= 3 && second > 1.02 * best) p.trips.push_back({route});
+    }
+    return p;
+}
+
+TEST(Markov, NextEdgeProbabilitiesAreTheSmoothedCounts) {
+    const auto g = testing::grid_graph(2, 3, 4);
+    // hand-made trips through the grid: the moves of three walks, one of them twice
+    std::vector<maxent::Trip> trips;
+    std::mt19937 rng(3);
+    for (int i = 0; i < 40; ++i) {
+        std::vector<EdgeIndex> walk{EdgeIndex(static_cast<std::uint32_t>(rng() % g.num_edges()))};
+        for (int s = 0; s < 5; ++s) {
+            const auto e = walk.back().value();
+            const auto out = g.first_out()[e + 1] - g.first_out()[e];
+            walk.emplace_back(g.transition_targets()[g.first_out()[e] + rng() % out]);
+        }
+        trips.push_back({walk});
+    }
+    std::map<std::pair<std::uint32_t, std::uint32_t>, double> moves;
+    std::map<std::uint32_t, double> through, ends;
+    for (const auto& t : trips) {
+        for (std::size_t i = 1; i < t.edges.size(); ++i) {
+            moves[{t.edges[i - 1].value(), t.edges[i].value()}] += 1;
+            through[t.edges[i - 1].value()] += 1;
+        }
+        ends[t.edges.back().value()] += 1;
+        through[t.edges.back().value()] += 1;
+    }
+    const double alpha = 0.5;
+    const auto c = count_moves(g, trips, alpha);
+    const auto p = move_probabilities(g, c);
+    const auto stop = stop_probabilities(g, c);
+    for (std::uint32_t e = 0; e < g.num_edges(); ++e) {
+        const double out = g.first_out()[e + 1] - g.first_out()[e];
+        const double denominator = through[e] + alpha * (out + 1);
+        double total = stop[e];
+        EXPECT_NEAR(stop[e], (ends[e] + alpha) / denominator, 1e-15);
+        for (auto t = g.first_out()[e]; t < g.first_out()[e + 1]; ++t) {
+            const double n = moves[{e, g.transition_targets()[t]}];
+            EXPECT_NEAR(p[t], (n + alpha) / denominator, 1e-15) << "move " << t;
+            total += p[t];
+        }
+        EXPECT_NEAR(total, 1.0, 1e-12);
+    }
+    // the stored form gives the same model back
+    const auto back = markov_from_json(g, to_json(g, c));
+    EXPECT_EQ(back.moves, c.moves);
+    EXPECT_EQ(back.ends, c.ends);
+}
+
+TEST(Planning, LeastCostRoutesAreTheCheapestSimplePaths) {
+    const auto p = expert_problem(11, 12);
+    ASSERT_GE(p.trips.size(), 12u);
+    Eigen::VectorXd ec, tc;
+    graph::weight_costs(p.features, p.truth, ec, tc);
+    for (int threads : {1, 2}) {
+        const auto routes = least_cost_routes(p.graph, ec, tc, p.trips, threads);
+        for (std::size_t i = 0; i < p.trips.size(); ++i)
+            EXPECT_EQ(routes[i], p.trips[i].edges) << "trip " << i << ", threads " << threads;
+    }
+}
+
+TEST(Projection, DistanceFallsEveryIterationAndReachesEpsilon) {
+    const auto p = expert_problem(5, 30);
+    ApprenticeshipOptions o;
+    o.epsilon = 0.02;
+    o.max_iterations = 60;
+    const auto r = apprenticeship(p.graph, p.features, p.trips, o);
+    ASSERT_GE(r.distance.size(), 2u);
+    for (std::size_t i = 1; i < r.distance.size(); ++i)
+        EXPECT_LT(r.distance[i], r.distance[i - 1]) << "iteration " << i + 1;
+    EXPECT_TRUE(r.reached_epsilon);
+    EXPECT_LE(r.distance.back(), o.epsilon * r.expert.norm());
+    // the mixture is a distribution over the policies found
+    double sum = 0;
+    for (double m : r.mixture) {
+        EXPECT_GE(m, 0);
+        sum += m;
+    }
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+    EXPECT_EQ(r.mixture.size(), r.expectations.size());
+}
+
+TEST(MaxMargin, TheQuadraticProgrammeMatchesAGridSearch) {
+    // two features: w = (cos a, sin a), a in [0, pi/2]; the margin min_j w.a_j
+    std::mt19937 rng(8);
+    std::uniform_real_distribution<double> u(-0.5, 2.0);
+    for (int trial = 0; trial < 20; ++trial) {
+        Eigen::MatrixXd a(4, 2);
+        for (int i = 0; i < 4; ++i) a(i, 0) = u(rng), a(i, 1) = u(rng);
+        double best = 0;
+        for (int s = 0; s <= 200000; ++s) {
+            const double angle = M_PI / 2 * s / 200000;
+            const Eigen::Vector2d w(std::cos(angle), std::sin(angle));
+            best = std::max(best, (a * w).minCoeff());
+        }
+        const auto [w, t] = max_margin(a);
+        EXPECT_NEAR(t, best, 1e-6) << "trial " << trial;
+        if (best > 0) {
+            EXPECT_NEAR(w.norm(), 1.0, 1e-9);
+            EXPECT_GE((a * w).minCoeff(), t - 1e-6);
+        }
+    }
+}
+
+TEST(MaxMargin, MarginShrinksAsPoliciesAreAddedAndReachesEpsilon) {
+    const auto p = expert_problem(5, 30);
+    ApprenticeshipOptions o;
+    o.max_margin = true;
+    o.epsilon = 0.02;
+    o.max_iterations = 60;
+    const auto r = apprenticeship(p.graph, p.features, p.trips, o);
+    ASSERT_GE(r.distance.size(), 2u);
+    // each iteration adds a constraint: the max-min can only fall
+    for (std::size_t i = 1; i < r.distance.size(); ++i)
+        EXPECT_LE(r.distance[i], r.distance[i - 1] + 1e-9) << "iteration " << i + 1;
+    EXPECT_TRUE(r.reached_epsilon);
+}
+
+TEST(Mmp, SatisfiesItsMarginConstraintsOnSeparableData) {
+    const auto p = expert_problem(7, 15);
+    MmpOptions o;
+    o.lambda = 1e-4;
+    o.iterations = 400;
+    o.step = 4;
+    const auto r = max_margin_planning(p.graph, p.features, p.trips, o);
+    EXPECT_LE(r.hinge, 1e-3);
+    // every route z of every trip: w.f(z_i) <= w.f(z) - L_i(z), by enumeration
+    double worst = -INFINITY;
+    for (const auto& trip : p.trips) {
+        const double demonstrated = r.theta.dot(counts(p.graph, p.features, trip.edges));
+        for (const auto& z : simple_paths(p.graph, trip.edges.front(), trip.edges.back()))
+            worst = std::max(worst, demonstrated - (r.theta.dot(counts(p.graph, p.features, z)) -
+                                                    route_loss(p.graph, trip.edges, z, 1.0)));
+    }
+    EXPECT_LE(worst, 0.02);  // of a margin of 1
+    // and the loss is the share of the demonstrated length left out
+    const auto& t = p.trips.front().edges;
+    EXPECT_DOUBLE_EQ(route_loss(p.graph, t, t, 1.0), 0.0);
+    EXPECT_DOUBLE_EQ(route_loss(p.graph, t, {t.front()}, 1.0), 1.0);
+}
+
+TEST(Mwal, GameValueIsNonNegativeAndTheMixtureBeatsTheExpertForEveryWeight) {
+    const auto p = expert_problem(5, 30);
+    MwalOptions o;
+    o.rounds = 200;
+    const auto r = mwal(p.graph, p.features, p.trips, o);
+    const double k = static_cast<double>(kFeatures.size());
+    // Syed & Schapire's bound on how far below v* >= 0 the value may be, payoffs in [0, 1]
+    // stretched over the range `bound` of mwal.cpp (at most 2 |mu_E - mu| + ...): generous
+    const double slack = 3 * std::sqrt(2 * std::log(k) / o.rounds);
+    EXPECT_GE(r.game_value, -slack);
+    // the mixture's routes, found again by enumeration, against the expert's on a simplex grid
+    Eigen::VectorXd expert = Eigen::VectorXd::Zero(4), mixture = Eigen::VectorXd::Zero(4);
+    std::vector<std::vector<Eigen::VectorXd>> routes;  // per trip, the counts of every path
+    for (const auto& trip : p.trips) {
+        expert += counts(p.graph, p.features, trip.edges);
+        routes.emplace_back();
+        for (const auto& z : simple_paths(p.graph, trip.edges.front(), trip.edges.back()))
+            routes.back().push_back(counts(p.graph, p.features, z));
+    }
+    for (const auto& theta : r.policies)
+        for (const auto& paths : routes) {
+            double best = INFINITY;
+            Eigen::VectorXd chosen;
+            for (const auto& c : paths)
+                if (theta.dot(c) < best) best = theta.dot(c), chosen = c;
+            mixture += chosen / static_cast<double>(r.policies.size());
+        }
+    const Eigen::VectorXd scale = expert.cwiseMax(1e-300);
+    const int steps = 10;
+    for (int a = 0; a <= steps; ++a)
+        for (int b = 0; a + b <= steps; ++b)
+            for (int c = 0; a + b + c <= steps; ++c) {
+                Eigen::Vector4d w(a, b, c, steps - a - b - c);
+                w /= steps;
+                // on the scaled counts, as the game is played
+                const double gain = w.dot((expert - mixture).cwiseQuotient(scale));
+                EXPECT_GE(gain, r.game_value - 1e-9);
+                EXPECT_GE(gain, -slack) << w.transpose();
+            }
+}
+
+TEST(Action, GradientMatchesFiniteDifferencesAndThePolicyIsBoltzmann) {
+    const auto p = expert_problem(2, 10);
+    const auto& g = p.graph;
+    const auto f = maxent::model_features(g, kFeatures, maxent::convergent_move_cost(g));
+    const Eigen::Vector4d theta(0.05, 0.7, 0.9, 0.3);
+    Eigen::VectorXd gradient;
+    const double nll = action_nll(g, f, theta, p.trips, &gradient, 1);
+    EXPECT_GT(nll, 0);
+    for (int j = 0; j < 4; ++j) {
+        const double h = 1e-6;
+        Eigen::VectorXd up = theta, down = theta;
+        up[j] += h, down[j] -= h;
+        const double fd = (action_nll(g, f, up, p.trips, nullptr, 1) -
+                           action_nll(g, f, down, p.trips, nullptr, 2)) /
+                          (2 * h);
+        EXPECT_NEAR(gradient[j], fd, 1e-5 * std::max(1.0, std::abs(fd))) << kFeatures[j];
+    }
+    // P(a | e, d) ∝ exp(-(c(e -> a) + V(a))), V by enumeration
+    Eigen::VectorXd ec, tc;
+    graph::costs(f, theta, ec, tc);
+    const auto& trip = p.trips.front().edges;
+    const auto e = trip.front(), d = trip.back();
+    const auto policy = action_policy(g, f, theta, e, d);
+    std::vector<double> q;
+    for (auto t = g.first_out()[e.value()]; t < g.first_out()[e.value() + 1]; ++t) {
+        const EdgeIndex a(g.transition_targets()[t]);
+        double v = INFINITY;
+        for (const auto& z : simple_paths(g, a, d)) {
+            double c = 0;
+            for (std::size_t i = 1; i < z.size(); ++i)
+                c += tc[g.find_transition(z[i - 1], z[i])->value()] + ec[z[i].value()];
+            v = std::min(v, c);
+        }
+        q.push_back(tc[t] + ec[a.value()] + v);
+    }
+    double sum = 0;
+    for (double x : q) sum += std::exp(-x);
+    for (std::size_t i = 0; i < q.size(); ++i) EXPECT_NEAR(policy[i], std::exp(-q[i]) / sum, 1e-12);
+}
+
+TEST(Birl, PosteriorConcentratesAroundTheTruthAsTripsGrow) {
+    const auto g = testing::grid_graph(4, 4, 6);
+    const auto f =
+        maxent::model_features(g, {"travel_time", "turn_left"}, maxent::convergent_move_cost(g));
+    const Eigen::Vector2d truth(0.15, 1.2);
+    maxent::SampleOptions so;
+    so.trips = 1600;
+    so.seed = 9;
+    const auto all = maxent::sample_trips(g, f, truth, so);
+    BirlOptions o;
+    o.samples = 1500;
+    o.burn_in = 200;
+    const std::vector<maxent::Trip> few(all.begin(), all.begin() + 100);
+    const maxent::Likelihood small(g, f, few), large(g, f, all);
+    const auto a = bayesian_irl(small, f, o), b = bayesian_irl(large, f, o);
+    for (int j = 0; j < 2; ++j) {
+        // 16 times the trips: about a quarter of the spread (at least a third here)
+        EXPECT_LT(b.sd[j], a.sd[j] / 3) << j;
+        EXPECT_NEAR(b.mean[j], truth[j], 4 * b.sd[j]) << j;
+        EXPECT_LE(b.lower[j], truth[j]);
+        EXPECT_GE(b.upper[j], truth[j]);
+    }
+    EXPECT_GT(b.acceptance, 0.1);
+    EXPECT_LT(b.acceptance, 0.7);
+}
+
+}  // namespace
+}  // namespace routepref::baselines

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# The learners from the command line on 500 trips of the decisive drivers on DRT:
+# - train --learner markov stores a model that route, eval and model export work with, and eval
+#   of the stored model gives what eval --learners gives for it (stored = in memory);
+# - eval --learners puts one row per learner in the order asked, MaxEnt's and the Markov and
+#   action models' NLL defined, MMP's not, and MaxEnt's routes closer than the fastest;
+# - an unknown learner is refused by name, exit code non-zero.
+#   learners_check.sh ROUTEPREF NET PROFILE WORKDIR
+set -euo pipefail
+R=$1 NET=$2 PROFILE=$3 W=$4
+rm -rf "$W"; mkdir -p "$W"
+db=$W/learners.db
+"$R" sample --net "$NET" --profile "$PROFILE" --trips 500 --seed 3 --db "$db" >/dev/null 2>&1
+"$R" train --net "$NET" --learner markov --model mk --db "$db" >"$W/train.json" 2>/dev/null
+"$R" route --model mk --db "$db" --from 13.5200,52.4300 --to 13.5400,52.4350 >"$W/route.json"
+"$R" eval --model mk --db "$db" --json >"$W/eval.json" 2>/dev/null
+"$R" model export mk --db "$db" >"$W/export.json"
+"$R" eval --learners maxent,markov,mmp,action --net "$NET" --db "$db" --json \
+  >"$W/compare.json" 2>/dev/null
+if "$R" train --net "$NET" --learner lp --model x --db "$db" >/dev/null 2>"$W/refused.txt"; then
+  echo "train --learner lp was not refused"; exit 1
+fi
+/usr/bin/python3 - "$W" <<'PY'
+import json, sys
+w = sys.argv[1]
+load = lambda n: json.load(open(f"{w}/{n}.json"))
+train, route, ev, export, cmp = (load(n) for n in ("train", "route", "eval", "export", "compare"))
+assert train["learner"] == "markov" and train["metrics"]["status"] == "finished", train
+assert len(route["routes"][0]["edges"]) > 1 and 0 < route["routes"][0]["probability"] <= 1, route
+assert export["learner"] == "markov" and export["parameters"]["alpha"] == 1, export["learner"]
+assert len(export["parameters"]["moves"]) > 100
+rows = {l["learner"]: l for l in cmp["learners"]}
+assert [l["learner"] for l in cmp["learners"]] == ["maxent", "markov", "mmp", "action"], rows
+model = ev["routes"][0]
+for key in ("distance_match", "share_90", "exact", "nll_per_trip"):
+    assert abs(model[key] - rows["markov"][key]) < 1e-12, (key, model, rows["markov"])
+assert all(rows[l]["nll_per_trip"] > 0 for l in ("maxent", "markov", "action")), rows
+assert rows["mmp"]["nll_per_trip"] is None
+fastest = cmp["baselines"][0]
+assert fastest["method"] == "shortest_time"
+assert rows["maxent"]["distance_match"] > fastest["distance_match"] + 0.1, (rows, fastest)
+assert all(l["train_seconds"] > 0 for l in cmp["learners"])
+refused = open(f"{w}/refused.txt").read()
+assert "lp" in refused and "maxent" in refused, refused
+print("learners ok:", ", ".join(f"{l} {rows[l]['distance_match']:.3f}" for l in rows))
+PY
