@@ -24,6 +24,9 @@ find_path(OSMIUM_INCLUDE_DIR osmium/osm.hpp REQUIRED)  # libosmium ships no CMak
 # METIS (nested-dissection orderings of the LU in maxent/path_sums.cpp) ships no CMake config
 find_path(METIS_INCLUDE_DIR metis.h REQUIRED)
 find_library(METIS_LIBRARY metis REQUIRED)
+# GLPK (the linear programmes of baselines/lp.cpp) ships no CMake config either
+find_path(GLPK_INCLUDE_DIR glpk.h REQUIRED)
+find_library(GLPK_LIBRARY glpk REQUIRED)
 find_package(EXPAT REQUIRED)
 find_package(BZip2 REQUIRED)
 find_package(SUMO CONFIG QUIET)  # /usr/share/sumo/cmake/SUMOConfig.cmake

@@ -5,11 +5,12 @@ add_library(routepref_baselines
   apprenticeship.cpp
   birl.cpp
   learner.cpp
+  lp.cpp
   markov.cpp
   mmp.cpp
   mwal.cpp
   planning.cpp)
 add_library(routepref::baselines ALIAS routepref_baselines)
-target_include_directories(routepref_baselines PRIVATE ${LBFGSPP_INCLUDE_DIR})
+target_include_directories(routepref_baselines PRIVATE ${LBFGSPP_INCLUDE_DIR} ${GLPK_INCLUDE_DIR})
 target_link_libraries(routepref_baselines PUBLIC routepref::maxent routepref::graph
-  nlohmann_json::nlohmann_json PRIVATE OpenMP::OpenMP_CXX)
+  nlohmann_json::nlohmann_json PRIVATE OpenMP::OpenMP_CXX ${GLPK_LIBRARY})

@@ -8,6 +8,7 @@
 #include "baselines/action.hpp"
 #include "baselines/apprenticeship.hpp"
 #include "baselines/birl.hpp"
+#include "baselines/lp.hpp"
 #include "baselines/markov.hpp"
 #include "baselines/mmp.hpp"
 #include "baselines/mwal.hpp"
@@ -17,8 +18,8 @@ namespace routepref::baselines {
 using nlohmann::json;
 
 const std::vector<std::string>& learner_names() {
-    static const std::vector<std::string> names = {"maxent", "markov", "projection", "maxmargin",
-                                                   "mmp",    "mwal",   "action",     "birl"};
+    static const std::vector<std::string> names = {
+        "maxent", "markov", "lp", "projection", "maxmargin", "mmp", "mwal", "action", "birl"};
     return names;
 }
 
@@ -73,6 +74,14 @@ Learned learn(const std::string& learner, const Problem& p) {
         const auto counts = count_moves(p.graph, p.train);
         out.parameters = to_json(p.graph, counts);
         out.report = {{"alpha", counts.alpha}, {"moves", out.parameters["moves"].size()}};
+    } else if (learner == "lp") {
+        LpOptions o;
+        o.threads = p.threads;
+        o.progress = p.progress;
+        const auto r = lp_irl(p.graph, p.features, p.train, o);
+        out.theta = r.theta;
+        out.parameters = {{"policies", vectors_json(r.policies)}};
+        out.report = {{"objective", r.objective}, {"iterations", r.objective.size()}};
     } else if (learner == "projection" || learner == "maxmargin") {
         ApprenticeshipOptions o;
         o.max_margin = learner == "maxmargin";

@@ -9,6 +9,7 @@ packages=(
   sumo sumo-tools
   libboost-graph-dev libeigen3-dev liblbfgspp-dev libsqlite3-dev sqlite3
   libmetis-dev                  # nested-dissection orderings of the MaxEnt LU
+  libglpk-dev                   # the linear programmes of Ng & Russell IRL (baselines/lp)
   libgtest-dev libgmock-dev libbenchmark-dev
   libpugixml-dev zlib1g-dev libproj-dev
   libosmium2-dev libprotozero-dev libexpat1-dev libbz2-dev liblz4-dev

@@ -11,6 +11,7 @@
 #include "baselines/action.hpp"
 #include "baselines/apprenticeship.hpp"
 #include "baselines/birl.hpp"
+#include "baselines/lp.hpp"
 #include "baselines/markov.hpp"
 #include "baselines/mmp.hpp"
 #include "baselines/mwal.hpp"
@@ -159,6 +160,62 @@ TEST(Planning, LeastCostRoutesAreTheCheapestSimplePaths) {
         for (std::size_t i = 0; i < p.trips.size(); ++i)
             EXPECT_EQ(routes[i], p.trips[i].edges) << "trip " << i << ", threads " << threads;
     }
+}
+
+// Ng & Russell's 5 x 5 grid world: four moves, each taken as chosen with probability 0.7 and in
+// a random one of the four directions otherwise (off the grid: stay), reward 1 in the top
+// right square, discount 0.9. The reward the LP recovers from the optimal policy peaks there.
+TEST(Lp, GridWorldRewardPeaksAtTheGoal) {
+    const int side = 5, n = side * side, goal = side - 1;  // row 0 is the top
+    const int dr[] = {-1, 1, 0, 0}, dc[] = {0, 0, -1, 1};
+    std::vector<Eigen::MatrixXd> p(4, Eigen::MatrixXd::Zero(n, n));
+    for (int s = 0; s < n; ++s)
+        for (int a = 0; a < 4; ++a)
+            for (int m = 0; m < 4; ++m) {
+                const int r = s / side + dr[m], c = s % side + dc[m];
+                const int next = r < 0 || r >= side || c < 0 || c >= side ? s : r * side + c;
+                p[a](s, next) += (m == a ? 0.7 : 0.0) + 0.3 / 4;
+            }
+    // the optimal policy by value iteration
+    const double gamma = 0.9;
+    Eigen::VectorXd truth = Eigen::VectorXd::Zero(n), v = Eigen::VectorXd::Zero(n);
+    truth[goal] = 1;
+    const auto q_values = [&](const Eigen::VectorXd& reward, const Eigen::VectorXd& value) {
+        Eigen::MatrixXd q(n, 4);
+        for (int a = 0; a < 4; ++a) q.col(a) = reward + gamma * p[a] * value;
+        return q;
+    };
+    for (int i = 0; i < 2000; ++i) v = q_values(truth, v).rowwise().maxCoeff();
+    std::vector<int> policy(n);
+    const Eigen::MatrixXd q = q_values(truth, v);
+    for (int s = 0; s < n; ++s) q.row(s).maxCoeff(&policy[s]);
+    const auto reward = lp_reward(p, policy, gamma, 1.05, 1.0);
+    Eigen::Index peak = 0;
+    reward.maxCoeff(&peak);
+    EXPECT_EQ(peak, goal);
+    EXPECT_NEAR(reward[goal], 1.0, 1e-9);
+    // and little anywhere else: the penalty's sparsity (states where two moves tie, such as
+    // the goal's diagonal neighbour, carry what breaks the tie the way the policy does)
+    EXPECT_LT((reward.cwiseAbs().sum() - reward[goal]) / (n - 1), 0.25);
+    // the policy is optimal under the recovered reward (value iteration again)
+    Eigen::VectorXd w = Eigen::VectorXd::Zero(n);
+    for (int i = 0; i < 2000; ++i) w = q_values(reward, w).rowwise().maxCoeff();
+    const Eigen::MatrixXd q2 = q_values(reward, w);
+    for (int s = 0; s < n; ++s) EXPECT_GE(q2(s, policy[s]), q2.row(s).maxCoeff() - 1e-9) << s;
+}
+
+TEST(Lp, SampledTrajectoriesRecoverTheExpertsRoutes) {
+    const auto p = expert_problem(5, 30);
+    const auto r = lp_irl(p.graph, p.features, p.trips, {});
+    ASSERT_FALSE(r.objective.empty());
+    EXPECT_GT(r.theta.maxCoeff(), 0);
+    // its routes agree with the expert's on most trips
+    Eigen::VectorXd ec, tc;
+    graph::weight_costs(p.features, r.theta, ec, tc);
+    const auto routes = least_cost_routes(p.graph, ec, tc, p.trips, 1);
+    std::size_t same = 0;
+    for (std::size_t i = 0; i < p.trips.size(); ++i) same += routes[i] == p.trips[i].edges;
+    EXPECT_GE(same, p.trips.size() * 7 / 10);
 }
 
 TEST(Projection, DistanceFallsEveryIterationAndReachesEpsilon) {

@@ -17,8 +17,8 @@ db=$W/learners.db
 "$R" model export mk --db "$db" >"$W/export.json"
 "$R" eval --learners maxent,markov,mmp,action --net "$NET" --db "$db" --json \
   >"$W/compare.json" 2>/dev/null
-if "$R" train --net "$NET" --learner lp --model x --db "$db" >/dev/null 2>"$W/refused.txt"; then
-  echo "train --learner lp was not refused"; exit 1
+if "$R" train --net "$NET" --learner gail --model x --db "$db" >/dev/null 2>"$W/refused.txt"; then
+  echo "train --learner gail was not refused"; exit 1
 fi
 /usr/bin/python3 - "$W" <<'PY'
 import json, sys
@@ -41,6 +41,6 @@ assert fastest["method"] == "shortest_time"
 assert rows["maxent"]["distance_match"] > fastest["distance_match"] + 0.1, (rows, fastest)
 assert all(l["train_seconds"] > 0 for l in cmp["learners"])
 refused = open(f"{w}/refused.txt").read()
-assert "lp" in refused and "maxent" in refused, refused
+assert "gail" in refused and "maxent" in refused, refused
 print("learners ok:", ", ".join(f"{l} {rows[l]['distance_match']:.3f}" for l in rows))
 PY
