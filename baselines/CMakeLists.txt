@@ -4,11 +4,13 @@ add_library(routepref_baselines
   action.cpp
   apprenticeship.cpp
   birl.cpp
+  learch.cpp
   learner.cpp
   lp.cpp
   markov.cpp
   mmp.cpp
   mwal.cpp
+  optv.cpp
   planning.cpp)
 add_library(routepref::baselines ALIAS routepref_baselines)
 target_include_directories(routepref_baselines PRIVATE ${LBFGSPP_INCLUDE_DIR} ${GLPK_INCLUDE_DIR})

@@ -22,61 +22,9 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Least costs V(a) to one destination and, if wanted, the feature counts F(a) of the route
-// they come from, for the edges a search needed to settle.
-struct Values {
-    EdgeSearch search;
-    std::vector<std::uint32_t> settled;   // in order
-    std::vector<Eigen::VectorXd> counts;  // per settled edge, same order
-    std::vector<std::uint32_t> position;  // of a settled edge in `settled`
-    explicit Values(const graph::RoadGraph& g)
-        : search(g, EdgeSearch::Direction::backward),
-          position(g.num_edges(), std::numeric_limits<std::uint32_t>::max()) {}
-};
-
-// Runs the backward search from d until every edge of `needed` is settled.
-void solve_values(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
-                  const Eigen::VectorXd& edge_cost, const Eigen::VectorXd& transition_cost,
-                  EdgeIndex d, std::vector<std::uint32_t> needed, bool with_counts, Values& v) {
-    for (auto e : v.settled) v.position[e] = std::numeric_limits<std::uint32_t>::max();
-    v.settled.clear();
-    v.counts.clear();
-    std::sort(needed.begin(), needed.end());
-    needed.erase(std::unique(needed.begin(), needed.end()), needed.end());
-    std::size_t open = needed.size();
-    const auto cost = [&](std::uint32_t t, std::uint32_t a) {
-        return transition_cost[t] + edge_cost[a];
-    };
-    const auto k = static_cast<Eigen::Index>(f.size());
-    v.search.start_at(d);
-    v.search.run(
-        cost, [](std::uint32_t) { return 0.0; },
-        [&](EdgeIndex e, double) {
-            v.position[e.value()] = static_cast<std::uint32_t>(v.settled.size());
-            v.settled.push_back(e.value());
-            if (with_counts) {
-                // F(e) = features of the move e -> next plus F(next); next is settled already
-                const auto next = v.search.parent(e);
-                if (!next.valid()) {
-                    v.counts.push_back(Eigen::VectorXd::Zero(k));
-                } else {
-                    Eigen::VectorXd c = v.counts[v.position[next.value()]];
-                    const auto t = g.find_transition(e, next);
-                    for (std::size_t j = 0; j < f.edge_columns.size(); ++j)
-                        c[f.edge_columns[j]] += f.edge(next.value(), static_cast<Eigen::Index>(j));
-                    for (std::size_t j = 0; j < f.transition_columns.size(); ++j)
-                        c[f.transition_columns[j]] +=
-                            f.transition(t->value(), static_cast<Eigen::Index>(j));
-                    v.counts.push_back(std::move(c));
-                }
-            }
-            if (std::binary_search(needed.begin(), needed.end(), e.value())) --open;
-            return open == 0 ? EdgeSearch::Next::stop : EdgeSearch::Next::expand;
-        });
-}
-
 // Features of the move along transition t onto edge a.
-Eigen::VectorXd move_features(const graph::FeatureMatrices& f, std::uint32_t t, std::uint32_t a) {
+Eigen::VectorXd one_move_features(const graph::FeatureMatrices& f, std::uint32_t t,
+                                  std::uint32_t a) {
     Eigen::VectorXd c = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(f.size()));
     for (std::size_t j = 0; j < f.edge_columns.size(); ++j)
         c[f.edge_columns[j]] += f.edge(a, static_cast<Eigen::Index>(j));
@@ -105,7 +53,7 @@ double action_nll(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
     const int n = threads > 0 ? threads : omp_get_max_threads();
 #pragma omp parallel num_threads(n)
     {
-        Values v(g);
+        DestinationValues v(g);
 #pragma omp for schedule(dynamic)
         for (std::size_t q = 0; q < groups.size(); ++q) {
             const auto& [d, members] = groups[q];
@@ -117,8 +65,7 @@ double action_nll(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
                         needed.push_back(targets[t]);
                 }
             // an edge that cannot reach d is never settled: the search then runs to the end
-            solve_values(g, f, edge_cost, transition_cost, EdgeIndex(d), needed,
-                         gradient != nullptr, v);
+            v.solve(f, edge_cost, transition_cost, EdgeIndex(d), needed, gradient != nullptr);
             std::vector<double> qv;
             for (auto i : members)
                 for (std::size_t s = 0; s + 1 < trips[i].edges.size(); ++s) {
@@ -129,11 +76,8 @@ double action_nll(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
                     double lowest = kInf, q_taken = kInf;
                     for (auto t = first_out[e]; t < first_out[e + 1]; ++t) {
                         const auto a = targets[t];
-                        const double value = v.search.distance(EdgeIndex(a));
-                        const bool settled =
-                            v.position[a] != std::numeric_limits<std::uint32_t>::max();
                         const double qa =
-                            settled ? transition_cost[t] + edge_cost[a] + value : kInf;
+                            v.settled(a) ? transition_cost[t] + edge_cost[a] + v.value(a) : kInf;
                         qv.push_back(qa);
                         lowest = std::min(lowest, qa);
                         if (a == taken) q_taken = std::min(q_taken, qa);
@@ -149,7 +93,7 @@ double action_nll(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
                         if (!(qv[j] < kInf)) continue;
                         const auto a = targets[t];
                         const double p = std::exp(lowest - qv[j]) / sum;
-                        const Eigen::VectorXd dq = move_features(f, t, a) + v.counts[v.position[a]];
+                        const Eigen::VectorXd dq = one_move_features(f, t, a) + v.counts(a);
                         gq -= p * dq;
                         if (a == taken) gq += dq;
                     }
@@ -172,15 +116,13 @@ std::vector<double> action_policy(const graph::RoadGraph& g, const graph::Featur
     std::vector<std::uint32_t> needed;
     for (auto t = first_out[e.value()]; t < first_out[e.value() + 1]; ++t)
         needed.push_back(targets[t]);
-    Values v(g);
-    solve_values(g, f, edge_cost, transition_cost, d, needed, false, v);
+    DestinationValues v(g);
+    v.solve(f, edge_cost, transition_cost, d, needed, false);
     std::vector<double> q, p;
     double lowest = kInf;
     for (auto t = first_out[e.value()]; t < first_out[e.value() + 1]; ++t) {
         const auto a = targets[t];
-        const bool settled = v.position[a] != std::numeric_limits<std::uint32_t>::max();
-        q.push_back(settled ? transition_cost[t] + edge_cost[a] + v.search.distance(EdgeIndex(a))
-                            : kInf);
+        q.push_back(v.settled(a) ? transition_cost[t] + edge_cost[a] + v.value(a) : kInf);
         lowest = std::min(lowest, q.back());
     }
     double sum = 0;

@@ -8,18 +8,21 @@
 #include "baselines/action.hpp"
 #include "baselines/apprenticeship.hpp"
 #include "baselines/birl.hpp"
+#include "baselines/learch.hpp"
 #include "baselines/lp.hpp"
 #include "baselines/markov.hpp"
 #include "baselines/mmp.hpp"
 #include "baselines/mwal.hpp"
+#include "baselines/optv.hpp"
 
 namespace routepref::baselines {
 
 using nlohmann::json;
 
 const std::vector<std::string>& learner_names() {
-    static const std::vector<std::string> names = {
-        "maxent", "markov", "lp", "projection", "maxmargin", "mmp", "mwal", "action", "birl"};
+    static const std::vector<std::string> names = {"maxent",    "markov", "lp",     "projection",
+                                                   "maxmargin", "mmp",    "learch", "mwal",
+                                                   "action",    "birl",   "optv"};
     return names;
 }
 
@@ -35,13 +38,18 @@ RouteProbability route_probability(const std::string& learner) {
     check_learner(learner);
     if (learner == "maxent" || learner == "birl" || learner == "markov")
         return RouteProbability::path_sums;
-    if (learner == "action") return RouteProbability::local_policy;
+    if (learner == "action" || learner == "optv") return RouteProbability::local_policy;
     return RouteProbability::none;
 }
 
-bool is_linear(const std::string& learner) {
+bool has_weights(const std::string& learner) {
     check_learner(learner);
-    return learner != "markov";
+    return learner != "markov" && learner != "learch" && learner != "optv";
+}
+
+bool has_route_costs(const std::string& learner) {
+    check_learner(learner);
+    return learner != "optv";
 }
 
 bool uses_move_cost(const std::string& learner) {
@@ -103,6 +111,25 @@ Learned learn(const std::string& learner, const Problem& p) {
         const auto r = max_margin_planning(p.graph, p.features, p.train, o);
         out.theta = r.theta;
         out.report = {{"objective", r.objective}, {"hinge", r.hinge}, {"lambda", o.lambda}};
+    } else if (learner == "learch") {
+        LearchOptions o;
+        o.threads = p.threads;
+        o.progress = p.progress;
+        const auto r = learch(p.graph, p.features, p.train, o);
+        out.theta = Eigen::VectorXd::Zero(k);
+        out.parameters = to_json(r.model);
+        out.report = {{"hinge", r.hinge}, {"trees", r.model.trees.size()}};
+    } else if (learner == "optv") {
+        OptvOptions o;
+        o.threads = p.threads;
+        o.progress = p.progress;
+        const auto r = optv(p.graph, p.features, p.train, o);
+        out.theta = Eigen::VectorXd::Zero(k);
+        out.parameters = {{"value_weights", vector_json(r.model.weights)},
+                          {"scale", vector_json(r.model.scale)}};
+        out.report = {{"train_nll_per_trip", r.nll_per_trip},
+                      {"iterations", r.iterations},
+                      {"status", r.status}};
     } else if (learner == "mwal") {
         MwalOptions o;
         o.threads = p.threads;
@@ -144,6 +171,11 @@ graph::RouteCosts route_costs(const std::string& learner, const graph::RoadGraph
                               const graph::FeatureMatrices& features, const Eigen::VectorXd& theta,
                               const json& parameters) {
     graph::RouteCosts c;
+    if (!has_route_costs(learner))
+        throw std::invalid_argument(learner +
+                                    "'s routes depend on the destination beyond a cost "
+                                    "per move: only eval answers for it");
+    if (learner == "learch") return learch_from_json(parameters).costs(graph, features);
     if (learner == "markov") {
         const auto counts = markov_from_json(graph, parameters);
         c.edge = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(graph.num_edges()));
@@ -158,12 +190,34 @@ graph::RouteCosts route_costs(const std::string& learner, const graph::RoadGraph
     return c;
 }
 
+namespace {
+OptvModel optv_model(const json& parameters) {
+    const auto w = parameters.at("value_weights").get<std::vector<double>>();
+    const auto s = parameters.at("scale").get<std::vector<double>>();
+    return {Eigen::Map<const Eigen::VectorXd>(w.data(), static_cast<Eigen::Index>(w.size())),
+            Eigen::Map<const Eigen::VectorXd>(s.data(), static_cast<Eigen::Index>(s.size()))};
+}
+}  // namespace
+
 double local_policy_nll(const std::string& learner, const graph::RoadGraph& graph,
                         const graph::FeatureMatrices& features, const Eigen::VectorXd& theta,
-                        const std::vector<maxent::Trip>& trips, int threads) {
+                        const json& parameters, const std::vector<maxent::Trip>& trips,
+                        int threads) {
     if (route_probability(learner) != RouteProbability::local_policy)
         throw std::invalid_argument("learner '" + learner + "' has no local policy");
+    if (learner == "optv")
+        return optv_nll(graph, features, optv_model(parameters), trips, nullptr, threads);
     return action_nll(graph, features, theta, trips, nullptr, threads);
+}
+
+Router own_router(const std::string& learner, const graph::RoadGraph& graph,
+                  const graph::FeatureMatrices& features, const json& parameters) {
+    if (learner != "optv")
+        throw std::invalid_argument("learner '" + learner + "' routes by its costs per move");
+    return [&graph, &features, model = optv_model(parameters)](graph::EdgeIndex from,
+                                                               graph::EdgeIndex to) {
+        return optv_route(graph, features, model, from, to);
+    };
 }
 
 }  // namespace routepref::baselines

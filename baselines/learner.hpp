@@ -5,18 +5,21 @@
 //
 // Every learner's model answers route questions through a cost per edge entered and per
 // transition taken (predict::RouteModel): the linear learners through weights per feature, the
-// Markov model through -log of its counted next-edge probabilities. What a learner keeps
-// beyond the weights (the Markov model's counts, the policies Abbeel-Ng's and MWAL's mixtures
-// are made of, BIRL's posterior) is its JSON `parameters`, stored with the model.
+// Markov model through -log of its counted next-edge probabilities, LEARCH through its trees. What
+// a learner keeps beyond the weights (the Markov model's counts, the policies Abbeel-Ng's and
+// MWAL's mixtures are made of, BIRL's posterior) is its JSON `parameters`, stored with the model.
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "graph/features.hpp"
 #include "graph/road_graph.hpp"
+#include "graph/shortest_path.hpp"
 #include "maxent/likelihood.hpp"
 
 namespace routepref::baselines {
@@ -34,8 +37,12 @@ enum class RouteProbability {
     none,          // no distribution over routes: the margin and game-theoretic learners
 };
 RouteProbability route_probability(const std::string& learner);
-// Whether the learner's route costs are the features' weights (plus the move cost) alone.
-bool is_linear(const std::string& learner);
+// Whether its model has weights per feature (Markov's, LEARCH's and OptV's are their
+// parameters).
+bool has_weights(const std::string& learner);
+// Whether its routes come from a cost per move (route_costs); OptV's values, and so its
+// routes, depend on the destination: it routes with own_router.
+bool has_route_costs(const std::string& learner);
 // Whether its costs charge the move cost (stored as the model's `move_cost`; else 0).
 bool uses_move_cost(const std::string& learner);
 
@@ -54,7 +61,7 @@ struct Problem {
 };
 
 struct Learned {
-    Eigen::VectorXd theta;  // per feature, ordered as features.names (zeros: Markov)
+    Eigen::VectorXd theta;  // per feature, ordered as features.names (zeros: see has_weights)
     nlohmann::json parameters = nlohmann::json::object();  // stored beside the weights
     nlohmann::json report = nlohmann::json::object();      // iterations, distances, ...
 };
@@ -63,7 +70,7 @@ struct Learned {
 // thread count.
 Learned learn(const std::string& learner, const Problem& problem);
 
-// The route costs of a learner's model.
+// The route costs of a learner's model; std::invalid_argument for OptV.
 graph::RouteCosts route_costs(const std::string& learner, const graph::RoadGraph& graph,
                               const graph::FeatureMatrices& features, const Eigen::VectorXd& theta,
                               const nlohmann::json& parameters);
@@ -71,6 +78,14 @@ graph::RouteCosts route_costs(const std::string& learner, const graph::RoadGraph
 // -log P(trip) summed over trips under a learner whose route probability is local_policy.
 double local_policy_nll(const std::string& learner, const graph::RoadGraph& graph,
                         const graph::FeatureMatrices& features, const Eigen::VectorXd& theta,
-                        const std::vector<maxent::Trip>& trips, int threads = 0);
+                        const nlohmann::json& parameters, const std::vector<maxent::Trip>& trips,
+                        int threads = 0);
+
+// The most likely route of a learner without route costs (OptV), from one edge to another;
+// graph and features are kept by reference.
+using Router =
+    std::function<std::optional<graph::Path>(graph::EdgeIndex from, graph::EdgeIndex to)>;
+Router own_router(const std::string& learner, const graph::RoadGraph& graph,
+                  const graph::FeatureMatrices& features, const nlohmann::json& parameters);
 
 }  // namespace routepref::baselines

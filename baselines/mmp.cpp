@@ -31,8 +31,17 @@ double route_loss(const graph::RoadGraph& graph, const std::vector<EdgeIndex>& t
 std::vector<Hinge> mmp_hinges(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
                               const Eigen::VectorXd& theta, const std::vector<maxent::Trip>& trips,
                               double margin, int threads) {
-    Eigen::VectorXd edge_cost, transition_cost;
-    graph::weight_costs(features, theta, edge_cost, transition_cost);
+    graph::RouteCosts costs;
+    graph::weight_costs(features, theta, costs.edge, costs.transition);
+    return loss_augmented_hinges(graph, costs, trips, margin, threads);
+}
+
+std::vector<Hinge> loss_augmented_hinges(const graph::RoadGraph& graph,
+                                         const graph::RouteCosts& costs,
+                                         const std::vector<maxent::Trip>& trips, double margin,
+                                         int threads) {
+    const auto& edge_cost = costs.edge;
+    const auto& transition_cost = costs.transition;
     std::vector<Hinge> out(trips.size());
     const int n = threads > 0 ? threads : omp_get_max_threads();
 #pragma omp parallel num_threads(n)

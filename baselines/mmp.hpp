@@ -45,6 +45,11 @@ struct Hinge {
 std::vector<Hinge> mmp_hinges(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
                               const Eigen::VectorXd& theta, const std::vector<maxent::Trip>& trips,
                               double margin, int threads);
+// The same under any costs >= 0 per edge entered and per transition taken (LEARCH's).
+std::vector<Hinge> loss_augmented_hinges(const graph::RoadGraph& graph,
+                                         const graph::RouteCosts& costs,
+                                         const std::vector<maxent::Trip>& trips, double margin,
+                                         int threads);
 // L_i(z): margin times the share of trip's length after its first edge that z does not use.
 double route_loss(const graph::RoadGraph& graph, const std::vector<graph::EdgeIndex>& trip,
                   const std::vector<graph::EdgeIndex>& route, double margin);

@@ -3,9 +3,8 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <limits>
 #include <map>
-
-#include "graph/edge_search.hpp"
 
 namespace routepref::baselines {
 
@@ -56,6 +55,50 @@ std::vector<std::vector<EdgeIndex>> least_cost_routes(const graph::RoadGraph& gr
         }
     }
     return routes;
+}
+
+DestinationValues::DestinationValues(const graph::RoadGraph& graph)
+    : m_graph(graph),
+      m_search(graph, EdgeSearch::Direction::backward),
+      m_position(graph.num_edges(), kNone) {}
+
+void DestinationValues::solve(const graph::FeatureMatrices& f, const Eigen::VectorXd& edge_cost,
+                              const Eigen::VectorXd& transition_cost, EdgeIndex d,
+                              std::vector<std::uint32_t> needed, bool with_counts) {
+    for (auto e : m_settled) m_position[e] = kNone;
+    m_settled.clear();
+    m_counts.clear();
+    std::sort(needed.begin(), needed.end());
+    needed.erase(std::unique(needed.begin(), needed.end()), needed.end());
+    std::size_t open = needed.empty() ? std::numeric_limits<std::size_t>::max() : needed.size();
+    const auto cost = [&](std::uint32_t t, std::uint32_t a) {
+        return transition_cost[t] + edge_cost[a];
+    };
+    const auto k = static_cast<Eigen::Index>(f.size());
+    m_search.start_at(d);
+    m_search.run(
+        cost, [](std::uint32_t) { return 0.0; },
+        [&](EdgeIndex e, double) {
+            m_position[e.value()] = static_cast<std::uint32_t>(m_settled.size());
+            m_settled.push_back(e.value());
+            if (with_counts) {
+                // F(e) = features of the move e -> next plus F(next); next is settled already
+                const auto next = m_search.parent(e);
+                Eigen::VectorXd c = Eigen::VectorXd::Zero(k);
+                if (next.valid()) {
+                    c = m_counts[m_position[next.value()]];
+                    const auto t = m_graph.find_transition(e, next);
+                    for (std::size_t j = 0; j < f.edge_columns.size(); ++j)
+                        c[f.edge_columns[j]] += f.edge(next.value(), static_cast<Eigen::Index>(j));
+                    for (std::size_t j = 0; j < f.transition_columns.size(); ++j)
+                        c[f.transition_columns[j]] +=
+                            f.transition(t->value(), static_cast<Eigen::Index>(j));
+                }
+                m_counts.push_back(std::move(c));
+            }
+            if (std::binary_search(needed.begin(), needed.end(), e.value())) --open;
+            return open == 0 ? EdgeSearch::Next::stop : EdgeSearch::Next::expand;
+        });
 }
 
 Eigen::VectorXd mean_features(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,

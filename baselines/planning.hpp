@@ -7,6 +7,7 @@
 #include <functional>
 #include <vector>
 
+#include "graph/edge_search.hpp"
 #include "graph/features.hpp"
 #include "graph/road_graph.hpp"
 #include "maxent/likelihood.hpp"
@@ -22,6 +23,30 @@ std::vector<std::vector<graph::EdgeIndex>> least_cost_routes(const graph::RoadGr
                                                              const Eigen::VectorXd& transition_cost,
                                                              const std::vector<maxent::Trip>& trips,
                                                              int threads);
+
+// Least costs V_d(e) to one destination d from the edges a backward search settles, and, if
+// asked, the feature counts of the least-cost routes they come from (the value features of
+// the action model and OptV). Kept between solves, so that many destinations reuse the arrays.
+class DestinationValues {
+  public:
+    explicit DestinationValues(const graph::RoadGraph& graph);
+    // Searches backward from d until every edge of `needed` is settled (empty: all it reaches).
+    void solve(const graph::FeatureMatrices& features, const Eigen::VectorXd& edge_cost,
+               const Eigen::VectorXd& transition_cost, graph::EdgeIndex d,
+               std::vector<std::uint32_t> needed, bool with_counts);
+    bool settled(std::uint32_t e) const { return m_position[e] != kNone; }
+    double value(std::uint32_t e) const { return m_search.distance(graph::EdgeIndex(e)); }
+    // Of a settled edge, when solved with counts.
+    const Eigen::VectorXd& counts(std::uint32_t e) const { return m_counts[m_position[e]]; }
+
+  private:
+    static constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+    const graph::RoadGraph& m_graph;
+    graph::EdgeSearch m_search;
+    std::vector<std::uint32_t> m_settled;   // in order
+    std::vector<Eigen::VectorXd> m_counts;  // per settled edge, same order
+    std::vector<std::uint32_t> m_position;  // of a settled edge in m_settled
+};
 
 // Feature counts of routes (maxent::path_features), averaged over them: the feature
 // expectations of a policy on these trips. Empty routes count as the trip's own route.

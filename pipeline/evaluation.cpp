@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <iostream>
+#include <optional>
 
 #include "baselines/learner.hpp"
 #include "graph/features.hpp"
@@ -21,39 +22,48 @@ EvaluationReport evaluate_model(const OpenModel& m, const std::string& split) {
               << " trips ...\n";
     const auto fastest = predict::one_feature_model(g, "travel_time");
     const auto shortest = predict::one_feature_model(g, "length");
-    EvaluationReport r{m.row.name, split, test.size(), {}, {}, {}};
+    EvaluationReport r{m.row.name, split, test.size(), {}, {}, {}, {}};
     r.routes = {
-        model_route_metrics(g, m.row, m.routes, test, "model"),
+        model_route_metrics(g, m.row, m.has_routes() ? &m.routes() : nullptr, test, "model"),
         predict::evaluate_routes(g, "shortest_time", predict::most_likely_routes(fastest), test),
         predict::evaluate_routes(g, "shortest_distance", predict::most_likely_routes(shortest),
                                  test)};
+    // destinations and next edges need the model's path sums
+    if (baselines::route_probability(m.row.learner) != baselines::RouteProbability::path_sums) {
+        r.not_evaluated = "destinations and next edges: " + m.row.learner +
+                          "'s model has no distribution over whole routes";
+        return r;
+    }
     const auto prior = m.prior();
-    predict::DestinationPredictor predictor(g, m.routes.path_sums(), prior);
+    predict::DestinationPredictor predictor(g, m.routes().path_sums(), prior);
     r.destinations =
         predict::evaluate_destinations(g, predictor, prior, test, {0.2, 0.4, 0.6, 0.8});
-    r.next_edges = predict::evaluate_next_edges(g, m.routes, fastest, test);
+    r.next_edges = predict::evaluate_next_edges(g, m.routes(), fastest, test);
     return r;
 }
 
 predict::RouteMetrics model_route_metrics(const graph::RoadGraph& g, const store::ModelRow& row,
-                                          const predict::RouteModel& routes,
+                                          const predict::RouteModel* routes,
                                           const std::vector<maxent::Trip>& test,
                                           const std::string& method) {
     const auto kind = baselines::route_probability(row.learner);
-    auto metrics = predict::evaluate_routes(
-        g, method, predict::most_likely_routes(routes), test,
-        kind == baselines::RouteProbability::path_sums ? &routes : nullptr);
+    const auto metrics_json = json::parse(row.metrics_json);
+    const auto parameters = json::parse(row.parameters_json);
+    const auto f = maxent::model_features(g, row.features, metrics_json.value("move_cost", 0.0));
+    const auto predict = routes ? predict::most_likely_routes(*routes)
+                                : baselines::own_router(row.learner, g, f, parameters);
+    auto metrics =
+        predict::evaluate_routes(g, method, predict, test,
+                                 kind == baselines::RouteProbability::path_sums ? routes : nullptr);
     if (kind == baselines::RouteProbability::local_policy && metrics.trips) {
-        const auto metrics_json = json::parse(row.metrics_json);
-        const auto f =
-            maxent::model_features(g, row.features, metrics_json.value("move_cost", 0.0));
         const Eigen::Map<const Eigen::VectorXd> theta(
             row.weights.data(), static_cast<Eigen::Index>(row.weights.size()));
         std::vector<maxent::Trip> scored;  // as evaluate_routes counts them
         for (const auto& t : test)
             if (t.edges.size() >= 2) scored.push_back(t);
-        metrics.nll_per_trip = baselines::local_policy_nll(row.learner, g, f, theta, scored) /
-                               static_cast<double>(metrics.trips);
+        metrics.nll_per_trip =
+            baselines::local_policy_nll(row.learner, g, f, theta, parameters, scored) /
+            static_cast<double>(metrics.trips);
     }
     return metrics;
 }
@@ -79,11 +89,14 @@ ComparisonReport compare_learners(store::Database& db, const Network& net,
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         r.train_trips = trained.train_trips;
-        const predict::RouteModel routes(g, model_costs(g, trained.model));
         std::cerr << "evaluating " << learner << " on " << test.size() << " " << split
                   << " trips ...\n";
-        r.learners.push_back({learner, model_route_metrics(g, trained.model, routes, test, learner),
-                              seconds, trained.learner_report});
+        std::optional<predict::RouteModel> routes;
+        if (baselines::has_route_costs(learner)) routes.emplace(g, model_costs(g, trained.model));
+        r.learners.push_back(
+            {learner,
+             model_route_metrics(g, trained.model, routes ? &*routes : nullptr, test, learner),
+             seconds, trained.learner_report});
     }
     const auto fastest = predict::one_feature_model(g, "travel_time");
     const auto shortest = predict::one_feature_model(g, "length");
@@ -118,6 +131,7 @@ json EvaluationReport::to_json() const {
                 {"routes", json::array()},
                 {"destinations", json::array()},
                 {"next_edges", json::array()}};
+    if (!not_evaluated.empty()) out["not_evaluated"] = not_evaluated;
     for (const auto& r : routes) out["routes"].push_back(predict::to_json(r));
     for (const auto& d : destinations) out["destinations"].push_back(predict::to_json(d));
     for (const auto& n : next_edges) out["next_edges"].push_back(predict::to_json(n));

@@ -20,6 +20,7 @@ struct EvaluationReport {
     std::vector<predict::RouteMetrics> routes;  // model, shortest_time, shortest_distance
     std::vector<predict::DestinationMetrics> destinations;  // after 20, 40, 60, 80 %
     std::vector<predict::NextEdgeMetrics> next_edges;       // model, fastest
+    std::string not_evaluated;  // what was left out, and why (a learner without path sums)
     nlohmann::json to_json() const;
 };
 // Throws when the split holds no trips of the model's network.
@@ -27,8 +28,9 @@ EvaluationReport evaluate_model(const OpenModel& model, const std::string& split
 
 // The most likely routes of a model (whichever learner made it, stored or not) against the
 // true ones, with its NLL per trip where its learner defines a route distribution.
+// `routes`: the model's route costs, or null for a learner that routes on its own (OptV).
 predict::RouteMetrics model_route_metrics(const graph::RoadGraph& graph, const store::ModelRow& row,
-                                          const predict::RouteModel& routes,
+                                          const predict::RouteModel* routes,
                                           const std::vector<maxent::Trip>& test,
                                           const std::string& method);
 

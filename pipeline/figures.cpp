@@ -10,6 +10,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "baselines/learner.hpp"
 #include "maxent/information.hpp"
 #include "maxent/move_cost.hpp"
 #include "pipeline/trip_log.hpp"
@@ -42,29 +43,31 @@ std::string probability(double p) {
 }  // namespace
 
 std::string costs_figure(const OpenModel& m) {
-    return plot::cost_map(m.network.graph, m.preference_edge_cost(), m.routes.transition_cost(),
+    return plot::cost_map(m.network.graph, m.preference_edge_cost(), m.routes().transition_cost(),
                           "Learned costs of model '" + m.row.name + "'");
 }
 
 std::string route_figure(const OpenModel& m, const std::vector<EdgeIndex>& driven, EdgeIndex from,
                          EdgeIndex to) {
     const auto& g = m.network.graph;
+    // each route's probability under the model, where its learner has a route distribution
+    const bool distribution =
+        baselines::route_probability(m.row.learner) == baselines::RouteProbability::path_sums;
+    const auto label = [&](const std::string& what, const std::vector<EdgeIndex>& edges) {
+        return what + ": " +
+               (distribution ? probability(m.routes().probability(edges)) + ", " : "") +
+               km(g, edges);
+    };
     std::vector<plot::DrawnRoute> routes;
     if (!driven.empty())
+        routes.push_back({driven, label("driven", driven), plot::series_colour(0), 6, false});
+    if (const auto best = m.routes().most_likely(from, to))
         routes.push_back(
-            {driven, "driven: " + probability(m.routes.probability(driven)) + ", " + km(g, driven),
-             plot::series_colour(0), 6, false});
-    if (const auto best = m.routes.most_likely(from, to))
-        routes.push_back(
-            {best->edges,
-             "model: " + probability(m.routes.probability(best->edges)) + ", " + km(g, best->edges),
-             plot::series_colour(1), 3.5, false});
+            {best->edges, label("model", best->edges), plot::series_colour(1), 3.5, false});
     const auto fastest = predict::one_feature_model(g, "travel_time");
     if (const auto quick = fastest.most_likely(from, to))
-        routes.push_back({quick->edges,
-                          "fastest: " + probability(m.routes.probability(quick->edges)) + ", " +
-                              km(g, quick->edges),
-                          plot::series_colour(2), 3, true});
+        routes.push_back(
+            {quick->edges, label("fastest", quick->edges), plot::series_colour(2), 3, true});
     if (routes.empty()) throw std::runtime_error("no route between the two edges");
     return plot::route_map(g, routes,
                            "Routes from '" + g.edge_id(from) + "' to '" + g.edge_id(to) +
@@ -72,7 +75,8 @@ std::string route_figure(const OpenModel& m, const std::vector<EdgeIndex>& drive
 }
 
 std::string destination_figure(const OpenModel& m, const std::vector<EdgeIndex>& observed) {
-    const predict::DestinationPredictor predictor(m.network.graph, m.routes.path_sums(), m.prior());
+    const predict::DestinationPredictor predictor(m.network.graph, m.routes().path_sums(),
+                                                  m.prior());
     return plot::destination_map(m.network.graph, observed, predictor.posterior(observed),
                                  "Where the trip is going (model '" + m.row.name + "')");
 }

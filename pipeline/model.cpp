@@ -48,8 +48,18 @@ OpenModel::OpenModel(const std::string& db_path, const std::string& name, const 
       network(checked(load_network(net.empty() ? row.network_path : net, row.vclass), row)),
       theta(Eigen::Map<const Eigen::VectorXd>(row.weights.data(),
                                               static_cast<Eigen::Index>(row.weights.size()))),
-      move_cost(stored_move_cost(row)),
-      routes(network.graph, model_costs(network.graph, row)) {}
+      move_cost(stored_move_cost(row)) {
+    if (baselines::has_route_costs(row.learner))
+        m_routes.emplace(network.graph, model_costs(network.graph, row));
+}
+
+const predict::RouteModel& OpenModel::routes() const {
+    if (!m_routes)
+        throw std::runtime_error("model '" + row.name + "' (" + row.learner +
+                                 ") has no cost per move: its routes depend on the destination, "
+                                 "and only `routepref eval` answers for it");
+    return *m_routes;
+}
 
 std::vector<maxent::Trip> OpenModel::trips(const std::string& split) const {
     return to_trips(network.graph, db.trips(network.fingerprint, split));

@@ -4,6 +4,7 @@
 // model was trained for, its fingerprint checked against the model's, the learned costs and
 // the route model built.
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,7 +24,7 @@ struct OpenModel {
     // `net`: the network file to use; empty: the one the model was trained on. Throws when
     // the model is missing or was trained on another network (or vehicle class).
     OpenModel(const std::string& db_path, const std::string& name, const std::string& net = "");
-    OpenModel(const OpenModel&) = delete;  // `routes` refers to `network`
+    OpenModel(const OpenModel&) = delete;  // the route model refers to `network`
     OpenModel& operator=(const OpenModel&) = delete;
 
     store::Database db;
@@ -31,15 +32,24 @@ struct OpenModel {
     Network network;
     Eigen::VectorXd theta;  // ordered as row.features
     double move_cost = 0;   // charged on every move (maxent/move_cost.hpp); 0 in older models
-    predict::RouteModel routes;
+
+    // The model's route costs; a learner without them (OptV: baselines::has_route_costs) has
+    // none, and routes() throws saying that only `eval` answers for it.
+    bool has_routes() const { return m_routes.has_value(); }
+    const predict::RouteModel& routes() const;
 
     // The learned edge costs without the move cost every move pays (maxent/move_cost.hpp):
     // what the drivers prefer and avoid, as the cost map and the map page colour it.
-    Eigen::VectorXd preference_edge_cost() const { return routes.edge_cost().array() - move_cost; }
+    Eigen::VectorXd preference_edge_cost() const {
+        return routes().edge_cost().array() - move_cost;
+    }
     // The network's stored trips of one split ("" for all), whole.
     std::vector<maxent::Trip> trips(const std::string& split) const;
     // The destinations of the train split, smoothed: the prior of destination questions.
     predict::DestinationPrior prior() const;
+
+  private:
+    std::optional<predict::RouteModel> m_routes;
 };
 
 }  // namespace routepref::pipeline

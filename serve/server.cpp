@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "baselines/learner.hpp"
 #include "graph/features.hpp"
 #include "graph/shortest_path.hpp"
 #include "importers/diagnostics.hpp"
@@ -108,8 +109,8 @@ struct Server::State {
         const auto answer =
             q.baseline ? pipeline::route_answer(g, name == "fastest" ? *fastest : *shortest, from,
                                                 to, 1, false, name == "fastest" ? "time" : "length")
-                       : pipeline::route_answer(g, s.model->routes, from, to, q.alternatives, true,
-                                                "model:" + name);
+                       : pipeline::route_answer(g, s.model->routes(), from, to, q.alternatives,
+                                                true, "model:" + name);
         if (!answer)
             refuse(400, "NoRoute",
                    "no route from '" + g.edge_id(from.edge) + "' to '" + g.edge_id(to.edge) + "'");
@@ -205,11 +206,17 @@ Server::Server(const ServeSettings& settings) : m_state(std::make_unique<State>(
         std::cerr << "loading model '" << name << "' ...\n";
         Served s;
         s.model = std::make_unique<pipeline::OpenModel>(settings.db, name, settings.net);
+        // every answer carries probabilities: the model needs a distribution over routes
+        if (baselines::route_probability(s.model->row.learner) !=
+            baselines::RouteProbability::path_sums)
+            throw std::invalid_argument("model '" + name + "' (" + s.model->row.learner +
+                                        ") has no distribution over routes to serve; serve "
+                                        "answers for maxent, birl and markov models");
         const auto& g = s.model->network.graph;
         // made now, not on the first request: the factorisation, the landmarks, the indexes
-        s.model->routes.landmarks();
+        s.model->routes().landmarks();
         s.destinations = std::make_unique<predict::DestinationPredictor>(
-            g, s.model->routes.path_sums(), s.model->prior());
+            g, s.model->routes().path_sums(), s.model->prior());
         if (g.geo_referenced()) s.matcher = std::make_unique<matching::MapMatcher>(g);
         s.locator = std::make_unique<graph::EdgeLocator>(g);
         s.network_geojson = network_geojson(*s.model);

@@ -11,10 +11,12 @@
 #include "baselines/action.hpp"
 #include "baselines/apprenticeship.hpp"
 #include "baselines/birl.hpp"
+#include "baselines/learch.hpp"
 #include "baselines/lp.hpp"
 #include "baselines/markov.hpp"
 #include "baselines/mmp.hpp"
 #include "baselines/mwal.hpp"
+#include "baselines/optv.hpp"
 #include "baselines/planning.hpp"
 #include "maxent/move_cost.hpp"
 #include "maxent/sampler.hpp"
@@ -298,6 +300,78 @@ TEST(Mmp, SatisfiesItsMarginConstraintsOnSeparableData) {
     EXPECT_DOUBLE_EQ(route_loss(p.graph, t, {t.front()}, 1.0), 1.0);
 }
 
+TEST(Learch, RegressionTreeFitsAStepExactly) {
+    // y = 3 where x0 > 0.5 and x1 <= 2, else -1: two splits, four leaves at most
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<double> u(0, 4);
+    Eigen::MatrixXd x(200, 3);
+    Eigen::VectorXd y(200), w = Eigen::VectorXd::Ones(200);
+    for (int i = 0; i < 200; ++i) {
+        x(i, 0) = u(rng) / 4, x(i, 1) = u(rng), x(i, 2) = u(rng);
+        y[i] = x(i, 0) > 0.5 && x(i, 1) <= 2 ? 3.0 : -1.0;
+    }
+    const auto tree = fit_tree(x, y, w, 3);
+    for (int i = 0; i < 200; ++i) EXPECT_DOUBLE_EQ(tree(x.row(i)), y[i]) << i;
+    // depth 0: the weighted mean
+    w[0] = 101;
+    const auto stump = fit_tree(x, y, w, 0);
+    EXPECT_NEAR(stump(x.row(0)), (y.dot(w)) / w.sum(), 1e-12);
+}
+
+// The one learner with a non-linear cost, on drivers whose cost is not linear in the features:
+// a left turn costs 25 s more, but only onto a residential street. LEARCH's trees can say so;
+// MMP's weights cannot, and LEARCH predicts more held-out routes exactly.
+TEST(Learch, LearnsACostThatIsNotLinearInTheFeatures) {
+    const auto g = testing::grid_graph(3, 3, 12);
+    const auto f = graph::compute_features(g, {"travel_time", "turn_left", "class_residential"});
+    const auto move_cost = [&](std::uint32_t t, std::uint32_t a) {
+        const bool residential = g.road_class(EdgeIndex(a)) == graph::RoadClass::residential;
+        return g.travel_time_s(EdgeIndex(a)) +
+               (g.turn(graph::TransitionIndex(t)) == graph::TurnClass::left && residential ? 25.0
+                                                                                           : 0.0);
+    };
+    std::mt19937 rng(12);
+    std::uniform_int_distribution<std::uint32_t> edge(
+        0, static_cast<std::uint32_t>(g.num_edges() - 1));
+    std::vector<maxent::Trip> train, test;
+    for (int tries = 0; test.size() < 40 && tries < 100000; ++tries) {
+        const EdgeIndex o(edge(rng)), d(edge(rng));
+        if (o == d) continue;
+        double best = INFINITY, second = INFINITY;
+        std::vector<EdgeIndex> route;
+        for (const auto& z : simple_paths(g, o, d)) {
+            double c = 0;
+            for (std::size_t i = 1; i < z.size(); ++i)
+                c += move_cost(g.find_transition(z[i - 1], z[i])->value(), z[i].value());
+            if (c < best)
+                second = best, best = c, route = z;
+            else if (c < second)
+                second = c;
+        }
+        if (route.size() < 3 || second < 1.02 * best) continue;
+        (train.size() < 80 ? train : test).push_back({route});
+    }
+    ASSERT_EQ(test.size(), 40u);
+    const auto exact = [&](const graph::RouteCosts& c) {
+        const auto routes = least_cost_routes(g, c.edge, c.transition, test, 1);
+        std::size_t same = 0;
+        for (std::size_t i = 0; i < test.size(); ++i) same += routes[i] == test[i].edges;
+        return static_cast<double>(same) / static_cast<double>(test.size());
+    };
+    const auto r = learch(g, f, train, {});
+    ASSERT_GE(r.hinge.size(), 2u);
+    EXPECT_LT(*std::min_element(r.hinge.begin(), r.hinge.end()), r.hinge.front() / 2);
+    const auto mmp = max_margin_planning(g, f, train, {});
+    graph::RouteCosts linear;
+    graph::weight_costs(f, mmp.theta, linear.edge, linear.transition);
+    const double learch_exact = exact(r.model.costs(g, f)), mmp_exact = exact(linear);
+    EXPECT_GT(learch_exact, mmp_exact);
+    EXPECT_GE(learch_exact, 0.8);
+    // the stored form gives the same costs back
+    const auto back = learch_from_json(to_json(r.model)).costs(g, f);
+    EXPECT_EQ(back.transition, r.model.costs(g, f).transition);
+}
+
 TEST(Mwal, GameValueIsNonNegativeAndTheMixtureBeatsTheExpertForEveryWeight) {
     const auto p = expert_problem(5, 30);
     MwalOptions o;
@@ -377,6 +451,62 @@ TEST(Action, GradientMatchesFiniteDifferencesAndThePolicyIsBoltzmann) {
     double sum = 0;
     for (double x : q) sum += std::exp(-x);
     for (std::size_t i = 0; i < q.size(); ++i) EXPECT_NEAR(policy[i], std::exp(-q[i]) / sum, 1e-12);
+}
+
+// OptV on moves drawn from its own policy with known value weights: the gradient matches
+// central differences, the most likely route is the least-cost one under -log u (checked by
+// enumeration), and maximum likelihood recovers the weights.
+TEST(Optv, RecoversTheValueWeightsOfItsOwnPolicy) {
+    const auto g = testing::grid_graph(3, 3, 8);
+    const auto f = graph::compute_features(g, {"travel_time", "turn_left"});
+    const OptvModel truth{Eigen::Vector2d(0.4, 1.5), Eigen::Vector2d::Ones()};
+    std::mt19937_64 rng(21);
+    std::uniform_int_distribution<std::uint32_t> edge(0,
+                                                      static_cast<std::uint32_t>(g.num_edges() - 1));
+    std::vector<maxent::Trip> trips;
+    while (trips.size() < 1500) {
+        const EdgeIndex o(edge(rng)), d(edge(rng));
+        if (o == d) continue;
+        std::vector<EdgeIndex> walk{o};
+        while (walk.back() != d && walk.size() < 200) {
+            const auto p = optv_policy(g, f, truth, walk.back(), d);
+            std::discrete_distribution<std::size_t> pick(p.begin(), p.end());
+            walk.emplace_back(g.transition_targets()[g.first_out()[walk.back().value()] + pick(rng)]);
+        }
+        ASSERT_EQ(walk.back(), d);
+        trips.push_back({walk});
+    }
+    // the gradient
+    const OptvModel at{Eigen::Vector2d(0.3, 0.9), Eigen::Vector2d(50.0, 2.0)};
+    Eigen::VectorXd gradient;
+    optv_nll(g, f, at, trips, &gradient, 2);
+    for (int j = 0; j < 2; ++j) {
+        OptvModel up = at, down = at;
+        up.weights[j] += 1e-6, down.weights[j] -= 1e-6;
+        const double fd =
+            (optv_nll(g, f, up, trips, nullptr, 1) - optv_nll(g, f, down, trips, nullptr, 1)) / 2e-6;
+        EXPECT_NEAR(gradient[j], fd, 1e-5 * std::max(1.0, std::abs(fd))) << j;
+    }
+    // the route: the path maximising the product of u, by enumeration
+    const auto& trip = trips.front().edges;
+    const auto route = optv_route(g, f, truth, trip.front(), trip.back());
+    ASSERT_TRUE(route);
+    double best = INFINITY;
+    for (const auto& z : simple_paths(g, trip.front(), trip.back())) {
+        double c = 0;
+        for (std::size_t i = 1; i < z.size(); ++i) {
+            const auto p = optv_policy(g, f, truth, z[i - 1], trip.back());
+            std::size_t j = 0;
+            while (g.transition_targets()[g.first_out()[z[i - 1].value()] + j] != z[i].value()) ++j;
+            c -= std::log(p[j]);
+        }
+        best = std::min(best, c);
+    }
+    EXPECT_NEAR(route->cost, best, 1e-9);
+    // maximum likelihood: w on the scaled counts, so w / scale against the truth
+    const auto r = optv(g, f, trips, {});
+    const Eigen::VectorXd learned = r.model.weights.cwiseQuotient(r.model.scale);
+    for (int j = 0; j < 2; ++j) EXPECT_NEAR(learned[j], truth.weights[j], 0.1 * truth.weights[j]) << j;
 }
 
 TEST(Birl, PosteriorConcentratesAroundTheTruthAsTripsGrow) {

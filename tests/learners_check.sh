@@ -2,6 +2,8 @@
 # The learners from the command line on 500 trips of the decisive drivers on DRT:
 # - train --learner markov stores a model that route, eval and model export work with, and eval
 #   of the stored model gives what eval --learners gives for it (stored = in memory);
+# - an OptV model (no cost per move) is evaluated the same stored and in memory, and `route`
+#   refuses it with a message;
 # - eval --learners puts one row per learner in the order asked, MaxEnt's and the Markov and
 #   action models' NLL defined, MMP's not, and MaxEnt's routes closer than the fastest;
 # - an unknown learner is refused by name, exit code non-zero.
@@ -15,8 +17,15 @@ db=$W/learners.db
 "$R" route --model mk --db "$db" --from 13.5200,52.4300 --to 13.5400,52.4350 >"$W/route.json"
 "$R" eval --model mk --db "$db" --json >"$W/eval.json" 2>/dev/null
 "$R" model export mk --db "$db" >"$W/export.json"
-"$R" eval --learners maxent,markov,mmp,action --net "$NET" --db "$db" --json \
+"$R" eval --learners maxent,markov,mmp,action,optv --net "$NET" --db "$db" --json \
   >"$W/compare.json" 2>/dev/null
+# OptV has no cost per move: eval answers for its stored model, route refuses it by name
+"$R" train --net "$NET" --learner optv --model ov --db "$db" >/dev/null 2>&1
+"$R" eval --model ov --db "$db" --json >"$W/eval_optv.json" 2>/dev/null
+if "$R" route --model ov --db "$db" --from 13.5200,52.4300 --to 13.5400,52.4350 \
+  >/dev/null 2>"$W/optv_route.txt"; then
+  echo "route --model ov was not refused"; exit 1
+fi
 if "$R" train --net "$NET" --learner gail --model x --db "$db" >/dev/null 2>"$W/refused.txt"; then
   echo "train --learner gail was not refused"; exit 1
 fi
@@ -30,11 +39,15 @@ assert len(route["routes"][0]["edges"]) > 1 and 0 < route["routes"][0]["probabil
 assert export["learner"] == "markov" and export["parameters"]["alpha"] == 1, export["learner"]
 assert len(export["parameters"]["moves"]) > 100
 rows = {l["learner"]: l for l in cmp["learners"]}
-assert [l["learner"] for l in cmp["learners"]] == ["maxent", "markov", "mmp", "action"], rows
+assert [l["learner"] for l in cmp["learners"]] == ["maxent", "markov", "mmp", "action", "optv"], rows
 model = ev["routes"][0]
 for key in ("distance_match", "share_90", "exact", "nll_per_trip"):
     assert abs(model[key] - rows["markov"][key]) < 1e-12, (key, model, rows["markov"])
-assert all(rows[l]["nll_per_trip"] > 0 for l in ("maxent", "markov", "action")), rows
+assert all(rows[l]["nll_per_trip"] > 0 for l in ("maxent", "markov", "action", "optv")), rows
+optv = load("eval_optv")
+assert abs(optv["routes"][0]["distance_match"] - rows["optv"]["distance_match"]) < 1e-12, optv
+assert optv["destinations"] == [] and "optv" in optv["not_evaluated"], optv
+assert "only `routepref eval` answers for it" in open(f"{w}/optv_route.txt").read()
 assert rows["mmp"]["nll_per_trip"] is None
 fastest = cmp["baselines"][0]
 assert fastest["method"] == "shortest_time"

@@ -6,6 +6,7 @@
 #include <optional>
 #include <sstream>
 
+#include "baselines/learner.hpp"
 #include "pipeline/model.hpp"
 #include "pipeline/network.hpp"
 #include "pipeline/steps.hpp"
@@ -55,9 +56,9 @@ int list_models(const store::Database& db, bool as_json) {
 
 int export_sumo_weights(const ModelArgs& o) {
     const pipeline::OpenModel m(o.db, o.name);
-    if (m.routes.transition_cost().size() && m.routes.transition_cost().maxCoeff() > 0)
+    if (m.routes().transition_cost().size() && m.routes().transition_cost().maxCoeff() > 0)
         std::cerr << "warning: SUMO weights are per edge; the model's turn costs are left out\n";
-    predict::write_sumo_weights(std::cout, m.network.graph, m.routes.edge_cost());
+    predict::write_sumo_weights(std::cout, m.network.graph, m.routes().edge_cost());
     return 0;
 }
 
@@ -78,8 +79,14 @@ int model(const ModelArgs& o) {
               << m->vclass << "\n"
               << "learner   " << m->learner << "\n"
               << "l2        " << m->l2 << "\n"
-              << "status    " << j["metrics"].value("status", std::string("?")) << "\n"
-              << "weights   (standard errors and 95 % intervals from the observed information)\n"
+              << "status    " << j["metrics"].value("status", std::string("?")) << "\n";
+    if (!baselines::has_weights(m->learner)) {
+        std::cout << "weights   none: " << m->learner
+                  << "'s model is its parameters (routepref model export " << m->name << ")\n"
+                  << "metrics   " << j["metrics"].dump() << "\n";
+        return 0;
+    }
+    std::cout << "weights   (standard errors and 95 % intervals from the observed information)\n"
               << "  " << std::left << std::setw(22) << "feature" << std::right << std::setw(12)
               << "weight" << std::setw(12) << "std. error"
               << "   95 % interval\n";

@@ -6,6 +6,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "baselines/learner.hpp"
 #include "graph/features.hpp"
 #include "graph/shortest_path.hpp"
 #include "pipeline/model.hpp"
@@ -122,12 +123,13 @@ struct RouteArgs {
     int k = 1;                    // routes to return (with a model)
 };
 
-int print_routes(const graph::RoadGraph& g, const RouteArgs& o, const predict::RouteModel& model) {
+// `learned`: the model's route distribution gives the routes their probabilities.
+int print_routes(const graph::RoadGraph& g, const RouteArgs& o, const predict::RouteModel& model,
+                 bool learned) {
     const Endpoint from = resolve_endpoint(g, o.from, "--from");
     const Endpoint to = resolve_endpoint(g, o.to, "--to");
-    const bool learned = !o.model.empty();
     const auto answer = pipeline::route_answer(g, model, from, to, o.k, learned,
-                                               learned ? "model:" + o.model : o.cost);
+                                               o.model.empty() ? o.cost : "model:" + o.model);
     if (!answer) {
         std::cerr << "routepref route: no route from '" << g.edge_id(from.edge) << "' to '"
                   << g.edge_id(to.edge) << "'\n";
@@ -141,7 +143,15 @@ int route(const RouteArgs& o) {
     if (!o.model.empty()) {
         // the model's own network and vehicle class unless --net names another file
         const pipeline::OpenModel m(o.db, o.model, o.network.net);
-        return print_routes(m.network.graph, o, m.routes);
+        // a learner without a distribution over routes has its least-cost route, no others
+        const bool distribution =
+            baselines::route_probability(m.row.learner) == baselines::RouteProbability::path_sums;
+        if (!distribution && o.k != 1)
+            throw std::runtime_error(
+                "-k: alternatives come from a model's route distribution, "
+                "and " +
+                m.row.learner + "'s model has none");
+        return print_routes(m.network.graph, o, m.routes(), distribution);
     }
     if (o.network.net.empty()) throw std::runtime_error("route needs --net (or --model)");
     if (o.k != 1)
@@ -151,7 +161,7 @@ int route(const RouteArgs& o) {
     // One route engine for both: a one-feature model of time or length.
     const auto model =
         predict::one_feature_model(net.graph, o.cost == "time" ? "travel_time" : "length");
-    return print_routes(net.graph, o, model);
+    return print_routes(net.graph, o, model, false);
 }
 
 }  // namespace

@@ -63,7 +63,7 @@ int destination(const DestinationArgs& o) {
         throw std::runtime_error("give the trip so far with exactly one of --edges and --trace");
     const pipeline::OpenModel m(o.db, o.model, o.net);
     const auto& g = m.network.graph;
-    const predict::DestinationPredictor predictor(g, m.routes.path_sums(), m.prior());
+    const predict::DestinationPredictor predictor(g, m.routes().path_sums(), m.prior());
     const auto answer =
         pipeline::destination_answer(g, predictor, observed_edges(g, o), o.k, o.cell_m);
     std::cout << (o.format == "geojson" ? answer["geojson"] : answer).dump(2) << "\n";
@@ -128,6 +128,10 @@ int eval(const EvalArgs& o) {
               << std::setw(12) << "NLL/trip\n";
     std::cout << std::fixed;
     for (const auto& route : r.routes) print_route_row(route, std::nullopt);
+    if (!r.not_evaluated.empty()) {
+        std::cout << "\nnot evaluated: " << r.not_evaluated << "\n";
+        return 0;
+    }
     std::cout << "\ndestinations\n"
               << std::left << std::setw(10) << "observed" << std::setw(10) << "method" << std::right
               << std::setw(8) << "top-1" << std::setw(8) << "top-5" << std::setw(14) << "error (m)"
