@@ -40,11 +40,7 @@ double action_nll(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
                   Eigen::VectorXd* gradient, int threads) {
     Eigen::VectorXd edge_cost, transition_cost;
     graph::costs(f, theta, edge_cost, transition_cost);
-    std::map<std::uint32_t, std::vector<std::size_t>> by_destination;
-    for (std::size_t i = 0; i < trips.size(); ++i)
-        by_destination[trips[i].edges.back().value()].push_back(i);
-    const std::vector<std::pair<std::uint32_t, std::vector<std::size_t>>> groups(
-        by_destination.begin(), by_destination.end());
+    const auto groups = group_by_destination(trips);
     const auto k = static_cast<Eigen::Index>(f.size());
     std::vector<double> nll(groups.size(), 0);
     std::vector<Eigen::VectorXd> grad(groups.size(), Eigen::VectorXd::Zero(k));
@@ -57,13 +53,7 @@ double action_nll(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
 #pragma omp for schedule(dynamic)
         for (std::size_t q = 0; q < groups.size(); ++q) {
             const auto& [d, members] = groups[q];
-            std::vector<std::uint32_t> needed;
-            for (auto i : members)
-                for (std::size_t s = 0; s + 1 < trips[i].edges.size(); ++s) {
-                    const auto e = trips[i].edges[s].value();
-                    for (auto t = first_out[e]; t < first_out[e + 1]; ++t)
-                        needed.push_back(targets[t]);
-                }
+            const auto needed = choice_targets(g, trips, members);
             // an edge that cannot reach d is never settled: the search then runs to the end
             v.solve(f, edge_cost, transition_cost, EdgeIndex(d), needed, gradient != nullptr);
             std::vector<double> qv;

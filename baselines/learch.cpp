@@ -6,6 +6,8 @@
 #include <iomanip>
 #include <numeric>
 #include <ostream>
+#include <stdexcept>
+#include <string>
 
 #include "baselines/mmp.hpp"
 #include "baselines/planning.hpp"
@@ -117,20 +119,40 @@ json to_json(const LearchModel& m) {
             {"trees", trees}};
 }
 
-LearchModel learch_from_json(const json& j) {
+LearchModel learch_from_json(const json& j, std::size_t features) {
+    const auto fail = [](const std::string& what) {
+        throw std::invalid_argument("LEARCH model: " + what);
+    };
     LearchModel m;
     const auto scale = j.at("scale").get<std::vector<double>>();
     const auto start = j.at("start").get<std::vector<double>>();
-    m.scale =
-        Eigen::Map<const Eigen::VectorXd>(scale.data(), static_cast<Eigen::Index>(scale.size()));
-    m.start =
-        Eigen::Map<const Eigen::VectorXd>(start.data(), static_cast<Eigen::Index>(start.size()));
+    if (scale.size() != features || start.size() != features)
+        fail("scale and start need one value per feature (" + std::to_string(features) + ")");
+    for (std::size_t i = 0; i < features; ++i)
+        if (!(scale[i] > 0) || !std::isfinite(scale[i]) || !(start[i] >= 0) ||
+            !std::isfinite(start[i]))
+            fail("scale must be positive and start non-negative, both finite");
+    m.scale = Eigen::Map<const Eigen::VectorXd>(scale.data(), static_cast<Eigen::Index>(features));
+    m.start = Eigen::Map<const Eigen::VectorXd>(start.data(), static_cast<Eigen::Index>(features));
     for (const auto& t : j.at("trees")) {
         RegressionTree h;
         for (const auto& n : t.at("nodes"))
             h.nodes.push_back({n.at(0).get<int>(), n.at(1).get<double>(), n.at(2).get<int>(),
                                n.at(3).get<int>(), n.at(4).get<double>()});
-        m.trees.emplace_back(t.at("eta").get<double>(), std::move(h));
+        // children come after their parent (as fit_tree makes them): no walk can loop
+        const auto size = static_cast<int>(h.nodes.size());
+        if (size == 0) fail("a tree without nodes");
+        for (int i = 0; i < size; ++i) {
+            const auto& n = h.nodes[static_cast<std::size_t>(i)];
+            if (!std::isfinite(n.value) || !std::isfinite(n.threshold)) fail("a value not finite");
+            if (n.feature == -1) continue;
+            if (n.feature < 0 || n.feature >= static_cast<int>(features) || n.left <= i ||
+                n.right <= i || n.left >= size || n.right >= size)
+                fail("node " + std::to_string(i) + " splits on no feature or has no children");
+        }
+        const double eta = t.at("eta").get<double>();
+        if (!std::isfinite(eta)) fail("a step not finite");
+        m.trees.emplace_back(eta, std::move(h));
     }
     return m;
 }

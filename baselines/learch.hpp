@@ -53,7 +53,9 @@ struct LearchModel {
                             const graph::FeatureMatrices& features) const;
 };
 nlohmann::json to_json(const LearchModel& model);
-LearchModel learch_from_json(const nlohmann::json& j);
+// Throws std::invalid_argument on a model that does not fit `features` features or whose trees
+// are not trees (a split on no feature, a child before its parent).
+LearchModel learch_from_json(const nlohmann::json& j, std::size_t features);
 
 struct LearchOptions {
     int iterations = 30;

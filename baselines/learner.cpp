@@ -175,7 +175,8 @@ graph::RouteCosts route_costs(const std::string& learner, const graph::RoadGraph
         throw std::invalid_argument(learner +
                                     "'s routes depend on the destination beyond a cost "
                                     "per move: only eval answers for it");
-    if (learner == "learch") return learch_from_json(parameters).costs(graph, features);
+    if (learner == "learch")
+        return learch_from_json(parameters, features.size()).costs(graph, features);
     if (learner == "markov") {
         const auto counts = markov_from_json(graph, parameters);
         c.edge = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(graph.num_edges()));
@@ -191,9 +192,17 @@ graph::RouteCosts route_costs(const std::string& learner, const graph::RoadGraph
 }
 
 namespace {
-OptvModel optv_model(const json& parameters) {
+OptvModel optv_model(const json& parameters, std::size_t features) {
     const auto w = parameters.at("value_weights").get<std::vector<double>>();
     const auto s = parameters.at("scale").get<std::vector<double>>();
+    bool valid = w.size() == features && s.size() == features;
+    for (std::size_t i = 0; valid && i < features; ++i)
+        valid = std::isfinite(w[i]) && std::isfinite(s[i]) && s[i] > 0;
+    if (!valid)
+        throw std::invalid_argument(
+            "OptV model: value_weights and scale need one finite value "
+            "per feature (" +
+            std::to_string(features) + "), scale positive");
     return {Eigen::Map<const Eigen::VectorXd>(w.data(), static_cast<Eigen::Index>(w.size())),
             Eigen::Map<const Eigen::VectorXd>(s.data(), static_cast<Eigen::Index>(s.size()))};
 }
@@ -206,7 +215,8 @@ double local_policy_nll(const std::string& learner, const graph::RoadGraph& grap
     if (route_probability(learner) != RouteProbability::local_policy)
         throw std::invalid_argument("learner '" + learner + "' has no local policy");
     if (learner == "optv")
-        return optv_nll(graph, features, optv_model(parameters), trips, nullptr, threads);
+        return optv_nll(graph, features, optv_model(parameters, features.size()), trips, nullptr,
+                        threads);
     return action_nll(graph, features, theta, trips, nullptr, threads);
 }
 
@@ -214,8 +224,8 @@ Router own_router(const std::string& learner, const graph::RoadGraph& graph,
                   const graph::FeatureMatrices& features, const json& parameters) {
     if (learner != "optv")
         throw std::invalid_argument("learner '" + learner + "' routes by its costs per move");
-    return [&graph, &features, model = optv_model(parameters)](graph::EdgeIndex from,
-                                                               graph::EdgeIndex to) {
+    return [&graph, &features, model = optv_model(parameters, features.size())](
+               graph::EdgeIndex from, graph::EdgeIndex to) {
         return optv_route(graph, features, model, from, to);
     };
 }

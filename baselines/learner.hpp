@@ -54,7 +54,6 @@ struct Problem {
     // against (uses_move_cost).
     const graph::FeatureMatrices& features;
     const std::vector<maxent::Trip>& train;
-    const std::vector<maxent::Trip>& validation;
     int threads = 0;  // <= 0: all cores
     std::ostream* progress = nullptr;
     std::uint64_t seed = 1;

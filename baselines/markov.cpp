@@ -1,5 +1,6 @@
 #include "baselines/markov.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace routepref::baselines {
@@ -80,6 +81,14 @@ MarkovCounts markov_from_json(const graph::RoadGraph& graph, const nlohmann::jso
     };
     MarkovCounts c;
     c.alpha = j.at("alpha").get<double>();
+    if (!(c.alpha > 0) || !std::isfinite(c.alpha))
+        throw std::invalid_argument("Markov model: alpha must be positive and finite");
+    const auto count = [](const nlohmann::json& n) {
+        const double v = n.get<double>();
+        if (!(v >= 0) || !std::isfinite(v))
+            throw std::invalid_argument("Markov model: a count must be finite and >= 0");
+        return v;
+    };
     c.moves.assign(graph.num_transitions(), 0);
     c.ends.assign(graph.num_edges(), 0);
     for (const auto& m : j.at("moves")) {
@@ -88,9 +97,9 @@ MarkovCounts markov_from_json(const graph::RoadGraph& graph, const nlohmann::jso
             throw std::invalid_argument("Markov model: no move from '" +
                                         m.at(0).get<std::string>() + "' to '" +
                                         m.at(1).get<std::string>() + "' in this network");
-        c.moves[t->value()] = m.at(2).get<double>();
+        c.moves[t->value()] = count(m.at(2));
     }
-    for (const auto& n : j.at("ends")) c.ends[edge(n.at(0)).value()] = n.at(1).get<double>();
+    for (const auto& n : j.at("ends")) c.ends[edge(n.at(0)).value()] = count(n.at(1));
     return c;
 }
 

@@ -11,17 +11,34 @@ namespace routepref::baselines {
 using graph::EdgeIndex;
 using graph::EdgeSearch;
 
+std::vector<std::pair<std::uint32_t, std::vector<std::size_t>>> group_by_destination(
+    const std::vector<maxent::Trip>& trips) {
+    std::map<std::uint32_t, std::vector<std::size_t>> by_destination;
+    for (std::size_t i = 0; i < trips.size(); ++i)
+        if (!trips[i].edges.empty()) by_destination[trips[i].edges.back().value()].push_back(i);
+    return {by_destination.begin(), by_destination.end()};
+}
+
+std::vector<std::uint32_t> choice_targets(const graph::RoadGraph& graph,
+                                          const std::vector<maxent::Trip>& trips,
+                                          const std::vector<std::size_t>& members) {
+    const auto first_out = graph.first_out();
+    const auto targets = graph.transition_targets();
+    std::vector<std::uint32_t> out;
+    for (auto i : members)
+        for (std::size_t s = 0; s + 1 < trips[i].edges.size(); ++s) {
+            const auto e = trips[i].edges[s].value();
+            for (auto t = first_out[e]; t < first_out[e + 1]; ++t) out.push_back(targets[t]);
+        }
+    return out;
+}
+
 std::vector<std::vector<EdgeIndex>> least_cost_routes(const graph::RoadGraph& graph,
                                                       const Eigen::VectorXd& edge_cost,
                                                       const Eigen::VectorXd& transition_cost,
                                                       const std::vector<maxent::Trip>& trips,
                                                       int threads) {
-    // trips by destination, in destination order: each group is one search
-    std::map<std::uint32_t, std::vector<std::size_t>> by_destination;
-    for (std::size_t i = 0; i < trips.size(); ++i)
-        if (!trips[i].edges.empty()) by_destination[trips[i].edges.back().value()].push_back(i);
-    const std::vector<std::pair<std::uint32_t, std::vector<std::size_t>>> groups(
-        by_destination.begin(), by_destination.end());
+    const auto groups = group_by_destination(trips);  // each group is one search
     std::vector<std::vector<EdgeIndex>> routes(trips.size());
     const auto cost = [&](std::uint32_t t, std::uint32_t a) {
         return transition_cost[t] + edge_cost[a];

@@ -14,6 +14,15 @@
 
 namespace routepref::baselines {
 
+// Trips grouped by destination, in destination order: (destination, the trips' positions).
+std::vector<std::pair<std::uint32_t, std::vector<std::size_t>>> group_by_destination(
+    const std::vector<maxent::Trip>& trips);
+// The edges one move on from every edge of the given trips but their last: where the trips'
+// next-edge choices lead (with repeats).
+std::vector<std::uint32_t> choice_targets(const graph::RoadGraph& graph,
+                                          const std::vector<maxent::Trip>& trips,
+                                          const std::vector<std::size_t>& members);
+
 // The least-cost route of each trip from its origin to its destination (costs >= 0; ties go to
 // the first route found, the same for any thread count): one backward search per destination,
 // stopped once its trips' origins are settled. A trip whose destination cannot be reached from

@@ -12,7 +12,7 @@ cd "$(dirname "$0")/.."
 export SUMO_HOME=${SUMO_HOME:-/usr/share/sumo}
 R=$(realpath build/release/tools/routepref)
 out=build/bench-out; mkdir -p "$out"
-LEARNERS=${LEARNERS:-maxent,markov,projection,maxmargin,mmp,mwal,action,birl}
+LEARNERS=${LEARNERS:-maxent,markov,lp,projection,maxmargin,mmp,learch,mwal,action,birl,optv}
 DRT=/usr/share/sumo/tools/game/DRT/osm.net.xml
 drt_db=$out/learners_drt.db; rm -f "$drt_db"*
 "$R" sample --net $DRT --profile data/profiles/decisive.json --trips 2000 --seed 3 \

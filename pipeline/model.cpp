@@ -37,9 +37,16 @@ double stored_move_cost(const store::ModelRow& m) {
 graph::RouteCosts model_costs(const graph::RoadGraph& g, const store::ModelRow& m) {
     const Eigen::Map<const Eigen::VectorXd> theta(m.weights.data(),
                                                   static_cast<Eigen::Index>(m.weights.size()));
-    return baselines::route_costs(m.learner, g,
-                                  maxent::model_features(g, m.features, stored_move_cost(m)), theta,
-                                  nlohmann::json::parse(m.parameters_json));
+    try {
+        return baselines::route_costs(m.learner, g,
+                                      maxent::model_features(g, m.features, stored_move_cost(m)),
+                                      theta, nlohmann::json::parse(m.parameters_json));
+    } catch (const nlohmann::json::exception& e) {  // a store written by hand, or damaged
+        throw std::runtime_error("model '" + m.name + "' (" + m.learner +
+                                 "): its stored parameters are not valid: " + e.what());
+    } catch (const std::invalid_argument& e) {
+        throw std::runtime_error("model '" + m.name + "': " + e.what());
+    }
 }
 
 OpenModel::OpenModel(const std::string& db_path, const std::string& name, const std::string& net)

@@ -426,8 +426,7 @@ TrainReport train_baseline(store::Database& db, const Network& net, const TrainS
                            const std::vector<maxent::Trip>& train_trips,
                            const std::vector<maxent::Trip>& validation_trips, TrainReport report) {
     const auto start = std::chrono::steady_clock::now();
-    const baselines::Problem problem{net.graph,    f, train_trips, validation_trips, s.threads,
-                                     run.progress, 1};
+    const baselines::Problem problem{net.graph, f, train_trips, s.threads, run.progress, 1};
     const auto learned = baselines::learn(s.learner, problem);
     report.seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -368,8 +368,13 @@ TEST(Learch, LearnsACostThatIsNotLinearInTheFeatures) {
     EXPECT_GT(learch_exact, mmp_exact);
     EXPECT_GE(learch_exact, 0.8);
     // the stored form gives the same costs back
-    const auto back = learch_from_json(to_json(r.model)).costs(g, f);
+    const auto back = learch_from_json(to_json(r.model), f.size()).costs(g, f);
     EXPECT_EQ(back.transition, r.model.costs(g, f).transition);
+    // a stored tree that is not a tree is refused, not walked
+    auto bad = to_json(r.model);
+    bad["trees"][0]["nodes"][0][2] = 0;  // the root's left child: itself
+    EXPECT_THROW(learch_from_json(bad, f.size()), std::invalid_argument);
+    EXPECT_THROW(learch_from_json(to_json(r.model), f.size() + 1), std::invalid_argument);
 }
 
 TEST(Mwal, GameValueIsNonNegativeAndTheMixtureBeatsTheExpertForEveryWeight) {
@@ -461,8 +466,8 @@ TEST(Optv, RecoversTheValueWeightsOfItsOwnPolicy) {
     const auto f = graph::compute_features(g, {"travel_time", "turn_left"});
     const OptvModel truth{Eigen::Vector2d(0.4, 1.5), Eigen::Vector2d::Ones()};
     std::mt19937_64 rng(21);
-    std::uniform_int_distribution<std::uint32_t> edge(0,
-                                                      static_cast<std::uint32_t>(g.num_edges() - 1));
+    std::uniform_int_distribution<std::uint32_t> edge(
+        0, static_cast<std::uint32_t>(g.num_edges() - 1));
     std::vector<maxent::Trip> trips;
     while (trips.size() < 1500) {
         const EdgeIndex o(edge(rng)), d(edge(rng));
@@ -471,7 +476,8 @@ TEST(Optv, RecoversTheValueWeightsOfItsOwnPolicy) {
         while (walk.back() != d && walk.size() < 200) {
             const auto p = optv_policy(g, f, truth, walk.back(), d);
             std::discrete_distribution<std::size_t> pick(p.begin(), p.end());
-            walk.emplace_back(g.transition_targets()[g.first_out()[walk.back().value()] + pick(rng)]);
+            walk.emplace_back(
+                g.transition_targets()[g.first_out()[walk.back().value()] + pick(rng)]);
         }
         ASSERT_EQ(walk.back(), d);
         trips.push_back({walk});
@@ -484,7 +490,8 @@ TEST(Optv, RecoversTheValueWeightsOfItsOwnPolicy) {
         OptvModel up = at, down = at;
         up.weights[j] += 1e-6, down.weights[j] -= 1e-6;
         const double fd =
-            (optv_nll(g, f, up, trips, nullptr, 1) - optv_nll(g, f, down, trips, nullptr, 1)) / 2e-6;
+            (optv_nll(g, f, up, trips, nullptr, 1) - optv_nll(g, f, down, trips, nullptr, 1)) /
+            2e-6;
         EXPECT_NEAR(gradient[j], fd, 1e-5 * std::max(1.0, std::abs(fd))) << j;
     }
     // the route: the path maximising the product of u, by enumeration
@@ -506,7 +513,8 @@ TEST(Optv, RecoversTheValueWeightsOfItsOwnPolicy) {
     // maximum likelihood: w on the scaled counts, so w / scale against the truth
     const auto r = optv(g, f, trips, {});
     const Eigen::VectorXd learned = r.model.weights.cwiseQuotient(r.model.scale);
-    for (int j = 0; j < 2; ++j) EXPECT_NEAR(learned[j], truth.weights[j], 0.1 * truth.weights[j]) << j;
+    for (int j = 0; j < 2; ++j)
+        EXPECT_NEAR(learned[j], truth.weights[j], 0.1 * truth.weights[j]) << j;
 }
 
 TEST(Birl, PosteriorConcentratesAroundTheTruthAsTripsGrow) {

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <stdexcept>
 #include <streambuf>
 
 #include "mpi/distributed.hpp"
@@ -27,6 +28,10 @@ struct NullBuffer : std::streambuf {
 int train(const routepref::tools::TrainArgs& a) {
     using namespace routepref;
     const int rank = mpi::world_rank();
+    // the other learners run in one process: every process would do all of the work
+    if (a.settings.learner != "maxent")
+        throw std::runtime_error("routepref-mpi trains MaxEnt only; train --learner " +
+                                 a.settings.learner + " with routepref");
     const auto net = pipeline::load_network(a.network.net, a.network.vclass);
     // the first process opens (and, where needed, migrates) the store before the others read
     std::unique_ptr<store::Database> db;
