@@ -35,7 +35,7 @@ EvaluationReport evaluate_model(const OpenModel& m, const std::string& split) {
         return r;
     }
     const auto prior = m.prior();
-    predict::DestinationPredictor predictor(g, m.routes().path_sums(), prior);
+    predict::DestinationPredictor predictor(g, m.path_sums(), prior);
     r.destinations =
         predict::evaluate_destinations(g, predictor, prior, test, {0.2, 0.4, 0.6, 0.8});
     r.next_edges = predict::evaluate_next_edges(g, m.routes(), fastest, test);

@@ -75,8 +75,7 @@ std::string route_figure(const OpenModel& m, const std::vector<EdgeIndex>& drive
 }
 
 std::string destination_figure(const OpenModel& m, const std::vector<EdgeIndex>& observed) {
-    const predict::DestinationPredictor predictor(m.network.graph, m.routes().path_sums(),
-                                                  m.prior());
+    const predict::DestinationPredictor predictor(m.network.graph, m.path_sums(), m.prior());
     return plot::destination_map(m.network.graph, observed, predictor.posterior(observed),
                                  "Where the trip is going (model '" + m.row.name + "')");
 }

@@ -68,6 +68,14 @@ const predict::RouteModel& OpenModel::routes() const {
     return *m_routes;
 }
 
+const maxent::PathSums& OpenModel::path_sums() const {
+    if (baselines::route_probability(row.learner) != baselines::RouteProbability::path_sums)
+        throw std::runtime_error("model '" + row.name + "' (" + row.learner +
+                                 ") has no distribution over routes: destination questions need "
+                                 "a maxent, birl or markov model");
+    return routes().path_sums();
+}
+
 std::vector<maxent::Trip> OpenModel::trips(const std::string& split) const {
     return to_trips(network.graph, db.trips(network.fingerprint, split));
 }

@@ -37,6 +37,9 @@ struct OpenModel {
     // none, and routes() throws saying that only `eval` answers for it.
     bool has_routes() const { return m_routes.has_value(); }
     const predict::RouteModel& routes() const;
+    // The path sums of the model's route distribution (destination questions); throws naming
+    // the learner when it has none (baselines::route_probability).
+    const maxent::PathSums& path_sums() const;
 
     // The learned edge costs without the move cost every move pays (maxent/move_cost.hpp):
     // what the drivers prefer and avoid, as the cost map and the map page colour it.

@@ -215,8 +215,8 @@ Server::Server(const ServeSettings& settings) : m_state(std::make_unique<State>(
         const auto& g = s.model->network.graph;
         // made now, not on the first request: the factorisation, the landmarks, the indexes
         s.model->routes().landmarks();
-        s.destinations = std::make_unique<predict::DestinationPredictor>(
-            g, s.model->routes().path_sums(), s.model->prior());
+        s.destinations = std::make_unique<predict::DestinationPredictor>(g, s.model->path_sums(),
+                                                                         s.model->prior());
         if (g.geo_referenced()) s.matcher = std::make_unique<matching::MapMatcher>(g);
         s.locator = std::make_unique<graph::EdgeLocator>(g);
         s.network_geojson = network_geojson(*s.model);

@@ -6,6 +6,7 @@
 #   refuses it with a message;
 # - eval --learners puts one row per learner in the order asked, MaxEnt's and the Markov and
 #   action models' NLL defined, MMP's not, and MaxEnt's routes closer than the fastest;
+# - destination refuses a model without a route distribution (MMP's), naming it;
 # - an unknown learner is refused by name, exit code non-zero.
 #   learners_check.sh ROUTEPREF NET PROFILE WORKDIR
 set -euo pipefail
@@ -25,6 +26,13 @@ db=$W/learners.db
 if "$R" route --model ov --db "$db" --from 13.5200,52.4300 --to 13.5400,52.4350 \
   >/dev/null 2>"$W/optv_route.txt"; then
   echo "route --model ov was not refused"; exit 1
+fi
+# a model without a route distribution: destination refuses it by name
+"$R" train --net "$NET" --learner mmp --model mm --db "$db" >/dev/null 2>&1
+if "$R" destination --model mm --db "$db" --edges "$(/usr/bin/python3 -c \
+  'import json,sys; print(",".join(json.load(open(sys.argv[1]))["routes"][0]["edges"][:3]))' \
+  "$W/route.json")" >/dev/null 2>"$W/mmp_destination.txt"; then
+  echo "destination --model mm was not refused"; exit 1
 fi
 if "$R" train --net "$NET" --learner gail --model x --db "$db" >/dev/null 2>"$W/refused.txt"; then
   echo "train --learner gail was not refused"; exit 1
@@ -48,6 +56,7 @@ optv = load("eval_optv")
 assert abs(optv["routes"][0]["distance_match"] - rows["optv"]["distance_match"]) < 1e-12, optv
 assert optv["destinations"] == [] and "optv" in optv["not_evaluated"], optv
 assert "only `routepref eval` answers for it" in open(f"{w}/optv_route.txt").read()
+assert "(mmp) has no distribution over routes" in open(f"{w}/mmp_destination.txt").read()
 assert rows["mmp"]["nll_per_trip"] is None
 fastest = cmp["baselines"][0]
 assert fastest["method"] == "shortest_time"

@@ -63,7 +63,7 @@ int destination(const DestinationArgs& o) {
         throw std::runtime_error("give the trip so far with exactly one of --edges and --trace");
     const pipeline::OpenModel m(o.db, o.model, o.net);
     const auto& g = m.network.graph;
-    const predict::DestinationPredictor predictor(g, m.routes().path_sums(), m.prior());
+    const predict::DestinationPredictor predictor(g, m.path_sums(), m.prior());
     const auto answer =
         pipeline::destination_answer(g, predictor, observed_edges(g, o), o.k, o.cell_m);
     std::cout << (o.format == "geojson" ? answer["geojson"] : answer).dump(2) << "\n";
