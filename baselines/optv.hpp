@@ -14,7 +14,7 @@
 // The most likely route is the least-cost one under -log u(a | e, d): each question searches
 // backward from its destination once. The state cost the paper recovers from v,
 // q = v + log sum p exp(-v), is per destination here too, so OptV's model has no cost per move:
-// `route`, `destination` and `serve` refuse it, `eval` answers for it.
+// `route` and `eval` answer with optv_route, `destination` and `serve` refuse it.
 #include <Eigen/Core>
 #include <functional>
 #include <iosfwd>

@@ -52,6 +52,12 @@ std::optional<json> route_answer(const graph::RoadGraph& g, const predict::Route
         routes = model.alternatives(from.edge, to.edge, k);
     else if (auto p = model.most_likely(from.edge, to.edge))
         routes.push_back({p->edges, p->cost, 0});
+    return route_answer(g, routes, from, to, learned, cost_type);
+}
+
+std::optional<json> route_answer(const graph::RoadGraph& g,
+                                 const std::vector<predict::ScoredRoute>& routes, Endpoint from,
+                                 Endpoint to, bool learned, const std::string& cost_type) {
     if (routes.empty()) return std::nullopt;
     json list = json::array(), features = json::array();
     for (std::size_t i = 0; i < routes.size(); ++i) {

@@ -38,6 +38,11 @@ std::optional<nlohmann::json> route_answer(const graph::RoadGraph& g,
                                            const predict::RouteModel& model, Endpoint from,
                                            Endpoint to, int k, bool learned,
                                            const std::string& cost_type);
+// The same for routes found already (`learned`: with their probabilities), most likely first.
+std::optional<nlohmann::json> route_answer(const graph::RoadGraph& g,
+                                           const std::vector<predict::ScoredRoute>& routes,
+                                           Endpoint from, Endpoint to, bool learned,
+                                           const std::string& cost_type);
 
 // {"observed" (edge ids), "top" (edge, probability, lon, lat), "areas" (lon, lat, probability),
 // "geojson"}: the k most probable destinations and areas of `cell_m` metres.

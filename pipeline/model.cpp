@@ -63,8 +63,8 @@ OpenModel::OpenModel(const std::string& db_path, const std::string& name, const 
 const predict::RouteModel& OpenModel::routes() const {
     if (!m_routes)
         throw std::runtime_error("model '" + row.name + "' (" + row.learner +
-                                 ") has no cost per move: its routes depend on the destination, "
-                                 "and only `routepref eval` answers for it");
+                                 ") has no cost per move: its routes depend on the destination "
+                                 "(`routepref route` and `eval` answer for it)");
     return *m_routes;
 }
 

@@ -34,7 +34,7 @@ struct OpenModel {
     double move_cost = 0;   // charged on every move (maxent/move_cost.hpp); 0 in older models
 
     // The model's route costs; a learner without them (OptV: baselines::has_route_costs) has
-    // none, and routes() throws saying that only `eval` answers for it.
+    // none, and routes() throws saying so (it routes with baselines::own_router).
     bool has_routes() const { return m_routes.has_value(); }
     const predict::RouteModel& routes() const;
     // The path sums of the model's route distribution (destination questions); throws naming

@@ -2,8 +2,8 @@
 # The learners from the command line on 500 trips of the decisive drivers on DRT:
 # - train --learner markov stores a model that route, eval and model export work with, and eval
 #   of the stored model gives what eval --learners gives for it (stored = in memory);
-# - an OptV model (no cost per move) is evaluated the same stored and in memory, and `route`
-#   refuses it with a message;
+# - an OptV model (no cost per move) is evaluated the same stored and in memory, `route` gives
+#   its most likely route between the same ends (no probability), `destination` refuses it;
 # - eval --learners puts one row per learner in the order asked, MaxEnt's and the Markov and
 #   action models' NLL defined, MMP's not, and MaxEnt's routes closer than the fastest;
 # - destination refuses a model without a route distribution (MMP's), naming it;
@@ -23,9 +23,10 @@ db=$W/learners.db
 # OptV has no cost per move: eval answers for its stored model, route refuses it by name
 "$R" train --net "$NET" --learner optv --model ov --db "$db" >/dev/null 2>&1
 "$R" eval --model ov --db "$db" --json >"$W/eval_optv.json" 2>/dev/null
-if "$R" route --model ov --db "$db" --from 13.5200,52.4300 --to 13.5400,52.4350 \
-  >/dev/null 2>"$W/optv_route.txt"; then
-  echo "route --model ov was not refused"; exit 1
+"$R" route --model ov --db "$db" --from 13.5200,52.4300 --to 13.5400,52.4350 \
+  >"$W/optv_route.json" 2>/dev/null
+if "$R" destination --model ov --db "$db" --edges x >/dev/null 2>"$W/optv_destination.txt"; then
+  echo "destination --model ov was not refused"; exit 1
 fi
 # a model without a route distribution: destination refuses it by name
 "$R" train --net "$NET" --learner mmp --model mm --db "$db" >/dev/null 2>&1
@@ -55,7 +56,10 @@ assert all(rows[l]["nll_per_trip"] > 0 for l in ("maxent", "markov", "action", "
 optv = load("eval_optv")
 assert abs(optv["routes"][0]["distance_match"] - rows["optv"]["distance_match"]) < 1e-12, optv
 assert optv["destinations"] == [] and "optv" in optv["not_evaluated"], optv
-assert "only `routepref eval` answers for it" in open(f"{w}/optv_route.txt").read()
+optv_route = load("optv_route")["routes"][0]
+assert optv_route["edges"][0] == route["routes"][0]["edges"][0], optv_route
+assert optv_route["edges"][-1] == route["routes"][0]["edges"][-1] and "probability" not in optv_route
+assert "(optv) has no distribution over routes" in open(f"{w}/optv_destination.txt").read()
 assert "(mmp) has no distribution over routes" in open(f"{w}/mmp_destination.txt").read()
 assert rows["mmp"]["nll_per_trip"] is None
 fastest = cmp["baselines"][0]

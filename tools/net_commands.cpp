@@ -9,6 +9,7 @@
 #include "baselines/learner.hpp"
 #include "graph/features.hpp"
 #include "graph/shortest_path.hpp"
+#include "maxent/move_cost.hpp"
 #include "pipeline/model.hpp"
 #include "pipeline/network.hpp"
 #include "predict/route_model.hpp"
@@ -123,13 +124,9 @@ struct RouteArgs {
     int k = 1;                    // routes to return (with a model)
 };
 
-// `learned`: the model's route distribution gives the routes their probabilities.
-int print_routes(const graph::RoadGraph& g, const RouteArgs& o, const predict::RouteModel& model,
-                 bool learned) {
-    const Endpoint from = resolve_endpoint(g, o.from, "--from");
-    const Endpoint to = resolve_endpoint(g, o.to, "--to");
-    const auto answer = pipeline::route_answer(g, model, from, to, o.k, learned,
-                                               o.model.empty() ? o.cost : "model:" + o.model);
+// Prints a route answer, or says there is no route (exit code 1).
+int print_answer(const graph::RoadGraph& g, const RouteArgs& o, Endpoint from, Endpoint to,
+                 const std::optional<nlohmann::json>& answer) {
     if (!answer) {
         std::cerr << "routepref route: no route from '" << g.edge_id(from.edge) << "' to '"
                   << g.edge_id(to.edge) << "'\n";
@@ -139,10 +136,38 @@ int print_routes(const graph::RoadGraph& g, const RouteArgs& o, const predict::R
     return 0;
 }
 
+// `learned`: the model's route distribution gives the routes their probabilities.
+int print_routes(const graph::RoadGraph& g, const RouteArgs& o, const predict::RouteModel& model,
+                 bool learned) {
+    const Endpoint from = resolve_endpoint(g, o.from, "--from");
+    const Endpoint to = resolve_endpoint(g, o.to, "--to");
+    return print_answer(g, o, from, to,
+                        pipeline::route_answer(g, model, from, to, o.k, learned,
+                                               o.model.empty() ? o.cost : "model:" + o.model));
+}
+
+// The most likely route of a learner that routes on its own (OptV: no cost per move).
+int print_own_route(const pipeline::OpenModel& m, const RouteArgs& o) {
+    if (o.k != 1)
+        throw std::runtime_error("-k: alternatives come from a model's route distribution, and " +
+                                 m.row.learner + "'s model has none");
+    const auto& g = m.network.graph;
+    const Endpoint from = resolve_endpoint(g, o.from, "--from");
+    const Endpoint to = resolve_endpoint(g, o.to, "--to");
+    const auto features = maxent::model_features(g, m.row.features, m.move_cost);
+    const auto router = baselines::own_router(m.row.learner, g, features,
+                                              nlohmann::json::parse(m.row.parameters_json));
+    std::vector<predict::ScoredRoute> routes;
+    if (const auto p = router(from.edge, to.edge)) routes.push_back({p->edges, p->cost, 0});
+    return print_answer(g, o, from, to,
+                        pipeline::route_answer(g, routes, from, to, false, "model:" + o.model));
+}
+
 int route(const RouteArgs& o) {
     if (!o.model.empty()) {
         // the model's own network and vehicle class unless --net names another file
         const pipeline::OpenModel m(o.db, o.model, o.network.net);
+        if (!m.has_routes()) return print_own_route(m, o);
         // a learner without a distribution over routes has its least-cost route, no others
         const bool distribution =
             baselines::route_probability(m.row.learner) == baselines::RouteProbability::path_sums;
