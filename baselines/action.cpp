@@ -7,16 +7,13 @@
 #include <cmath>
 #include <iomanip>
 #include <limits>
-#include <map>
 #include <ostream>
 
 #include "baselines/planning.hpp"
-#include "graph/edge_search.hpp"
 
 namespace routepref::baselines {
 
 using graph::EdgeIndex;
-using graph::EdgeSearch;
 
 namespace {
 

@@ -1,7 +1,6 @@
 #include "baselines/learner.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
@@ -63,6 +62,15 @@ json vector_json(const Eigen::VectorXd& v) {
     return std::vector<double>(v.data(), v.data() + v.size());
 }
 
+// A learner's options with the problem's threads and progress stream.
+template <class Options>
+Options run_options(const Problem& p) {
+    Options o;
+    o.threads = p.threads;
+    o.progress = p.progress;
+    return o;
+}
+
 json vectors_json(const std::vector<Eigen::VectorXd>& vs) {
     json out = json::array();
     for (const auto& v : vs) out.push_back(vector_json(v));
@@ -83,18 +91,14 @@ Learned learn(const std::string& learner, const Problem& p) {
         out.parameters = to_json(p.graph, counts);
         out.report = {{"alpha", counts.alpha}, {"moves", out.parameters["moves"].size()}};
     } else if (learner == "lp") {
-        LpOptions o;
-        o.threads = p.threads;
-        o.progress = p.progress;
+        auto o = run_options<LpOptions>(p);
         const auto r = lp_irl(p.graph, p.features, p.train, o);
         out.theta = r.theta;
         out.parameters = {{"policies", vectors_json(r.policies)}};
         out.report = {{"objective", r.objective}, {"iterations", r.objective.size()}};
     } else if (learner == "projection" || learner == "maxmargin") {
-        ApprenticeshipOptions o;
+        auto o = run_options<ApprenticeshipOptions>(p);
         o.max_margin = learner == "maxmargin";
-        o.threads = p.threads;
-        o.progress = p.progress;
         const auto r = apprenticeship(p.graph, p.features, p.train, o);
         out.theta = r.theta;
         out.parameters = {{"policies", vectors_json(r.policies)},
@@ -105,24 +109,18 @@ Learned learn(const std::string& learner, const Problem& p) {
                       {"iterations", r.distance.size()},
                       {"reached_epsilon", r.reached_epsilon}};
     } else if (learner == "mmp") {
-        MmpOptions o;
-        o.threads = p.threads;
-        o.progress = p.progress;
+        auto o = run_options<MmpOptions>(p);
         const auto r = max_margin_planning(p.graph, p.features, p.train, o);
         out.theta = r.theta;
         out.report = {{"objective", r.objective}, {"hinge", r.hinge}, {"lambda", o.lambda}};
     } else if (learner == "learch") {
-        LearchOptions o;
-        o.threads = p.threads;
-        o.progress = p.progress;
+        auto o = run_options<LearchOptions>(p);
         const auto r = learch(p.graph, p.features, p.train, o);
         out.theta = Eigen::VectorXd::Zero(k);
         out.parameters = to_json(r.model);
         out.report = {{"hinge", r.hinge}, {"trees", r.model.trees.size()}};
     } else if (learner == "optv") {
-        OptvOptions o;
-        o.threads = p.threads;
-        o.progress = p.progress;
+        auto o = run_options<OptvOptions>(p);
         const auto r = optv(p.graph, p.features, p.train, o);
         out.theta = Eigen::VectorXd::Zero(k);
         out.parameters = {{"value_weights", vector_json(r.model.weights)},
@@ -131,9 +129,7 @@ Learned learn(const std::string& learner, const Problem& p) {
                       {"iterations", r.iterations},
                       {"status", r.status}};
     } else if (learner == "mwal") {
-        MwalOptions o;
-        o.threads = p.threads;
-        o.progress = p.progress;
+        auto o = run_options<MwalOptions>(p);
         const auto r = mwal(p.graph, p.features, p.train, o);
         out.theta = r.theta;
         out.parameters = {{"policies", vectors_json(r.policies)},
@@ -141,9 +137,7 @@ Learned learn(const std::string& learner, const Problem& p) {
                           {"expert", vector_json(r.expert)}};
         out.report = {{"game_value", r.game_value}, {"rounds", r.policies.size()}};
     } else if (learner == "action") {
-        ActionOptions o;
-        o.threads = p.threads;
-        o.progress = p.progress;
+        auto o = run_options<ActionOptions>(p);
         const auto r = fit_action_model(p.graph, p.features, p.train, o);
         out.theta = r.theta;
         out.report = {{"train_nll_per_trip", r.nll_per_trip},
@@ -151,10 +145,8 @@ Learned learn(const std::string& learner, const Problem& p) {
                       {"status", r.status}};
     } else if (learner == "birl") {
         const maxent::Likelihood likelihood(p.graph, p.features, p.train);
-        BirlOptions o;
+        auto o = run_options<BirlOptions>(p);
         o.seed = p.seed;
-        o.threads = p.threads;
-        o.progress = p.progress;
         const auto r = bayesian_irl(likelihood, p.features, o);
         out.theta = r.mean;
         out.parameters = {{"posterior_mean", vector_json(r.mean)},

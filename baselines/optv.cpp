@@ -7,7 +7,6 @@
 #include <cmath>
 #include <iomanip>
 #include <limits>
-#include <map>
 #include <ostream>
 
 #include "baselines/planning.hpp"

@@ -13,6 +13,19 @@ namespace routepref::pipeline {
 
 using nlohmann::json;
 
+namespace {
+// The baselines' routes: shortest time, then shortest distance.
+std::vector<predict::RouteMetrics> shortest_routes(const graph::RoadGraph& g,
+                                                   const std::vector<maxent::Trip>& test) {
+    const auto fastest = predict::one_feature_model(g, "travel_time");
+    const auto shortest = predict::one_feature_model(g, "length");
+    return {
+        predict::evaluate_routes(g, "shortest_time", predict::most_likely_routes(fastest), test),
+        predict::evaluate_routes(g, "shortest_distance", predict::most_likely_routes(shortest),
+                                 test)};
+}
+}  // namespace
+
 EvaluationReport evaluate_model(const OpenModel& m, const std::string& split) {
     const auto& g = m.network.graph;
     const auto test = m.trips(split);
@@ -21,13 +34,10 @@ EvaluationReport evaluate_model(const OpenModel& m, const std::string& split) {
     std::cerr << "evaluating '" << m.row.name << "' on " << test.size() << " " << split
               << " trips ...\n";
     const auto fastest = predict::one_feature_model(g, "travel_time");
-    const auto shortest = predict::one_feature_model(g, "length");
     EvaluationReport r{m.row.name, split, test.size(), {}, {}, {}, {}};
     r.routes = {
-        model_route_metrics(g, m.row, m.has_routes() ? &m.routes() : nullptr, test, "model"),
-        predict::evaluate_routes(g, "shortest_time", predict::most_likely_routes(fastest), test),
-        predict::evaluate_routes(g, "shortest_distance", predict::most_likely_routes(shortest),
-                                 test)};
+        model_route_metrics(g, m.row, m.has_routes() ? &m.routes() : nullptr, test, "model")};
+    for (auto& b : shortest_routes(g, test)) r.routes.push_back(std::move(b));
     // destinations and next edges need the model's path sums
     if (baselines::route_probability(m.row.learner) != baselines::RouteProbability::path_sums) {
         r.not_evaluated = "destinations and next edges: " + m.row.learner +
@@ -47,14 +57,18 @@ predict::RouteMetrics model_route_metrics(const graph::RoadGraph& g, const store
                                           const std::vector<maxent::Trip>& test,
                                           const std::string& method) {
     const auto kind = baselines::route_probability(row.learner);
-    const auto metrics_json = json::parse(row.metrics_json);
+    if (routes && kind != baselines::RouteProbability::local_policy)  // the costs say it all
+        return predict::evaluate_routes(
+            g, method, predict::most_likely_routes(*routes), test,
+            kind == baselines::RouteProbability::path_sums ? routes : nullptr);
     const auto parameters = json::parse(row.parameters_json);
-    const auto f = maxent::model_features(g, row.features, metrics_json.value("move_cost", 0.0));
-    const auto predict = routes ? predict::most_likely_routes(*routes)
-                                : baselines::own_router(row.learner, g, f, parameters);
+    const auto f = maxent::model_features(g, row.features,
+                                          json::parse(row.metrics_json).value("move_cost", 0.0));
     auto metrics =
-        predict::evaluate_routes(g, method, predict, test,
-                                 kind == baselines::RouteProbability::path_sums ? routes : nullptr);
+        predict::evaluate_routes(g, method,
+                                 routes ? predict::most_likely_routes(*routes)
+                                        : baselines::own_router(row.learner, g, f, parameters),
+                                 test);
     if (kind == baselines::RouteProbability::local_policy && metrics.trips) {
         const Eigen::Map<const Eigen::VectorXd> theta(
             row.weights.data(), static_cast<Eigen::Index>(row.weights.size()));
@@ -98,12 +112,7 @@ ComparisonReport compare_learners(store::Database& db, const Network& net,
              model_route_metrics(g, trained.model, routes ? &*routes : nullptr, test, learner),
              seconds, trained.learner_report});
     }
-    const auto fastest = predict::one_feature_model(g, "travel_time");
-    const auto shortest = predict::one_feature_model(g, "length");
-    r.baselines = {
-        predict::evaluate_routes(g, "shortest_time", predict::most_likely_routes(fastest), test),
-        predict::evaluate_routes(g, "shortest_distance", predict::most_likely_routes(shortest),
-                                 test)};
+    r.baselines = shortest_routes(g, test);
     return r;
 }
 

@@ -420,6 +420,19 @@ void write_checkpoint(const std::string& path, const json& key, const maxent::L2
 
 namespace {
 
+// A model row of weights theta on `names`, trained on net (every learner's; the rest is its own).
+store::ModelRow new_model(const Network& net, const std::string& name,
+                          const std::vector<std::string>& names, const Eigen::VectorXd& theta) {
+    store::ModelRow m;
+    m.name = name;
+    m.network_fingerprint = net.fingerprint;
+    m.network_path = net.path;
+    m.vclass = net.vclass;
+    m.features = names;
+    m.weights.assign(theta.data(), theta.data() + theta.size());
+    return m;
+}
+
 // train_into for the learners of baselines/: one run on the train split, no λ grid.
 TrainReport train_baseline(store::Database& db, const Network& net, const TrainSettings& s,
                            const TrainRun& run, const graph::FeatureMatrices& f,
@@ -438,13 +451,7 @@ TrainReport train_baseline(store::Database& db, const Network& net, const TrainS
     if (!baselines::uses_move_cost(s.learner)) report.move_cost = 0;
     report.learner_report = learned.report;
 
-    store::ModelRow m;
-    m.name = s.model;
-    m.network_fingerprint = net.fingerprint;
-    m.network_path = net.path;
-    m.vclass = net.vclass;
-    m.features = f.names;
-    m.weights.assign(learned.theta.data(), learned.theta.data() + learned.theta.size());
+    store::ModelRow m = new_model(net, s.model, f.names, learned.theta);
     m.learner = s.learner;
     m.parameters_json = learned.parameters.dump();
     m.metrics_json = report.to_json().dump();
@@ -547,13 +554,7 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
         if (run.progress) *run.progress << "warning: no standard errors: " << e.what() << "\n";
     }
 
-    store::ModelRow m;
-    m.name = s.model;
-    m.network_fingerprint = net.fingerprint;
-    m.network_path = net.path;
-    m.vclass = net.vclass;
-    m.features = names;
-    m.weights.assign(result.theta.data(), result.theta.data() + result.theta.size());
+    store::ModelRow m = new_model(net, s.model, names, result.theta);
     m.l2 = l2;
     m.metrics_json = report.to_json().dump();
     if (!run.save) {
