@@ -58,6 +58,9 @@ Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatric
         if (dest.trips == 0) dest.edge = d, dest.observed = Eigen::VectorXd::Zero(k);
         dest.observed += counts;
         dest.moves += static_cast<double>(edges.size() - 1);
+        dest.trip_counts.conservativeResize(k, dest.trip_counts.cols() + 1);
+        dest.trip_counts.col(dest.trip_counts.cols() - 1) = counts;
+        dest.trip_moves.push_back(static_cast<double>(edges.size() - 1));
         m_observed_total += counts;
         ++dest.trips;
         ++m_num_trips;
@@ -110,15 +113,26 @@ namespace {
 // fixed blocks of kBlock right-hand sides and the blocks' sums added in block order, so the
 // arithmetic does not depend on the thread count.
 //
-// Precision. A block is solved in doubles first, for s z with s = 2^797 (about 1e240): the
+// Precision. A destination is solved in doubles, for s z with s = 2^797 (about 1e240): the
 // right-hand side is s e_d and the forward one p0 / (s z) - (N_d / s) e_d, so n(k, a) and the
 // NLL are unchanged. Values of s z below 1e-308 are then lost, which is harmless while every
 // origin's s z is above kSafeZ (z_o above about 1e-490): a lost s z_a could only matter in
 // n(k,a) = y_k m z_a if y_k exceeded 1e308 relative to 1/(s z_o). (With s, a factor entry
 // lost to underflow would no longer be negligible, so s = 1 unless the double copy of the
 // factors is complete.) Where an origin's Z is smaller (long or costly trips) the block is
-// solved again in long double with s = 1, exact down to e^-11355.
+// solved in Extended values (extended.hpp) with s = 1, exact at any trip length. Which it
+// needs is known before solving: Z(o, d) >= exp(-cost of the trip observed from o), so a
+// destination whose trips all cost less than double_cost (1100 with the shift) is safe in
+// doubles; doubles that fail anyway (an overflow near the edge of the convergent region) send
+// their destinations to Extended as well.
 constexpr std::size_t kBlock = 8;
+double log_of(double x) { return std::log(x); }
+double log_of(Extended x) { return log(x); }
+bool finite(double x) { return std::isfinite(x); }
+bool finite(Extended x) { return isfinite(x); }
+// z <- z f without normalising (one product per value; mantissas stay in [0.25, 1)).
+void scale(double& z, double f) { z *= f; }
+void scale(Extended& z, Extended f) { z.m *= f.m, z.e += f.e; }
 constexpr double kSafeZ = 1e-250;
 constexpr double kDoubleShift = 0x1p797;
 
@@ -139,7 +153,6 @@ struct Likelihood::BlockSolver {
     const PathSums& sums;
     const Eigen::VectorXd& theta;
     std::span<const std::uint32_t> sources;
-    std::vector<S> weights;  // move weights in S
     BasicBlock<S> z, y;
     std::vector<double> moves;
 
@@ -148,7 +161,6 @@ struct Likelihood::BlockSolver {
           sums(s),
           theta(t),
           sources(l.m_graph.transition_sources()),
-          weights(s.move_weights().begin(), s.move_weights().end()),
           moves(sources.size()) {}
 
     // Solves the destinations `dests` (indices into m_destinations) for `shift` z; in_range
@@ -162,16 +174,16 @@ struct Likelihood::BlockSolver {
         z.reset(n, cols);
         for (std::size_t c = 0; c < cols; ++c) z(lik.m_destinations[dests[c]].edge, c) = shift;
         sums.solve(z);
-        const double log_shift = static_cast<double>(std::log(shift));
+        const double log_shift = log_of(shift);
         y.reset(n, cols);
         for (std::size_t c = 0; c < cols; ++c) {
             const Destination& dest = lik.m_destinations[dests[c]];
             const S gdd = z(dest.edge, c) / shift;  // G_dd >= 1
-            bool ok = gdd >= 1 && std::isfinite(gdd);
+            bool ok = gdd >= S(1) && finite(gdd);
             const S to_z = 1 / gdd;
-            for (std::size_t e = 0; ok && e < n; ++e) z(e, c) *= to_z;  // now shift * Z(e, d)
+            for (std::size_t e = 0; ok && e < n; ++e) scale(z(e, c), to_z);  // now shift * Z(e, d)
             for (const auto& [o, count] : dest.origins)
-                ok = ok && z(o, c) > safe_z && std::isfinite(z(o, c));
+                ok = ok && z(o, c) > safe_z && finite(z(o, c));
             if (!ok) {
                 r.in_range = false;
                 r.out_of_range.push_back(c);
@@ -182,7 +194,7 @@ struct Likelihood::BlockSolver {
             for (const auto& [o, count] : dest.origins) {
                 const S zo = z(o, c);
                 y(o, c) += static_cast<S>(count) / zo;
-                r.nll += count * (static_cast<double>(std::log(zo)) - log_shift);
+                r.nll += count * (log_of(zo) - log_shift);
             }
             y(dest.edge, c) -= static_cast<S>(dest.trips) / shift;
         }
@@ -190,13 +202,7 @@ struct Likelihood::BlockSolver {
         sums.solve_transposed(y);
         // y_d itself would be y_d + N_d, but no move leaves d: n(d, a) = 0
         for (std::size_t c = 0; c < cols; ++c) y(lik.m_destinations[dests[c]].edge, c) = 0;
-        for (std::size_t t = 0; t < nt; ++t) {
-            const S* ys = y.row(sources[t]);
-            const S* za = z.row(targets[t]);
-            S sum = 0;
-            for (std::size_t c = 0; c < cols; ++c) sum += ys[c] * za[c];
-            moves[t] = static_cast<double>(sum * weights[t]);
-        }
+        sums.move_flows(y, z, moves);
         const auto& f = lik.m_features;
         const auto k = static_cast<Eigen::Index>(f.size());
         Eigen::VectorXd expected = Eigen::VectorXd::Zero(k);
@@ -235,43 +241,69 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
         return out;
     }
     const std::size_t nd = m_destinations.size();
+    // Z(o, d) >= exp(-cost of any trip from o to d): where every trip of a destination costs
+    // less than this, its doubles (shifted, kSafeZ) cannot lose an origin; the others are
+    // solved in Extended at once.
+    const double shift = sums.double_factors_complete() ? kDoubleShift : 1.0;
+    const double double_cost = std::log(shift) - std::log(kSafeZ) - 28;  // 1100 with the shift
+    std::vector<char> wide_destination(nd, 0);
+    for (const auto b : blocks)
+        for (std::size_t d = b * kBlock; d < std::min(nd, (b + 1) * kBlock); ++d) {
+            const auto& dest = m_destinations[d];
+            const Eigen::VectorXd costs =
+                dest.trip_counts.transpose() * theta +
+                m_features.move_cost *
+                    Eigen::Map<const Eigen::VectorXd>(
+                        dest.trip_moves.data(), static_cast<Eigen::Index>(dest.trip_moves.size()));
+            wide_destination[d] = costs.maxCoeff() > double_cost;
+        }
     std::vector<BlockResult> results(blocks.size());
     std::vector<char> extended(blocks.size(), 0);
     const int n_threads = threads > 0 ? threads : omp_get_max_threads();
-    const double shift = sums.double_factors_complete() ? kDoubleShift : 1.0;
 #pragma omp parallel num_threads(n_threads)
     {
         BlockSolver<double> fast(*this, sums, theta);
-        std::unique_ptr<BlockSolver<long double>> wide;  // made on first need
+        std::unique_ptr<BlockSolver<Extended>> wide;  // made on first need
 #pragma omp for schedule(dynamic, 1)
         for (std::size_t i = 0; i < blocks.size(); ++i) {
             const std::size_t first = blocks[i] * kBlock, last = std::min(nd, first + kBlock);
-            std::vector<std::size_t> all(last - first);
-            for (std::size_t d = first; d < last; ++d) all[d - first] = d;
+            std::vector<std::size_t> narrow, wide_ones;
+            for (std::size_t d = first; d < last; ++d)
+                (wide_destination[d] ? wide_ones : narrow).push_back(d);
             auto& r = results[i];
-            r = fast.run(all, shift, kSafeZ);
-            if (r.in_range) continue;
-            extended[i] = 1;
-            if (!wide) wide = std::make_unique<BlockSolver<long double>>(*this, sums, theta);
-            const auto min_z = std::numeric_limits<long double>::min();
-            // Long double costs several times a double solve: only the destinations that need
-            // it are solved again in it (in blocks of 1, 2 or 4 columns where they are few),
-            // the others in doubles; their sums are added in that order.
-            if (!r.out_of_range.empty() && r.out_of_range.size() < all.size()) {
-                std::vector<std::size_t> narrow, wide_ones;
-                for (std::size_t c = 0, k = 0; c < all.size(); ++c)
-                    if (k < r.out_of_range.size() && r.out_of_range[k] == c)
-                        wide_ones.push_back(all[c]), ++k;
-                    else
-                        narrow.push_back(all[c]);
+            r = {true, 0, Eigen::VectorXd::Zero(k), {}};
+            while (!narrow.empty()) {
                 auto a = fast.run(narrow, shift, kSafeZ);
-                auto b = wide->run(wide_ones, 1.0L, min_z);
-                if (a.in_range && b.in_range) {
-                    r = {true, a.nll + b.nll, a.counts + b.counts, {}};
-                    continue;
+                if (a.in_range) {
+                    r = std::move(a);
+                    break;
                 }
+                // Near the edge of the convergent region doubles can overflow: what they name
+                // (or all of them) goes to Extended too.
+                if (a.out_of_range.empty() || a.out_of_range.size() == narrow.size()) {
+                    wide_ones.insert(wide_ones.end(), narrow.begin(), narrow.end());
+                    narrow.clear();
+                    break;
+                }
+                std::vector<std::size_t> kept;
+                for (std::size_t c = 0, m = 0; c < narrow.size(); ++c)
+                    if (m < a.out_of_range.size() && a.out_of_range[m] == c)
+                        wide_ones.push_back(narrow[c]), ++m;
+                    else
+                        kept.push_back(narrow[c]);
+                narrow = std::move(kept);
             }
-            r = wide->run(all, 1.0L, min_z);
+            if (wide_ones.empty()) continue;
+            std::sort(wide_ones.begin(), wide_ones.end());
+            extended[i] = 1;
+            if (!wide) wide = std::make_unique<BlockSolver<Extended>>(*this, sums, theta);
+            auto b = wide->run(wide_ones, Extended(1), Extended{});
+            if (!b.in_range) {
+                r = std::move(b);
+                continue;
+            }
+            r.nll += b.nll;
+            r.counts += b.counts;
         }
     }
     for (std::size_t i = 0; i < blocks.size(); ++i)

@@ -12,7 +12,7 @@
 // observed minus the expected feature counts.
 //
 // All of it comes from one sparse LU of I - M per evaluation (maxent/path_sums.hpp): two
-// triangular solves per destination, exact for every trip with -log Z below about 11,000,
+// triangular solves per destination, exact for every trip whatever its -log Z,
 // with no per-destination pass and no iteration. The same factorisation tests convergence:
 // where the weights make cycles too cheap (spectral radius of M >= 1) a pivot is not
 // positive and the evaluation reports divergence at the cost of that one factorisation.
@@ -39,10 +39,11 @@ struct Evaluation {
     double nll = 0;            // sum over trips; +inf when diverged
     Eigen::VectorXd gradient;  // d nll / d theta
     bool diverged = false;     // spectral radius of M >= 1: Z is infinite
-    // Blocks of destinations with an origin whose Z is below long double's range (-log Z
-    // above about 11,000); the evaluation then reports +inf as well, never a wrong number.
+    // Blocks whose sums overflowed even in Extended values (only next to the edge of the
+    // convergent region, where G itself is huge); the evaluation then reports +inf as well,
+    // never a wrong number.
     std::size_t out_of_range = 0;
-    std::size_t extended_blocks = 0;  // blocks solved again in long double (long trips)
+    std::size_t extended_blocks = 0;  // blocks with destinations solved in Extended (long trips)
     std::size_t trips = 0;
     std::size_t factor_nonzeros = 0;  // nonzeros of the L and U factors of I - M
     std::size_t solve_blocks = 0;     // blocks of right-hand sides solved with them
@@ -67,8 +68,8 @@ class Likelihood {
     // that evaluate() spreads over threads and a distributed run over processes. Each
     // block's terms are summed in block order, so the sum is the same wherever they came from.
     struct BlockTerms {
-        bool in_range = true;   // false: the block's Z is below long double's range
-        bool extended = false;  // solved again in long double
+        bool in_range = true;   // false: the block's sums overflowed
+        bool extended = false;  // with destinations solved in Extended
         double nll = 0;
         Eigen::VectorXd gradient;
     };
@@ -99,6 +100,10 @@ class Likelihood {
         Eigen::VectorXd observed;  // summed feature counts of its trips
         double moves = 0;          // summed moves of its trips (each pays the move cost)
         std::size_t trips = 0;
+        // Each trip's feature counts (a column per trip) and moves: the dearest trip's cost
+        // bounds Z from below (block_terms picks the scalar type with it).
+        Eigen::MatrixXd trip_counts;
+        std::vector<double> trip_moves;
     };
     const graph::RoadGraph& m_graph;
     const graph::FeatureMatrices& m_features;

@@ -3,6 +3,7 @@
 #include <Eigen/OrderingMethods>
 #include <Eigen/Sparse>
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <iostream>
 #include <stdexcept>
@@ -192,166 +193,79 @@ PathSums::PathSums(std::shared_ptr<const FactorPattern> pattern, const Eigen::Ve
     m_double.l.assign(v.l.begin(), v.l.end());
     m_double.u.assign(v.u.begin(), v.u.end());
     m_double.inverse_diag.assign(v.inverse_diag.begin(), v.inverse_diag.end());
+    m_weight_double.assign(m_weight.begin(), m_weight.end());
+    m_weight_extended.assign(m_weight.begin(), m_weight.end());
+    m_extended.l.assign(v.l.begin(), v.l.end());
+    m_extended.u.assign(v.u.begin(), v.u.end());
+    m_extended.inverse_diag.assign(v.inverse_diag.begin(), v.inverse_diag.end());
 }
 
-template <>
-const PathSums::Values<long double>& PathSums::values<long double>() const {
-    return m_long;
-}
-template <>
-const PathSums::Values<double>& PathSums::values<double>() const {
-    return m_double;
-}
-
-namespace {
-
-// The triangular solves on compressed columns, in place on a block of W columns (row-major).
-// L is unit lower, U upper with its diagonal apart; both in elimination positions. Each kernel
-// copies the row it is working on into locals first: rows of the same block may alias, and
-// through memory every update would wait for the last store.
-using Index = std::vector<std::uint32_t>;
-
-// Column-oriented ("axpy") substitution: L x = b going forward (unit diagonal: no pivots
-// given), U x = b going backward (each x_j scaled by U's inverted pivot when it is final).
-// Direction and scaling are template arguments, so the inner loops carry no branch. Only
-// positions from `limit` on are visited: forward, the ones before are known to be zero;
-// backward, the ones below are not wanted.
-template <std::size_t W, bool Forward, bool Scaled, typename S>
-void substitute_columns(const Index& start, const Index& row, const std::vector<S>& value,
-                        const std::vector<S>& inverse_diag, S* x, std::size_t n,
-                        std::size_t limit = 0) {
-    for (std::size_t i = 0; i < n - limit; ++i) {
-        const std::size_t j = Forward ? limit + i : n - 1 - i;
-        S xj[W];
-        bool zero = true;  // right-hand sides are sparse: many columns stay zero
-        for (std::size_t c = 0; c < W; ++c) {
-            if constexpr (Scaled) x[j * W + c] *= inverse_diag[j];
-            xj[c] = x[j * W + c];
-            zero = zero && xj[c] == 0;
-        }
-        if (zero) continue;
-        for (auto p = start[j]; p < start[j + 1]; ++p) {
-            S* xi = x + std::size_t{row[p]} * W;
-            const S v = value[p];
-            for (std::size_t c = 0; c < W; ++c) xi[c] -= v * xj[c];
-        }
-    }
-}
-
-// Row-oriented ("dot") substitution with the transposed factors: column j of U is row j of
-// U^T (U^T x = b going forward, then scaled by the inverted pivot), column j of L is row j of
-// L^T (L^T x = b going backward, unit diagonal).
-template <std::size_t W, bool Forward, bool Scaled, typename S>
-void substitute_rows(const Index& start, const Index& row, const std::vector<S>& value,
-                     const std::vector<S>& inverse_diag, S* x, std::size_t n) {
-    for (std::size_t i = 0; i < n; ++i) {
-        const std::size_t j = Forward ? i : n - 1 - i;
-        S acc[W];
-        for (std::size_t c = 0; c < W; ++c) acc[c] = x[j * W + c];
-        for (auto p = start[j]; p < start[j + 1]; ++p) {
-            const S* xi = x + std::size_t{row[p]} * W;
-            const S v = value[p];
-            for (std::size_t c = 0; c < W; ++c) acc[c] -= v * xi[c];
-        }
-        for (std::size_t c = 0; c < W; ++c) {
-            if constexpr (Scaled) acc[c] *= inverse_diag[j];
-            x[j * W + c] = acc[c];
-        }
-    }
-}
-
-// Rows of `x` in elimination order, padded to W columns, in a buffer reused by the thread.
-template <std::size_t W, typename S>
-std::vector<S>& gather(const Index& position, const BasicBlock<S>& x) {
-    thread_local std::vector<S> out;
-    out.resize(x.rows() * W);
-    const std::size_t w = x.width();
-    for (std::size_t i = 0; i < x.rows(); ++i) {
-        S* to = out.data() + std::size_t{position[i]} * W;
-        std::copy(x.row(i), x.row(i) + w, to);
-        std::fill(to + w, to + W, S(0));
-    }
-    return out;
-}
-
-template <std::size_t W, typename S>
-void scatter(const Index& position, const std::vector<S>& from, BasicBlock<S>& x) {
-    for (std::size_t i = 0; i < x.rows(); ++i) {
-        const S* r = from.data() + std::size_t{position[i]} * W;
-        std::copy(r, r + x.width(), x.row(i));
-    }
-}
-
-// Blocks are solved W columns at a time, W fixed at compile time (1, 2, 4 or 8).
-template <typename S, typename Solve>
-void by_width(BasicBlock<S>& x, const Index& position, Solve&& solve) {
-    const std::size_t n = x.rows();
-    auto run = [&]<std::size_t W>(std::integral_constant<std::size_t, W>) {
-        auto& work = gather<W>(position, x);
-        solve(std::integral_constant<std::size_t, W>{}, work.data(), n);
-        scatter<W>(position, work, x);
-    };
-    if (x.width() == 1)
-        run(std::integral_constant<std::size_t, 1>{});
-    else if (x.width() == 2)
-        run(std::integral_constant<std::size_t, 2>{});
-    else if (x.width() <= 4)
-        run(std::integral_constant<std::size_t, 4>{});
-    else if (x.width() <= 8)
-        run(std::integral_constant<std::size_t, 8>{});
+template <typename S>
+Factors<S> PathSums::factors() const {
+    const auto& p = *m_pattern;
+    const Values<S>* v = nullptr;
+    if constexpr (std::is_same_v<S, double>)
+        v = &m_double;
+    else if constexpr (std::is_same_v<S, long double>)
+        v = &m_long;
     else
-        throw std::invalid_argument("PathSums: blocks of at most 8 columns");
+        v = &m_extended;
+    return {p.m_position, p.m_l_start, p.m_l_row, p.m_u_start,
+            p.m_u_row,    v->l,        v->u,      v->inverse_diag};
 }
 
-}  // namespace
+template Factors<double> PathSums::factors() const;
+template Factors<long double> PathSums::factors() const;
+template Factors<Extended> PathSums::factors() const;
 
-// P A P^T = L U, so A^-1 = P^T U^-1 L^-1 P and A^-T = P^T L^-T U^-T P.
+bool has_avx2() {
+    static const bool yes = __builtin_cpu_supports("avx2");
+    return yes;
+}
+
 template <typename S>
 void PathSums::solve(BasicBlock<S>& x) const {
-    const auto& v = values<S>();
-    by_width(x, m_pattern->m_position,
-             [&]<std::size_t W>(std::integral_constant<std::size_t, W>, S* work, std::size_t n) {
-                 substitute_columns<W, true, false>(m_pattern->m_l_start, m_pattern->m_l_row, v.l,
-                                                    v.inverse_diag, work, n);
-                 substitute_columns<W, false, true>(m_pattern->m_u_start, m_pattern->m_u_row, v.u,
-                                                    v.inverse_diag, work, n);
-             });
+    has_avx2() ? avx2::solve(factors<S>(), x) : baseline::solve(factors<S>(), x);
 }
 
 template <typename S>
 void PathSums::solve_transposed(BasicBlock<S>& x) const {
-    const auto& v = values<S>();
-    by_width(x, m_pattern->m_position,
-             [&]<std::size_t W>(std::integral_constant<std::size_t, W>, S* work, std::size_t n) {
-                 substitute_rows<W, true, true>(m_pattern->m_u_start, m_pattern->m_u_row, v.u,
-                                                v.inverse_diag, work, n);
-                 substitute_rows<W, false, false>(m_pattern->m_l_start, m_pattern->m_l_row, v.l,
-                                                  v.inverse_diag, work, n);
-             });
+    has_avx2() ? avx2::solve_transposed(factors<S>(), x)
+               : baseline::solve_transposed(factors<S>(), x);
 }
 
 template <typename S>
 std::pair<S, S> PathSums::from_and_to(graph::EdgeIndex from, graph::EdgeIndex to, S s) const {
-    // L z = s e_to is zero above to's position; U x = z is needed only down to the lower of
-    // the two positions. Values are those of solve(), to the bit: the same updates in the
-    // same order, minus the ones that only touch zeros or unwanted rows.
-    const auto& v = values<S>();
-    const std::size_t n = m_pattern->m_position.size(), f = m_pattern->m_position[from.value()],
-                      t = m_pattern->m_position[to.value()];
-    thread_local std::vector<S> work;
-    work.assign(n, S(0));
-    work[t] = s;
-    substitute_columns<1, true, false>(m_pattern->m_l_start, m_pattern->m_l_row, v.l,
-                                       v.inverse_diag, work.data(), n, t);
-    substitute_columns<1, false, true>(m_pattern->m_u_start, m_pattern->m_u_row, v.u,
-                                       v.inverse_diag, work.data(), n, std::min(f, t));
-    return {work[f], work[t]};
+    return has_avx2() ? avx2::from_and_to(factors<S>(), from.value(), to.value(), s)
+                      : baseline::from_and_to(factors<S>(), from.value(), to.value(), s);
 }
 
+template <typename S>
+void PathSums::move_flows(const BasicBlock<S>& y, const BasicBlock<S>& z,
+                          std::vector<double>& out) const {
+    const auto& graph = m_pattern->graph();
+    const std::vector<S>* w = nullptr;
+    if constexpr (std::is_same_v<S, double>)
+        w = &m_weight_double;
+    else
+        w = &m_weight_extended;
+    out.resize(w->size());
+    const auto* sources = graph.transition_sources().data();
+    const auto* targets = graph.transition_targets().data();
+    has_avx2() ? avx2::move_flows(y, z, sources, targets, *w, out.data())
+               : baseline::move_flows(y, z, sources, targets, *w, out.data());
+}
+
+template void PathSums::move_flows(const BasicBlock<double>&, const BasicBlock<double>&,
+                                   std::vector<double>&) const;
+template void PathSums::move_flows(const BasicBlock<Extended>&, const BasicBlock<Extended>&,
+                                   std::vector<double>&) const;
 template void PathSums::solve(BasicBlock<double>&) const;
 template void PathSums::solve(BasicBlock<long double>&) const;
+template void PathSums::solve(BasicBlock<Extended>&) const;
 template void PathSums::solve_transposed(BasicBlock<double>&) const;
 template void PathSums::solve_transposed(BasicBlock<long double>&) const;
+template void PathSums::solve_transposed(BasicBlock<Extended>&) const;
 template std::pair<double, double> PathSums::from_and_to(graph::EdgeIndex, graph::EdgeIndex,
                                                          double) const;
 template std::pair<long double, long double> PathSums::from_and_to(graph::EdgeIndex,

@@ -6,12 +6,15 @@
 //   G(o, .)  = row o of G               (destination posteriors; one transposed solve)
 // and the forward pass of the likelihood (likelihood.cpp) is one transposed solve too.
 //
-// Why long double. Z(o, d) is exp(-(cost of the o -> d trip)) times a factor >= 1, so a trip
-// whose cost exceeds about 708 underflows a double; real trips on a city network cost that
-// much at ordinary weights. x87 long double has a 15-bit exponent: values down to e^-11355
-// stay normal, so every trip with -log Z below about 11,000 is exact with no rescaling, no
-// per-destination pass and no iteration. The factors are computed in long double as well:
-// a fill entry of the LU is itself a sum over paths and may be far below e^-708.
+// Why three scalar types. Z(o, d) is exp(-(cost of the o -> d trip)) times a factor >= 1, so a
+// trip whose cost exceeds about 708 underflows a double; real trips on a city network cost
+// that much at ordinary weights. The factors are computed in long double (x87's 15-bit
+// exponent): a fill entry of the LU is itself a sum over paths and may be far below e^-708.
+// They are then kept three ways for the solves: in long double (the predictors' single
+// columns), rounded to double (the fast path, exact while a trip's Z stays far above
+// e^-708 after a shift, see likelihood.cpp), and as Extended values (a double mantissa with
+// a 64-bit exponent, extended.hpp), which lose nothing at any trip length, with no rescaling,
+// no per-destination pass and no iteration, at a few times a double solve.
 //
 // Why this is stable. I - M is a Z-matrix (off-diagonal entries <= 0). It is a nonsingular
 // M-matrix, i.e. the spectral radius of M is below 1 and every Z is finite, exactly when its
@@ -36,6 +39,8 @@
 #include <vector>
 
 #include "graph/road_graph.hpp"
+#include "maxent/extended.hpp"
+#include "maxent/triangular_solves.hpp"
 
 namespace routepref::maxent {
 
@@ -66,6 +71,7 @@ class BasicBlock {
 };
 using Block = BasicBlock<double>;
 using LongBlock = BasicBlock<long double>;
+using ExtendedBlock = BasicBlock<Extended>;
 
 // The elimination structure of I - M: the fill-reducing symmetric ordering and the patterns of
 // the LU factors. It depends on the graph and the active part only, never on the weights.
@@ -127,7 +133,8 @@ class PathSums {
     // x <- G x, i.e. solves (I - M) X = B for every column of x; and x <- G^T x. In doubles
     // every value below about e^-708 (and every factor entry) is lost to underflow: exact for
     // the entries that matter as long as the values asked for stay far above that (a trip's
-    // Z above e^-600, see likelihood.cpp); long doubles lose nothing above e^-11355.
+    // Z above e^-600, see likelihood.cpp); long doubles lose nothing above e^-11355 and
+    // Extended values nothing at all.
     template <typename Scalar>
     void solve(BasicBlock<Scalar>& x) const;
     template <typename Scalar>
@@ -138,22 +145,33 @@ class PathSums {
     template <typename Scalar>
     std::pair<Scalar, Scalar> from_and_to(graph::EdgeIndex from, graph::EdgeIndex to,
                                           Scalar s) const;
+    // The expected move counts of the likelihood's forward pass (likelihood.cpp):
+    // out[t] = m(t) * sum over columns of y(source of t, c) z(target of t, c), for double
+    // and Extended blocks.
+    template <typename Scalar>
+    void move_flows(const BasicBlock<Scalar>& y, const BasicBlock<Scalar>& z,
+                    std::vector<double>& out) const;
     // Move weights exp(-cost) per transition.
     const std::vector<long double>& move_weights() const { return m_weight; }
+
+    // The factors in Scalar (double, long double or Extended), as the solves take them.
+    template <typename Scalar>
+    Factors<Scalar> factors() const;
 
   private:
     std::shared_ptr<const FactorPattern> m_pattern;
     bool m_convergent = false;
     bool m_double_complete = false;
     std::vector<long double> m_weight;
+    std::vector<double> m_weight_double;      // the same, rounded (0 below a double's range)
+    std::vector<Extended> m_weight_extended;  // the same, exponents apart
     template <typename Scalar>
     struct Values {
         std::vector<Scalar> l, u, inverse_diag;  // U's diagonal inverted: x87 divides slowly
     };
     Values<long double> m_long;
-    Values<double> m_double;  // the same, rounded
-    template <typename Scalar>
-    const Values<Scalar>& values() const;
+    Values<double> m_double;      // the same, rounded
+    Values<Extended> m_extended;  // the same with their exponents apart
 };
 
 }  // namespace routepref::maxent

@@ -7,7 +7,7 @@
 namespace routepref::mpi {
 
 namespace {
-constexpr double kDoubleBlockCost = 1, kLongBlockCost = 5;
+constexpr double kDoubleBlockCost = 1, kExtendedBlockCost = 3;
 }
 
 int world_rank() {
@@ -89,7 +89,7 @@ maxent::Evaluation DistributedEvaluator::operator()(const maxent::Likelihood& li
         t.gradient =
             Eigen::Map<const Eigen::VectorXd>(all.data() + at + 4, static_cast<Eigen::Index>(k));
         if (b >= cost.size()) throw std::runtime_error("a process sent an unknown block");
-        cost[b] = t.extended ? kLongBlockCost : kDoubleBlockCost;
+        cost[b] = t.extended ? kExtendedBlockCost : kDoubleBlockCost;
         whole.blocks.emplace_back(b, std::move(t));
     }
     return lik.sum_blocks(whole);

@@ -4,8 +4,9 @@
 // Every process holds the network, the features and the trips, and factorises I - M itself
 // (the factorisation is one sparse LU: replicating it costs one LU per process and saves
 // sending the factors). The destinations' blocks (maxent::Likelihood::block_terms) are
-// shared out by their estimated cost: a block solved in doubles counts 1, one that needed the
-// long double solve as well 5 (measured: the x87 solve and the double one before it), from the
+// shared out by their estimated cost: a block solved in doubles counts 1, one with
+// destinations in Extended values 3 (measured on Porto's taxi trips: a gradient with every
+// destination in Extended took 2.75 times the one in doubles), from the
 // previous evaluation of the same likelihood; the costliest blocks go first, each to the
 // process with the least work so far. Each process solves its blocks, and one MPI_Allgatherv
 // per evaluation gives every process every block's terms, which each sums in block order:

@@ -57,6 +57,8 @@ target_link_libraries(maxent_test PRIVATE routepref::maxent)
 routepref_test(path_sums_test path_sums_test.cpp)
 target_link_libraries(path_sums_test PRIVATE routepref::maxent)
 
+routepref_test(extended_test extended_test.cpp)
+target_link_libraries(extended_test PRIVATE routepref::maxent)
 routepref_test(long_trips_test long_trips_test.cpp)
 target_link_libraries(long_trips_test PRIVATE routepref::maxent routepref::importers)
 

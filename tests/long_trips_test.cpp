@@ -1,7 +1,7 @@
 // Trips of 300+ edges on a netgenerate 100x100 grid: Z at the origin is far below what a
 // double can hold (-log Z of about 1,000 and 10,000), so the loss and gradient must come
-// from the long double solves, and must equal an independent reference (scaled passes,
-// tests/reference_passes.hpp) to 1e-9.
+// from the Extended solves (maxent/extended.hpp), and must equal an independent reference (scaled
+// passes, tests/reference_passes.hpp) to 1e-9.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -83,7 +83,7 @@ TEST_P(LongTrips, EqualTheScaledReferenceFarBelowTheDoubleRange) {
             best_y = s.front().y, best_x = s.front().x, start = e;
     }
     // a snake of 320 edges, its first 200 and its first 4 (other destinations, the same
-    // origin): one block whose two long trips need long double and whose short one does not,
+    // origin): one block whose two long trips need Extended values and whose short one does not,
     // so that the block is solved in both
     std::vector<Trip> trips = {snake(g, start, 320)};
     ASSERT_GE(trips[0].edges.size(), 300u);
@@ -123,8 +123,8 @@ TEST_P(LongTrips, EqualTheScaledReferenceFarBelowTheDoubleRange) {
         nll += theta.dot(obs) + log_z;
         grad += obs - ref.expected;
     }
-    std::cerr << "-log Z down to " << -min_log_z
-              << ", blocks in long double: " << ev.extended_blocks << "\n";
+    std::cerr << "-log Z down to " << -min_log_z << ", blocks in Extended: " << ev.extended_blocks
+              << "\n";
     // -log Z of about 1,000 (theta x 0.7) and 10,000 (x 7): far beyond e^-745
     EXPECT_GT(-min_log_z, 700 * GetParam());
     EXPECT_NEAR(ev.nll, nll, 1e-9 * std::abs(nll));
@@ -132,9 +132,9 @@ TEST_P(LongTrips, EqualTheScaledReferenceFarBelowTheDoubleRange) {
         EXPECT_NEAR(ev.gradient[j], grad[j], 1e-9 * grad.cwiseAbs().maxCoeff()) << names[j];
 }
 
-// Beyond long double's range (-log Z above about 11,355) the evaluation must say so and
-// report +inf, never a number.
-TEST(LongTripsBeyondRange, ReportedAsOutOfRangeNotAsANumber) {
+// Beyond even long double's range (-log Z above about 11,355): Extended values have exponents
+// of their own, so the loss and gradient must still equal the reference.
+TEST(LongTripsBeyondLongDouble, EqualTheScaledReference) {
     const auto g = grid100();
     const std::vector<std::string> names = {"travel_time"};
     const auto f = graph::compute_features(g, names);
@@ -155,9 +155,19 @@ TEST(LongTripsBeyondRange, ReportedAsOutOfRangeNotAsANumber) {
     std::vector<Trip> trips = {{}};
     trips[0].edges = path->edges;
     const Evaluation ev = Likelihood(g, f, trips).evaluate(theta);
-    EXPECT_FALSE(ev.diverged);
-    EXPECT_EQ(ev.out_of_range, 1u);
-    EXPECT_TRUE(std::isinf(ev.nll));
+    ASSERT_FALSE(ev.diverged);
+    EXPECT_EQ(ev.out_of_range, 0u);
+    EXPECT_EQ(ev.extended_blocks, 1u);
+
+    const auto ref = testing::reference_passes(g, f, theta, {a}, b);
+    ASSERT_LT(ref.log_z[a], -11355);
+    double observed = 0;
+    for (std::size_t i = 1; i < path->edges.size(); ++i)
+        observed += g.travel_time_s(path->edges[i]);
+    const double nll = theta[0] * observed + ref.log_z[a];
+    EXPECT_NEAR(ev.nll, nll, 1e-9 * std::abs(nll));
+    const double grad = observed - ref.expected[0];
+    EXPECT_NEAR(ev.gradient[0], grad, 1e-9 * std::max(1.0, std::abs(grad)));
 }
 
 INSTANTIATE_TEST_SUITE_P(Grid100, LongTrips, ::testing::Values(0.7, 7.0), [](const auto& info) {

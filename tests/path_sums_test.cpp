@@ -80,6 +80,7 @@ TEST(PathSums, SolvesEqualTheDenseInverseForEveryBlockWidthAndOrdering) {
         for (std::size_t width : {1u, 2u, 3u, 8u}) {
             expect_equals_dense_inverse<double>(width, ordering);
             expect_equals_dense_inverse<long double>(width, ordering);
+            expect_equals_dense_inverse<Extended>(width, ordering);
         }
 }
 
