@@ -50,6 +50,11 @@ inline double pow2(std::int64_t k) {
     k = std::clamp<std::int64_t>(k, -1023, 1024);
     return std::bit_cast<double>(static_cast<std::uint64_t>(k + 1023) << 52);
 }
+// The same for k <= 0, where only the lower clamp is needed (the solves' alignments).
+inline double pow2_at_most_1(std::int64_t k) {
+    k = std::max<std::int64_t>(k, -1023);
+    return std::bit_cast<double>(static_cast<std::uint64_t>(k + 1023) << 52);
+}
 
 // m in [0.5, 1) (or 0) with the exponent moved into e. Subnormal m counts as 0: the values it
 // is built from were 2^1022 times larger. Inf and NaN stay as they are (m, for the checks).

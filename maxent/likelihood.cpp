@@ -155,6 +155,7 @@ struct Likelihood::BlockSolver {
     std::span<const std::uint32_t> sources;
     BasicBlock<S> z, y;
     std::vector<double> moves;
+    Eigen::VectorXd entries;  // expected entries per edge
 
     BlockSolver(const Likelihood& l, const PathSums& s, const Eigen::VectorXd& t)
         : lik(l),
@@ -207,15 +208,18 @@ struct Likelihood::BlockSolver {
         const auto k = static_cast<Eigen::Index>(f.size());
         Eigen::VectorXd expected = Eigen::VectorXd::Zero(k);
         r.counts = Eigen::VectorXd::Zero(k);
-        for (std::size_t t = 0; t < nt; ++t) {
-            const double c = moves[t];
-            if (c == 0) continue;
-            for (std::size_t j = 0; j < f.edge_columns.size(); ++j)
-                expected[f.edge_columns[j]] += c * f.edge(targets[t], static_cast<Eigen::Index>(j));
-            for (std::size_t j = 0; j < f.transition_columns.size(); ++j)
-                expected[f.transition_columns[j]] +=
-                    c * f.transition(t, static_cast<Eigen::Index>(j));
-        }
+        // Edge features by the expected entries of each edge, then both as products with the
+        // feature matrices: one pass over each, and no sum waiting on the one before.
+        entries.setZero(static_cast<Eigen::Index>(n));
+        for (std::size_t t = 0; t < nt; ++t) entries[targets[t]] += moves[t];
+        const Eigen::VectorXd by_edge = f.edge.transpose() * entries;
+        const Eigen::VectorXd by_transition =
+            f.transition.transpose() *
+            Eigen::Map<const Eigen::VectorXd>(moves.data(), static_cast<Eigen::Index>(nt));
+        for (std::size_t j = 0; j < f.edge_columns.size(); ++j)
+            expected[f.edge_columns[j]] += by_edge[static_cast<Eigen::Index>(j)];
+        for (std::size_t j = 0; j < f.transition_columns.size(); ++j)
+            expected[f.transition_columns[j]] += by_transition[static_cast<Eigen::Index>(j)];
         for (const auto d : dests) r.counts += lik.m_destinations[d].observed;
         r.counts -= expected;
         // near the edge of the convergent region G itself is huge and y may overflow

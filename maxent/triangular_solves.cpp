@@ -138,7 +138,7 @@ inline void subtract_scaled(double* mi, std::int64_t* ei, Extended v, const doub
                             const std::int64_t* ej) {
     for (std::size_t c = 0; c < W; ++c) {
         const std::int64_t t = ej[c] + v.e, a = ei[c], top = std::max(a, t);
-        mi[c] = mi[c] * pow2(a - top) - v.m * mj[c] * pow2(t - top);
+        mi[c] = mi[c] * pow2_at_most_1(a - top) - v.m * mj[c] * pow2_at_most_1(t - top);
         ei[c] = top;
     }
 }
