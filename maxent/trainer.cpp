@@ -56,7 +56,8 @@ class Objective {
 
     double evaluate(const Eigen::VectorXd& u, Eigen::VectorXd& grad) {
         ++m_evaluations;
-        const Eigen::VectorXd theta = u.cwiseQuotient(m_scale);
+        // A step that ends on a bound (LBFGSpp's step_max) can round to -1e-18 there.
+        const Eigen::VectorXd theta = u.cwiseMax(0.0).cwiseQuotient(m_scale);
         const Evaluation ev = maxent::evaluate(m_lik, theta, m_options);
         const double n = std::max<double>(1, static_cast<double>(ev.trips));
         if (!std::isfinite(ev.nll)) {  // outside the convergent region (or out of range)
@@ -233,56 +234,86 @@ L2Selection select_l2(const Likelihood& train_set, const Likelihood& validation,
                       const std::vector<double>& grid, const TrainOptions& options,
                       const L2Checkpoint& resume,
                       const std::function<void(const L2Checkpoint&)>& save) {
-    if (resume.finished.size() > grid.size())
+    // With more than one λ, each is fitted to a looser tolerance (enough to rank them by
+    // validation NLL), and the chosen one is then fitted on from there to the full one: one
+    // run more, the runs, which spend most of their iterations on the last digits, fewer.
+    const bool polish = grid.size() > 1;
+    const std::size_t runs = grid.size() + (polish ? 1 : 0);
+    if (resume.finished.size() > runs)
         throw std::invalid_argument("the checkpoint has more finished runs than the λ grid");
-    L2Selection best;
-    Eigen::VectorXd last;
-    double best_nll = std::numeric_limits<double>::infinity();
     L2Checkpoint state;
-    for (std::size_t i = 0; i < grid.size(); ++i) {
-        const double l2 = grid[i];
-        TrainResult r;
-        if (i < resume.finished.size()) {
-            r = resume.finished[i];
-        } else {
-            TrainOptions o = options;
-            o.l2 = l2;
-            if (!best.grid.empty()) o.start = last;
-            // the λ a checkpoint stopped in: on from its last iterate, its history kept
-            const bool resumed = i == resume.finished.size() && resume.current.size() > 0;
-            if (resumed) o.start = resume.current;
-            const auto before = resumed ? resume.current_history : std::vector<IterationRecord>{};
-            if (save)
-                o.after_iteration = [&](const Eigen::VectorXd& theta,
-                                        const std::vector<IterationRecord>& history) {
-                    state.current = theta;
-                    state.current_history = before;
-                    state.current_history.insert(state.current_history.end(), history.begin(),
-                                                 history.end());
-                    save(state);
-                };
-            r = train(train_set, o);
-            r.history.insert(r.history.begin(), before.begin(), before.end());
-            r.iterations += static_cast<int>(before.size());
-        }
-        last = r.theta;
+    // Run i (grid[i], or the polish of the chosen λ), from `start` or where `resume` stopped.
+    auto run = [&](std::size_t i, double l2, const Eigen::VectorXd& start) {
+        if (i < resume.finished.size()) return resume.finished[i];
+        TrainOptions o = options;
+        o.l2 = l2;
+        if (polish && i < grid.size())
+            o.relative_decrease = std::max(o.relative_decrease, options.ranking_decrease);
+        o.start = start;
+        // the run a checkpoint stopped in: on from its last iterate, its history kept
+        const bool resumed = i == resume.finished.size() && resume.current.size() > 0;
+        if (resumed) o.start = resume.current;
+        const auto before = resumed ? resume.current_history : std::vector<IterationRecord>{};
+        if (save)
+            o.after_iteration = [&](const Eigen::VectorXd& theta,
+                                    const std::vector<IterationRecord>& history) {
+                state.current = theta;
+                state.current_history = before;
+                state.current_history.insert(state.current_history.end(), history.begin(),
+                                             history.end());
+                save(state);
+            };
+        TrainResult r = train(train_set, o);
+        r.history.insert(r.history.begin(), before.begin(), before.end());
+        r.iterations += static_cast<int>(before.size());
+        return r;
+    };
+    auto finish = [&](const TrainResult& r) {
         state.finished.push_back(r);
         state.current = Eigen::VectorXd();
         state.current_history.clear();
         if (save) save(state);
-        const Evaluation ev = evaluate(validation, r.theta, options);
-        const double nll = ev.nll / std::max<double>(1, static_cast<double>(ev.trips));
-        best.grid.emplace_back(l2, nll);
+    };
+    auto validation_nll = [&](const Eigen::VectorXd& theta) {
+        const Evaluation ev = evaluate(validation, theta, options);
+        return ev.nll / std::max<double>(1, static_cast<double>(ev.trips));
+    };
+
+    L2Selection best;
+    std::size_t best_index = 0;
+    double best_nll = std::numeric_limits<double>::infinity();
+    Eigen::VectorXd last;
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+        TrainResult r = run(i, grid[i], last);
+        last = r.theta;
+        finish(r);
+        const double nll = validation_nll(r.theta);
+        best.grid.emplace_back(grid[i], nll);
         best.histories.push_back(r.history);
         if (options.progress)
-            *options.progress << "l2 " << l2 << ": validation NLL per trip " << nll << " ("
+            *options.progress << "l2 " << grid[i] << ": validation NLL per trip " << nll << " ("
                               << to_string(r.status) << ")\n";
         if (nll < best_nll) {
             best_nll = nll;
-            best.l2 = l2;
+            best.l2 = grid[i];
+            best_index = i;
             best.result = std::move(r);
         }
     }
+    if (!polish) return best;
+    if (options.progress)
+        *options.progress << "l2 " << best.l2 << ": fitted on to the full tolerance\n";
+    TrainResult r = run(grid.size(), best.l2, best.result.theta);
+    finish(r);
+    // the chosen λ's history and counts are those of both runs
+    auto& history = best.histories[best_index];
+    history.insert(history.end(), r.history.begin(), r.history.end());
+    r.history = history;
+    r.iterations += best.result.iterations;
+    r.evaluations += best.result.evaluations;
+    r.seconds += best.result.seconds;
+    best.grid[best_index].second = validation_nll(r.theta);
+    best.result = std::move(r);
     return best;
 }
 

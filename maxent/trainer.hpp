@@ -39,6 +39,9 @@ struct TrainOptions {
     // "factr" test; scipy's default is 2.2e-9). Near the optimum of a flat valley the
     // gradient test alone spends its last dozen iterations on digits nobody reads.
     double relative_decrease = 1e-10;
+    // select_l2's tolerance for ranking the λs of a grid (the chosen one is then fitted on
+    // with relative_decrease).
+    double ranking_decrease = 1e-7;
     int threads = 0;
     std::ostream* progress = nullptr;  // iteration, loss, gradient norm, seconds
     // Where to start (theta, e.g. the optimum of a neighbouring l2); empty: every feature
@@ -87,7 +90,8 @@ struct L2Checkpoint {
     std::vector<IterationRecord> current_history;
 };
 // Trains once per l2 in `grid`, each run starting from the previous one's optimum, and keeps
-// the best by validation NLL per trip. From `resume` it goes on where that run stopped (the
+// the best by validation NLL per trip; with several λs they are fitted to ranking_decrease and
+// the best one is fitted on, as one run more. From `resume` it goes on where that run stopped (the
 // λ under way restarts L-BFGS-B from its last iterate: the same optimum, within the
 // tolerance); `save` is called after every iteration and every λ with the state to resume from.
 L2Selection select_l2(const Likelihood& train_set, const Likelihood& validation,

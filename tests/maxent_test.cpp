@@ -293,5 +293,42 @@ TEST(Trainer, L2OptimumIsStationaryByFiniteDifferences) {
     }
 }
 
+// A λ grid ranks its λs on runs to a loose tolerance and fits the chosen one on: what it
+// returns must be as stationary as a run to the full tolerance (central differences of the
+// evaluations alone), and the chosen λ the one with the least validation NLL.
+TEST(Trainer, LambdaGridFitsTheChosenLambdaToTheFullTolerance) {
+    Case c = make_case(4);
+    Likelihood lik(c.graph, c.features, c.trips);
+    Case v = make_case(4);  // the same graph: its trips again, as the validation set
+    Likelihood validation(c.graph, c.features, v.trips);
+    TrainOptions to;
+    to.relative_decrease = 0;
+    to.epsilon = 1e-7;
+    to.max_iterations = 1000;
+    to.ranking_decrease = 1e-3;  // loose enough that the ranking runs stop far from it
+    const auto sel = select_l2(lik, validation, {16.0, 2.0}, to);
+    ASSERT_EQ(sel.result.status, TrainStatus::converged) << sel.result.message;
+    auto at_least = std::min_element(sel.grid.begin(), sel.grid.end(),
+                                     [](auto a, auto b) { return a.second < b.second; });
+    EXPECT_EQ(sel.l2, at_least->first);
+    auto loss = [&](const Eigen::VectorXd& th) {
+        return lik.evaluate(th, 1).nll + sel.l2 * th.squaredNorm();
+    };
+    Eigen::VectorXd largest = Eigen::VectorXd::Ones(sel.result.theta.size());
+    for (std::size_t k = 0; k < c.features.edge_columns.size(); ++k)
+        largest[c.features.edge_columns[k]] =
+            std::max(1.0, c.features.edge.col(static_cast<Eigen::Index>(k)).cwiseAbs().maxCoeff());
+    for (Eigen::Index j = 0; j < sel.result.theta.size(); ++j) {
+        const double h = 1e-5 / largest[j];
+        Eigen::VectorXd up = sel.result.theta, down = sel.result.theta;
+        up[j] += h, down[j] = std::max(0.0, down[j] - h);
+        const double slope = (loss(up) - loss(down)) / (up[j] - down[j]);
+        if (sel.result.theta[j] > 1e-6)
+            EXPECT_NEAR(slope, 0.0, 1e-3) << kFeatures[j];
+        else
+            EXPECT_GT(slope, -1e-3) << kFeatures[j];
+    }
+}
+
 }  // namespace
 }  // namespace routepref::maxent
