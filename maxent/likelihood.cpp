@@ -119,13 +119,16 @@ namespace {
 // origin's s z is above kSafeZ (z_o above about 1e-490): a lost s z_a could only matter in
 // n(k,a) = y_k m z_a if y_k exceeded 1e308 relative to 1/(s z_o). (With s, a factor entry
 // lost to underflow would no longer be negligible, so s = 1 unless the double copy of the
-// factors is complete.) Where an origin's Z is smaller (long or costly trips) the block is
-// solved in Extended values (extended.hpp) with s = 1, exact at any trip length. Which it
+// factors is complete.) Where an origin's Z is smaller (long or costly trips) the destination
+// is solved in Extended values (extended.hpp) with s = 1, exact at any trip length. Which it
 // needs is known before solving: Z(o, d) >= exp(-cost of the trip observed from o), so a
 // destination whose trips all cost less than double_cost (1100 with the shift) is safe in
 // doubles; doubles that fail anyway (an overflow near the edge of the convergent region) send
 // their destinations to Extended as well.
 constexpr std::size_t kBlock = 8;
+constexpr double kSafeZ = 1e-250;
+constexpr double kDoubleShift = 0x1p797;
+
 double log_of(double x) { return std::log(x); }
 double log_of(Extended x) { return log(x); }
 bool finite(double x) { return std::isfinite(x); }
@@ -133,8 +136,6 @@ bool finite(Extended x) { return isfinite(x); }
 // z <- z f without normalising (one product per value; mantissas stay in [0.25, 1)).
 void scale(double& z, double f) { z *= f; }
 void scale(Extended& z, Extended f) { z.m *= f.m, z.e += f.e; }
-constexpr double kSafeZ = 1e-250;
-constexpr double kDoubleShift = 0x1p797;
 
 struct BlockResult {
     bool in_range = true;  // every origin's Z is above the scalar type's safe limit

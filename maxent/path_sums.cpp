@@ -6,6 +6,7 @@
 #include <bit>
 #include <cmath>
 #include <iostream>
+#include <mutex>
 #include <stdexcept>
 
 // After <iostream>: Eigen's METIS header uses std::cerr without including it.
@@ -194,10 +195,6 @@ PathSums::PathSums(std::shared_ptr<const FactorPattern> pattern, const Eigen::Ve
     m_double.u.assign(v.u.begin(), v.u.end());
     m_double.inverse_diag.assign(v.inverse_diag.begin(), v.inverse_diag.end());
     m_weight_double.assign(m_weight.begin(), m_weight.end());
-    m_weight_extended.assign(m_weight.begin(), m_weight.end());
-    m_extended.l.assign(v.l.begin(), v.l.end());
-    m_extended.u.assign(v.u.begin(), v.u.end());
-    m_extended.inverse_diag.assign(v.inverse_diag.begin(), v.inverse_diag.end());
 }
 
 template <typename S>
@@ -209,9 +206,22 @@ Factors<S> PathSums::factors() const {
     else if constexpr (std::is_same_v<S, long double>)
         v = &m_long;
     else
-        v = &m_extended;
+        v = &extended().values;
     return {p.m_position, p.m_l_start, p.m_l_row, p.m_u_start,
             p.m_u_row,    v->l,        v->u,      v->inverse_diag};
+}
+
+// Made on first need, once, whichever thread asks first: most evaluations (short trips) never
+// solve in Extended, and the copy is 16 bytes per factor entry.
+const PathSums::ExtendedCopy& PathSums::extended() const {
+    std::call_once(m_extended_once, [this] {
+        auto& x = m_extended;
+        x.values.l.assign(m_long.l.begin(), m_long.l.end());
+        x.values.u.assign(m_long.u.begin(), m_long.u.end());
+        x.values.inverse_diag.assign(m_long.inverse_diag.begin(), m_long.inverse_diag.end());
+        x.weights.assign(m_weight.begin(), m_weight.end());
+    });
+    return m_extended;
 }
 
 template Factors<double> PathSums::factors() const;
@@ -219,8 +229,12 @@ template Factors<long double> PathSums::factors() const;
 template Factors<Extended> PathSums::factors() const;
 
 bool has_avx2() {
+#if defined(__x86_64__)
     static const bool yes = __builtin_cpu_supports("avx2");
     return yes;
+#else
+    return false;
+#endif
 }
 
 template <typename S>
@@ -248,7 +262,7 @@ void PathSums::move_flows(const BasicBlock<S>& y, const BasicBlock<S>& z,
     if constexpr (std::is_same_v<S, double>)
         w = &m_weight_double;
     else
-        w = &m_weight_extended;
+        w = &extended().weights;
     out.resize(w->size());
     const auto* sources = graph.transition_sources().data();
     const auto* targets = graph.transition_targets().data();

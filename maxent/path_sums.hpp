@@ -34,6 +34,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <span>
 #include <utility>
 #include <vector>
@@ -163,15 +164,21 @@ class PathSums {
     bool m_convergent = false;
     bool m_double_complete = false;
     std::vector<long double> m_weight;
-    std::vector<double> m_weight_double;      // the same, rounded (0 below a double's range)
-    std::vector<Extended> m_weight_extended;  // the same, exponents apart
+    std::vector<double> m_weight_double;  // the same, rounded (0 below a double's range)
     template <typename Scalar>
     struct Values {
         std::vector<Scalar> l, u, inverse_diag;  // U's diagonal inverted: x87 divides slowly
     };
     Values<long double> m_long;
-    Values<double> m_double;      // the same, rounded
-    Values<Extended> m_extended;  // the same with their exponents apart
+    Values<double> m_double;  // the same, rounded
+    // the factors and move weights with their exponents apart, made on first need
+    struct ExtendedCopy {
+        Values<Extended> values;
+        std::vector<Extended> weights;
+    };
+    mutable std::once_flag m_extended_once;
+    mutable ExtendedCopy m_extended;
+    const ExtendedCopy& extended() const;
 };
 
 }  // namespace routepref::maxent
