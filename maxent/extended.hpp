@@ -1,13 +1,15 @@
 #pragma once
 // A double mantissa with an exponent of its own: m * 2^e with a 64-bit e, for path sums far
-// below a double's range (a trip whose -log Z is in the thousands or more) at double speed.
+// below a double's range (a trip whose -log Z is in the thousands or more), at a few times the
+// cost of a double.
 //
 // Why not long double. x87's 15-bit exponent reaches e^-11355, but its arithmetic is scalar
 // and its 80-bit loads and stores are slow: on Porto a block solved in long double took six
 // times its double solve, and long trips made those solves most of a training run. With a
 // mantissa in [0.5, 1) and an integer exponent per value, every update of a triangular solve
 // is two double multiplies, an add and integer exponent arithmetic, vectorised over the
-// block's columns (path_sums.cpp), and no trip is out of range. The precision is a double's.
+// block's columns (triangular_solves.cpp), and no trip is out of range. The precision is a
+// double's.
 //
 // Zero is m = 0 with e = kZeroExponent, far below any value, so that exponent arithmetic on
 // it needs no branch: every scale 2^(e - e_max) with it comes out 0.
@@ -32,6 +34,7 @@ struct Extended {
             return;
         }
         m = static_cast<double>(f), e = ex;
+        if (std::abs(m) == 1) m /= 2, ++e;  // a mantissa just below 1 can round up to it
     }
     Extended(double x) : Extended(static_cast<long double>(x)) {}       // NOLINT
     Extended(int x) : Extended(static_cast<long double>(x)) {}          // NOLINT
