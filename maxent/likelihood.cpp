@@ -58,8 +58,7 @@ Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatric
         if (dest.trips == 0) dest.edge = d, dest.observed = Eigen::VectorXd::Zero(k);
         dest.observed += counts;
         dest.moves += static_cast<double>(edges.size() - 1);
-        dest.trip_counts.conservativeResize(k, dest.trip_counts.cols() + 1);
-        dest.trip_counts.col(dest.trip_counts.cols() - 1) = counts;
+        dest.trip_counts.push_back(counts);
         dest.trip_moves.push_back(static_cast<double>(edges.size() - 1));
         m_observed_total += counts;
         ++dest.trips;
@@ -255,12 +254,11 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
     for (const auto b : blocks)
         for (std::size_t d = b * kBlock; d < std::min(nd, (b + 1) * kBlock); ++d) {
             const auto& dest = m_destinations[d];
-            const Eigen::VectorXd costs =
-                dest.trip_counts.transpose() * theta +
-                m_features.move_cost *
-                    Eigen::Map<const Eigen::VectorXd>(
-                        dest.trip_moves.data(), static_cast<Eigen::Index>(dest.trip_moves.size()));
-            wide_destination[d] = costs.maxCoeff() > double_cost;
+            double dearest = 0;
+            for (std::size_t t = 0; t < dest.trip_counts.size(); ++t)
+                dearest = std::max(dearest, theta.dot(dest.trip_counts[t]) +
+                                                m_features.move_cost * dest.trip_moves[t]);
+            wide_destination[d] = dearest > double_cost;
         }
     std::vector<BlockResult> results(blocks.size());
     std::vector<char> extended(blocks.size(), 0);

@@ -100,9 +100,9 @@ class Likelihood {
         Eigen::VectorXd observed;  // summed feature counts of its trips
         double moves = 0;          // summed moves of its trips (each pays the move cost)
         std::size_t trips = 0;
-        // Each trip's feature counts (a column per trip) and moves: the dearest trip's cost
-        // bounds Z from below (block_terms picks the scalar type with it).
-        Eigen::MatrixXd trip_counts;
+        // Each trip's feature counts and moves: the dearest trip's cost bounds Z from below
+        // (block_terms picks the scalar type with it).
+        std::vector<Eigen::VectorXd> trip_counts;
         std::vector<double> trip_moves;
     };
     const graph::RoadGraph& m_graph;

@@ -72,7 +72,6 @@ class BasicBlock {
 };
 using Block = BasicBlock<double>;
 using LongBlock = BasicBlock<long double>;
-using ExtendedBlock = BasicBlock<Extended>;
 
 // The elimination structure of I - M: the fill-reducing symmetric ordering and the patterns of
 // the LU factors. It depends on the graph and the active part only, never on the weights.

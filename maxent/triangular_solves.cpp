@@ -93,7 +93,23 @@ void scatter(const Index& position, const std::vector<S>& from, BasicBlock<S>& x
     }
 }
 
-// Blocks are solved W columns at a time, W fixed at compile time (1, 2, 4 or 8).
+// Blocks are solved W columns at a time, W fixed at compile time (1, 2, 4 or 8): `run` gets
+// the W for `width` columns.
+template <typename Run>
+void for_width(std::size_t width, Run&& run) {
+    if (width == 1)
+        run(std::integral_constant<std::size_t, 1>{});
+    else if (width == 2)
+        run(std::integral_constant<std::size_t, 2>{});
+    else if (width <= 4)
+        run(std::integral_constant<std::size_t, 4>{});
+    else if (width <= 8)
+        run(std::integral_constant<std::size_t, 8>{});
+    else
+        throw std::invalid_argument("PathSums: blocks of at most 8 columns");
+}
+
+// Rows of `x` in elimination order, padded to W columns, solved, and put back.
 template <typename S, typename Solve>
 void by_width(BasicBlock<S>& x, const Index& position, Solve&& solve) {
     const std::size_t n = x.rows();
@@ -102,16 +118,7 @@ void by_width(BasicBlock<S>& x, const Index& position, Solve&& solve) {
         solve(std::integral_constant<std::size_t, W>{}, work.data(), n);
         scatter<W>(position, work, x);
     };
-    if (x.width() == 1)
-        run(std::integral_constant<std::size_t, 1>{});
-    else if (x.width() == 2)
-        run(std::integral_constant<std::size_t, 2>{});
-    else if (x.width() <= 4)
-        run(std::integral_constant<std::size_t, 4>{});
-    else if (x.width() <= 8)
-        run(std::integral_constant<std::size_t, 8>{});
-    else
-        throw std::invalid_argument("PathSums: blocks of at most 8 columns");
+    for_width(x.width(), run);
 }
 
 // The same two substitutions on Extended values (extended.hpp), kept as a block of mantissas
@@ -209,16 +216,7 @@ void by_width_extended(BasicBlock<Extended>& x, const Index& position, Solve&& s
             for (std::size_t c = 0; c < w; ++c) x(i, c) = Extended::raw(m[r + c], e[r + c]);
         }
     };
-    if (w == 1)
-        run(std::integral_constant<std::size_t, 1>{});
-    else if (w == 2)
-        run(std::integral_constant<std::size_t, 2>{});
-    else if (w <= 4)
-        run(std::integral_constant<std::size_t, 4>{});
-    else if (w <= 8)
-        run(std::integral_constant<std::size_t, 8>{});
-    else
-        throw std::invalid_argument("PathSums: blocks of at most 8 columns");
+    for_width(w, run);
 }
 
 }  // namespace
