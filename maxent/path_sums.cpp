@@ -133,6 +133,67 @@ FactorPattern::FactorPattern(const graph::RoadGraph& graph, const std::vector<ch
     }
 }
 
+namespace {
+
+// Entries at or above this are far from a double's floor (and from its subnormals).
+constexpr double kFloor = 1e-290;
+
+// The patterns the numeric factorisation walks (FactorPattern's, which PathSums may read).
+struct FactorPatternView {
+    const std::vector<std::uint32_t>&a_start, &a_row, &a_transition, &l_start, &l_row, &u_start,
+        &u_row;
+};
+
+enum class Factorisation {
+    not_convergent,  // a pivot is not positive: I - M is not a nonsingular M-matrix
+    complete,        // every pivot positive, every entry of the factors at or above kFloor
+    incomplete,      // every pivot positive, some entry below kFloor (or not finite)
+};
+
+// Left-looking LU without pivoting on the fixed pattern: column j of A scattered into x, then
+// each U(k, j), k < j in increasing order, is final and subtracts k's column of L. Every entry
+// of x that the updates touch is in the pattern, so x is cleared over it.
+template <typename Real, typename Values>
+Factorisation factorise(const FactorPatternView& pat, const std::vector<Real>& weight, Values& v) {
+    const std::size_t n = pat.a_start.size() - 1;
+    v.l.resize(pat.l_row.size());
+    v.u.resize(pat.u_row.size());
+    v.inverse_diag.resize(n);
+    std::vector<Real> x(n, Real(0));
+    bool complete = true;
+    auto in_range = [](Real y) { return std::abs(y) >= Real(kFloor) && std::isfinite(y); };
+    for (std::size_t j = 0; j < n; ++j) {
+        x[j] = 1;
+        for (auto p = pat.a_start[j]; p < pat.a_start[j + 1]; ++p)
+            x[pat.a_row[p]] -= weight[pat.a_transition[p]];
+        for (auto p = pat.u_start[j]; p < pat.u_start[j + 1]; ++p) {
+            const auto k = pat.u_row[p];
+            const Real xk = x[k];
+            v.u[p] = xk;
+            x[k] = 0;
+            complete = complete && in_range(xk);
+            if (xk == 0) continue;
+            for (auto q = pat.l_start[k]; q < pat.l_start[k + 1]; ++q)
+                x[pat.l_row[q]] -= v.l[q] * xk;
+        }
+        const Real d = x[j];
+        x[j] = 0;
+        if (!(d > 0) || !std::isfinite(d)) return Factorisation::not_convergent;
+        const Real inv = 1 / d;
+        v.inverse_diag[j] = inv;
+        complete = complete && in_range(d) && in_range(inv);
+        for (auto q = pat.l_start[j]; q < pat.l_start[j + 1]; ++q) {
+            const Real l = x[pat.l_row[q]] * inv;
+            v.l[q] = l;
+            x[pat.l_row[q]] = 0;
+            complete = complete && in_range(l);
+        }
+    }
+    return complete ? Factorisation::complete : Factorisation::incomplete;
+}
+
+}  // namespace
+
 PathSums::PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_cost,
                    const Eigen::VectorXd& transition_cost, const std::vector<char>* active)
     : PathSums(std::make_shared<const FactorPattern>(graph, active), edge_cost, transition_cost) {}
@@ -142,49 +203,42 @@ PathSums::PathSums(std::shared_ptr<const FactorPattern> pattern, const Eigen::Ve
     : m_pattern(std::move(pattern)) {
     if ((edge_cost.array() < 0).any() || (transition_cost.array() < 0).any())
         throw std::invalid_argument("negative costs: weights must keep every cost >= 0");
-    const auto& pat = *m_pattern;
-    const auto& graph = pat.graph();
-    const std::size_t n = graph.num_edges(), nt = graph.num_transitions();
+    const auto& structure = *m_pattern;
+    const auto& graph = structure.graph();
+    const FactorPatternView pat{structure.m_a_start, structure.m_a_row, structure.m_a_transition,
+                                structure.m_l_start, structure.m_l_row, structure.m_u_start,
+                                structure.m_u_row};
+    const std::size_t nt = graph.num_transitions();
     const auto targets = graph.transition_targets();
     using Real = long double;
     m_weight.assign(nt, Real(0));
     for (std::size_t t = 0; t < nt; ++t)
-        if (pat.m_active_moves[t])
+        if (structure.m_active_moves[t])
             m_weight[t] = std::exp(-(static_cast<Real>(transition_cost[t]) +
                                      static_cast<Real>(edge_cost[targets[t]])));
 
-    // Left-looking LU without pivoting on the fixed pattern: column j of A scattered into x,
-    // then each U(k, j), k < j in increasing order, is final and subtracts k's column of L.
-    // Every entry of x that the updates touch is in the pattern, so x is cleared over it.
-    auto& v = m_long;
-    v.l.resize(pat.m_l_row.size());
-    v.u.resize(pat.m_u_row.size());
-    v.inverse_diag.resize(n);
-    std::vector<Real> x(n, Real(0));
-    for (std::size_t j = 0; j < n; ++j) {
-        x[j] = 1;
-        for (auto p = pat.m_a_start[j]; p < pat.m_a_start[j + 1]; ++p)
-            x[pat.m_a_row[p]] -= m_weight[pat.m_a_transition[p]];
-        for (auto p = pat.m_u_start[j]; p < pat.m_u_start[j + 1]; ++p) {
-            const auto k = pat.m_u_row[p];
-            const Real xk = x[k];
-            v.u[p] = xk;
-            x[k] = 0;
-            if (xk == 0) continue;
-            for (auto q = pat.m_l_start[k]; q < pat.m_l_start[k + 1]; ++q)
-                x[pat.m_l_row[q]] -= v.l[q] * xk;
-        }
-        const Real d = x[j];
-        x[j] = 0;
-        // a pivot that is not positive: I - M is not a nonsingular M-matrix (path_sums.hpp)
-        if (!(d > 0) || !std::isfinite(d)) return;
-        const Real inv = 1 / d;
-        v.inverse_diag[j] = inv;
-        for (auto q = pat.m_l_start[j]; q < pat.m_l_start[j + 1]; ++q) {
-            v.l[q] = x[pat.m_l_row[q]] * inv;
-            x[pat.m_l_row[q]] = 0;
+    // Doubles first: three to four times faster than x87's long doubles, and exact whenever no
+    // weight and no factor entry comes near the double range's floor (below, a fill entry is
+    // a sum of same-signed terms, so what a double loses is only what falls below 1e-308).
+    // Where one does (long trips on a large network, a weight vector far out), the factors
+    // are made again in long double, as the solves' Extended and long double copies need them;
+    // so is a pivot that is not positive in doubles, which long double may still find positive
+    // at the edge of the convergent region (the verdict is then long double's).
+    m_weight_double.assign(m_weight.begin(), m_weight.end());
+    const bool weights_in_range =
+        std::all_of(m_weight.begin(), m_weight.end(), [](Real w) { return w == 0 || w >= kFloor; });
+    if (weights_in_range) {
+        if (factorise(pat, m_weight_double, m_double) == Factorisation::complete) {
+            m_convergent = true;
+            m_double_complete = true;
+            m_long.l.assign(m_double.l.begin(), m_double.l.end());
+            m_long.u.assign(m_double.u.begin(), m_double.u.end());
+            m_long.inverse_diag.assign(m_double.inverse_diag.begin(), m_double.inverse_diag.end());
+            return;
         }
     }
+    auto& v = m_long;
+    if (factorise(pat, m_weight, v) == Factorisation::not_convergent) return;
     m_convergent = true;
     auto complete = [](const std::vector<Real>& values) {
         return std::all_of(values.begin(), values.end(),
@@ -194,7 +248,6 @@ PathSums::PathSums(std::shared_ptr<const FactorPattern> pattern, const Eigen::Ve
     m_double.l.assign(v.l.begin(), v.l.end());
     m_double.u.assign(v.u.begin(), v.u.end());
     m_double.inverse_diag.assign(v.inverse_diag.begin(), v.inverse_diag.end());
-    m_weight_double.assign(m_weight.begin(), m_weight.end());
 }
 
 template <typename S>

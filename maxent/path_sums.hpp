@@ -8,10 +8,11 @@
 //
 // Why three scalar types. Z(o, d) is exp(-(cost of the o -> d trip)) times a factor >= 1, so a
 // trip whose cost exceeds about 708 underflows a double; real trips on a city network cost
-// that much at ordinary weights. The factors are computed in long double (x87's 15-bit
-// exponent): a fill entry of the LU is itself a sum over paths and may be far below e^-708.
-// They are then kept three ways for the solves: in long double (the predictors' single
-// columns), rounded to double (the fast path, exact while a trip's Z stays far above
+// that much at ordinary weights. A fill entry of the LU is itself a sum over paths and may be
+// far below e^-708 too: the factors are computed in doubles (four times faster than x87) and
+// kept where every entry stays above 1e-290, else computed again in long double (x87's 15-bit
+// exponent). They are then kept three ways for the solves: in long double (the predictors'
+// single columns), in double (the fast path, exact while a trip's Z stays far above
 // e^-708 after a shift, see likelihood.cpp), and as Extended values (a double mantissa with
 // a 64-bit exponent, extended.hpp), which lose nothing at any trip length, with no rescaling,
 // no per-destination pass and no iteration, at a few times a double solve.

@@ -162,6 +162,41 @@ TEST(PathSums, EdgesOutsideTheActivePartCannotMakeItDiverge) {
     EXPECT_EQ(x(0, 0), 1.0L);  // G(0, 0) = 1: no path leaves edge 0 and comes back
 }
 
+TEST(PathSums, FactorsBelowTheDoubleRangeAreMadeInLongDouble) {
+    // Every move costs about 80, so the fill entries between far edges of a 6 x 6 grid (sums
+    // over paths of ten moves and more) fall below 1e-300: the factors in doubles would lose
+    // them and, with them, the far entries of G that the Extended solves must keep. G itself
+    // by Eigen's dense LU in long double (its entries reach down to about e^-2000).
+    const auto g = testing::grid_graph(6, 6, 3);
+    const auto f = graph::compute_features(g, kFeatures);
+    Eigen::VectorXd ec, tc;
+    graph::costs(f, (Eigen::VectorXd(5) << 0.2, 0.8, 2.0, 1.0, 4.0).finished(), ec, tc);
+    ec.array() += 80;
+    const auto n = static_cast<Eigen::Index>(g.num_edges());
+    using LongMatrix = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+    LongMatrix a = LongMatrix::Identity(n, n);
+    for (std::uint32_t k = 0; k < g.num_edges(); ++k)
+        for (auto t = g.first_out()[k]; t < g.first_out()[k + 1]; ++t) {
+            const auto to = g.transition_targets()[t];
+            a(k, to) -= std::exp(-(static_cast<long double>(tc[t]) + ec[to]));
+        }
+    const LongMatrix inverse = a.partialPivLu().inverse();
+    ASSERT_LT(inverse.minCoeff(), 1e-600L);  // the test's premise: G far below doubles
+
+    const PathSums sums(g, ec, tc);
+    ASSERT_TRUE(sums.convergent());
+    EXPECT_FALSE(sums.double_factors_complete());
+    BasicBlock<Extended> cols(g.num_edges(), 4);
+    for (std::size_t c = 0; c < 4; ++c) cols(11 * c + 5, c) = Extended(1);
+    sums.solve(cols);
+    for (std::size_t c = 0; c < 4; ++c)
+        for (Eigen::Index k = 0; k < n; ++k) {
+            const long double want = inverse(k, static_cast<Eigen::Index>(11 * c + 5));
+            const long double got = static_cast<long double>(log(cols(k, c)));
+            EXPECT_NEAR(got, std::log(want), 1e-11L) << "G(" << k << ", " << 11 * c + 5 << ")";
+        }
+}
+
 TEST(MoveCost, BoundsTheSpectralRadiusForEveryWeight) {
     for (unsigned seed : {1u, 2u}) {
         const auto g = testing::grid_graph(3, 4, seed);
