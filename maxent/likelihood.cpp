@@ -136,6 +136,27 @@ bool finite(Extended x) { return isfinite(x); }
 void scale(double& z, double f) { z *= f; }
 void scale(Extended& z, Extended f) { z.m *= f.m, z.e += f.e; }
 
+// Feature counts from expected move counts: edge features by the expected entries of each
+// edge, then both as products with the feature matrices (one pass over each, and no sum
+// waiting on the one before). `entries` is a buffer.
+Eigen::VectorXd expected_counts(const graph::RoadGraph& graph, const graph::FeatureMatrices& f,
+                                const std::vector<double>& moves, Eigen::VectorXd& entries) {
+    const auto targets = graph.transition_targets();
+    const std::size_t nt = moves.size();
+    Eigen::VectorXd expected = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(f.size()));
+    entries.setZero(static_cast<Eigen::Index>(graph.num_edges()));
+    for (std::size_t t = 0; t < nt; ++t) entries[targets[t]] += moves[t];
+    const Eigen::VectorXd by_edge = f.edge.transpose() * entries;
+    const Eigen::VectorXd by_transition =
+        f.transition.transpose() *
+        Eigen::Map<const Eigen::VectorXd>(moves.data(), static_cast<Eigen::Index>(nt));
+    for (std::size_t j = 0; j < f.edge_columns.size(); ++j)
+        expected[f.edge_columns[j]] += by_edge[static_cast<Eigen::Index>(j)];
+    for (std::size_t j = 0; j < f.transition_columns.size(); ++j)
+        expected[f.transition_columns[j]] += by_transition[static_cast<Eigen::Index>(j)];
+    return expected;
+}
+
 struct BlockResult {
     bool in_range = true;  // every origin's Z is above the scalar type's safe limit
     double nll = 0;
@@ -168,8 +189,7 @@ struct Likelihood::BlockSolver {
     // false if S cannot represent them safely (an origin's shift z at or below safe_z), with
     // the destinations that cannot be in out_of_range.
     BlockResult run(std::span<const std::size_t> dests, S shift, S safe_z) {
-        const std::size_t n = lik.m_graph.num_edges(), nt = sources.size();
-        const auto targets = lik.m_graph.transition_targets();
+        const std::size_t n = lik.m_graph.num_edges();
         const std::size_t cols = dests.size();
         BlockResult r;
         z.reset(n, cols);
@@ -204,24 +224,9 @@ struct Likelihood::BlockSolver {
         // y_d itself would be y_d + N_d, but no move leaves d: n(d, a) = 0
         for (std::size_t c = 0; c < cols; ++c) y(lik.m_destinations[dests[c]].edge, c) = 0;
         sums.move_flows(y, z, moves);
-        const auto& f = lik.m_features;
-        const auto k = static_cast<Eigen::Index>(f.size());
-        Eigen::VectorXd expected = Eigen::VectorXd::Zero(k);
-        r.counts = Eigen::VectorXd::Zero(k);
-        // Edge features by the expected entries of each edge, then both as products with the
-        // feature matrices: one pass over each, and no sum waiting on the one before.
-        entries.setZero(static_cast<Eigen::Index>(n));
-        for (std::size_t t = 0; t < nt; ++t) entries[targets[t]] += moves[t];
-        const Eigen::VectorXd by_edge = f.edge.transpose() * entries;
-        const Eigen::VectorXd by_transition =
-            f.transition.transpose() *
-            Eigen::Map<const Eigen::VectorXd>(moves.data(), static_cast<Eigen::Index>(nt));
-        for (std::size_t j = 0; j < f.edge_columns.size(); ++j)
-            expected[f.edge_columns[j]] += by_edge[static_cast<Eigen::Index>(j)];
-        for (std::size_t j = 0; j < f.transition_columns.size(); ++j)
-            expected[f.transition_columns[j]] += by_transition[static_cast<Eigen::Index>(j)];
+        r.counts = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(lik.m_features.size()));
         for (const auto d : dests) r.counts += lik.m_destinations[d].observed;
-        r.counts -= expected;
+        r.counts -= expected_counts(lik.m_graph, lik.m_features, moves, entries);
         // near the edge of the convergent region G itself is huge and y may overflow
         if (!r.counts.allFinite() || !std::isfinite(r.nll)) return {false, 0, {}, {}};
         return r;
@@ -232,7 +237,7 @@ std::size_t Likelihood::num_blocks() const { return (m_destinations.size() + kBl
 
 Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
                                             std::span<const std::size_t> blocks,
-                                            int threads) const {
+                                            std::span<const std::size_t> lanes, int threads) const {
     const auto k = static_cast<Eigen::Index>(m_features.size());
     if (theta.size() != k) throw std::invalid_argument("theta has the wrong size");
     Eigen::VectorXd edge_cost, transition_cost;
@@ -246,39 +251,48 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
     }
     const std::size_t nd = m_destinations.size();
     // Z(o, d) >= exp(-cost of any trip from o to d): where every trip of a destination costs
-    // less than this, its doubles (shifted, kSafeZ) cannot lose an origin; the others are
-    // solved in Extended at once.
+    // less than double_cost, its doubles (shifted, kSafeZ) cannot lose an origin; the others
+    // are solved in Extended at once.
     const double shift = sums.double_factors_complete() ? kDoubleShift : 1.0;
     const double double_cost = std::log(shift) - std::log(kSafeZ) - 28;  // 1100 with the shift
-    std::vector<char> wide_destination(nd, 0);
-    for (const auto b : blocks)
-        for (std::size_t d = b * kBlock; d < std::min(nd, (b + 1) * kBlock); ++d) {
-            const auto& dest = m_destinations[d];
-            double dearest = 0;
-            for (std::size_t t = 0; t < dest.trip_counts.size(); ++t)
-                dearest = std::max(dearest, theta.dot(dest.trip_counts[t]) +
-                                                m_features.move_cost * dest.trip_moves[t]);
-            wide_destination[d] = dearest > double_cost;
-        }
-    std::vector<BlockResult> results(blocks.size());
-    std::vector<char> extended(blocks.size(), 0);
+    // Cheaper still: destinations whose trips all cost less than joint_cost (each of the two
+    // solves, shifted by sqrt(shift), keeps its values far from underflow; 823 with the shift,
+    // 547 without) are solved jointly, by solves restricted to what their edges reach and one
+    // reverse pass of the factorisation per lane (PathSums::add_log_partitions). The lanes
+    // split all joint destinations, in order, into kLanes shares, whichever blocks and lanes
+    // this call computes: the sums are the same for any number of threads or processes.
+    const double joint_cost = std::log(shift) / 2 - std::log(kSafeZ) - 28;
+    enum : char { kJoint, kNarrow, kWide };
+    std::vector<char> how(nd);
+    std::vector<std::size_t> joint;  // in destination order
+    for (std::size_t d = 0; d < nd; ++d) {
+        const auto& dest = m_destinations[d];
+        double dearest = 0;
+        for (std::size_t t = 0; t < dest.trip_counts.size(); ++t)
+            dearest = std::max(dearest, theta.dot(dest.trip_counts[t]) +
+                                            m_features.move_cost * dest.trip_moves[t]);
+        how[d] = dearest > double_cost ? kWide : dearest <= joint_cost ? kJoint : kNarrow;
+        if (how[d] == kJoint) joint.push_back(d);
+    }
+    for (const auto lane : lanes)
+        if (lane >= kLanes) throw std::invalid_argument("block_terms: no such lane");
+
     const int n_threads = threads > 0 ? threads : omp_get_max_threads();
+    std::vector<BlockResult> results(blocks.size() + lanes.size());
+    std::vector<char> extended(results.size(), 0);
 #pragma omp parallel num_threads(n_threads)
     {
         BlockSolver<double> fast(*this, sums, theta);
         std::unique_ptr<BlockSolver<Extended>> wide;  // made on first need
-#pragma omp for schedule(dynamic, 1)
-        for (std::size_t i = 0; i < blocks.size(); ++i) {
-            const std::size_t first = blocks[i] * kBlock, last = std::min(nd, first + kBlock);
-            std::vector<std::size_t> narrow, wide_ones;
-            for (std::size_t d = first; d < last; ++d)
-                (wide_destination[d] ? wide_ones : narrow).push_back(d);
-            auto& r = results[i];
-            r = {true, 0, Eigen::VectorXd::Zero(k), {}};
+        // Destinations one by one (a block's, or what a lane could not solve jointly), in
+        // doubles where they suffice, else in Extended; the terms added to r.
+        auto alone = [&](std::vector<std::size_t> narrow, std::vector<std::size_t> wide_ones,
+                         BlockResult& r) {
             while (!narrow.empty()) {
                 auto a = fast.run(narrow, shift, kSafeZ);
                 if (a.in_range) {
-                    r = std::move(a);
+                    r.nll += a.nll;
+                    r.counts += a.counts;
                     break;
                 }
                 // Near the edge of the convergent region doubles can overflow: what they name
@@ -296,21 +310,71 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
                         kept.push_back(narrow[c]);
                 narrow = std::move(kept);
             }
-            if (wide_ones.empty()) continue;
+            if (wide_ones.empty()) return false;
             std::sort(wide_ones.begin(), wide_ones.end());
-            extended[i] = 1;
             if (!wide) wide = std::make_unique<BlockSolver<Extended>>(*this, sums, theta);
             auto b = wide->run(wide_ones, Extended(1), Extended{});
             if (!b.in_range) {
                 r = std::move(b);
-                continue;
+                return true;
             }
             r.nll += b.nll;
             r.counts += b.counts;
+            return true;
+        };
+        // lanes first: the larger tasks
+#pragma omp for schedule(dynamic, 1)
+        for (std::size_t i = 0; i < results.size(); ++i) {
+            auto& r = results[i];
+            r = {true, 0, Eigen::VectorXd::Zero(k), {}};
+            if (i >= lanes.size()) {
+                const std::size_t first = blocks[i - lanes.size()] * kBlock;
+                std::vector<std::size_t> narrow, wide_ones;
+                for (std::size_t d = first; d < std::min(nd, first + kBlock); ++d)
+                    if (how[d] != kJoint) (how[d] == kWide ? wide_ones : narrow).push_back(d);
+                extended[i] = alone(std::move(narrow), std::move(wide_ones), r);
+                continue;
+            }
+            const std::size_t lane = lanes[i];
+            const std::size_t first = joint.size() * lane / kLanes;
+            const std::size_t last = joint.size() * (lane + 1) / kLanes;
+            if (first == last) continue;
+            FactorSeeds seeds = sums.zero_seeds();
+            std::vector<std::size_t> unsolved;
+            Eigen::VectorXd observed = Eigen::VectorXd::Zero(k);
+            for (std::size_t j = first; j < last; ++j) {
+                const auto& dest = m_destinations[joint[j]];
+                const auto log_z = sums.add_log_partitions(graph::EdgeIndex(dest.edge),
+                                                           dest.origins, shift, kSafeZ, seeds);
+                if (!log_z) {
+                    unsolved.push_back(joint[j]);
+                    continue;
+                }
+                r.nll += *log_z + theta.dot(dest.observed) + m_features.move_cost * dest.moves;
+                observed += dest.observed;
+            }
+            std::vector<double> moves;
+            Eigen::VectorXd entries;
+            sums.move_counts(seeds, moves);
+            r.counts = observed - expected_counts(m_graph, m_features, moves, entries);
+            if (!r.counts.allFinite()) {  // an overflow next to the edge of the convergent region
+                r = {true, 0, Eigen::VectorXd::Zero(k), {}};
+                unsolved.assign(joint.begin() + static_cast<std::ptrdiff_t>(first),
+                                joint.begin() + static_cast<std::ptrdiff_t>(last));
+            }
+            for (std::size_t j = 0; j < unsolved.size() && r.in_range; j += kBlock)
+                extended[i] |= alone({unsolved.begin() + static_cast<std::ptrdiff_t>(j),
+                                      unsolved.begin() + static_cast<std::ptrdiff_t>(std::min(
+                                                             unsolved.size(), j + kBlock))},
+                                     {}, r);
         }
     }
-    for (std::size_t i = 0; i < blocks.size(); ++i)
-        out.blocks.push_back({blocks[i],
+    for (std::size_t i = 0; i < lanes.size(); ++i)
+        out.lanes.push_back({lanes[i],
+                             {results[i].in_range, extended[i] != 0, results[i].nll,
+                              std::move(results[i].counts)}});
+    for (std::size_t i = lanes.size(); i < results.size(); ++i)
+        out.blocks.push_back({blocks[i - lanes.size()],
                               {results[i].in_range, extended[i] != 0, results[i].nll,
                                std::move(results[i].counts)}});
     return out;
@@ -340,6 +404,18 @@ Evaluation Likelihood::sum_blocks(const Partial& all) const {
         result.nll += terms->nll;
         result.gradient += terms->gradient;
     }
+    std::vector<const BlockTerms*> by_lane(kLanes, nullptr);
+    for (const auto& [l, terms] : all.lanes) by_lane.at(l) = &terms;
+    for (const auto* terms : by_lane) {  // after the blocks, in lane order
+        if (!terms) throw std::invalid_argument("sum_blocks: a lane's terms are missing");
+        result.extended_blocks += terms->extended;
+        if (!terms->in_range) {
+            ++result.out_of_range;
+            continue;
+        }
+        result.nll += terms->nll;
+        result.gradient += terms->gradient;
+    }
     if (result.out_of_range) result.nll = std::numeric_limits<double>::infinity();
     return result;
 }
@@ -347,7 +423,9 @@ Evaluation Likelihood::sum_blocks(const Partial& all) const {
 Evaluation Likelihood::evaluate(const Eigen::VectorXd& theta, int threads) const {
     std::vector<std::size_t> all(num_blocks());
     for (std::size_t b = 0; b < all.size(); ++b) all[b] = b;
-    return sum_blocks(block_terms(theta, all, threads));
+    std::vector<std::size_t> lanes(kLanes);
+    for (std::size_t l = 0; l < kLanes; ++l) lanes[l] = l;
+    return sum_blocks(block_terms(theta, all, lanes, threads));
 }
 
 }  // namespace routepref::maxent

@@ -77,13 +77,19 @@ class Likelihood {
         bool diverged = false;  // then `blocks` is empty
         std::size_t factor_nonzeros = 0;
         std::vector<std::pair<std::size_t, BlockTerms>> blocks;  // (block, its terms)
+        std::vector<std::pair<std::size_t, BlockTerms>> lanes;   // (lane, its terms)
     };
     std::size_t num_blocks() const;
-    // The terms of the given blocks at theta: one factorisation, then the blocks over
-    // `threads` threads (<= 0: all cores).
+    // Destinations with short enough trips are not solved in their blocks but jointly, in
+    // kLanes fixed shares ("lanes", likelihood.cpp): each lane is one unit of work as a block
+    // is, summed after the blocks in lane order.
+    static constexpr std::size_t kLanes = 4;
+    // The terms of the given blocks and lanes at theta: one factorisation, then the lanes and
+    // blocks over `threads` threads (<= 0: all cores).
     Partial block_terms(const Eigen::VectorXd& theta, std::span<const std::size_t> blocks,
-                        int threads = 0) const;
-    // evaluate()'s result from the terms of every block (in any order; summed in block order).
+                        std::span<const std::size_t> lanes, int threads = 0) const;
+    // evaluate()'s result from the terms of every block and lane (in any order; summed in
+    // block order, then lane order).
     Evaluation sum_blocks(const Partial& all) const;
 
     std::size_t num_destinations() const { return m_destinations.size(); }

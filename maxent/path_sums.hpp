@@ -36,6 +36,7 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <span>
 #include <utility>
 #include <vector>
@@ -107,6 +108,17 @@ class FactorPattern {
     // L (unit lower, strictly lower part) and U (strictly upper part), compressed columns in
     // elimination positions, rows in increasing order; U's diagonal apart.
     std::vector<std::uint32_t> m_l_start, m_l_row, m_u_start, m_u_row;
+    // U's strict upper part by rows: columns, and each entry's index in m_u_row.
+    std::vector<std::uint32_t> m_ur_start, m_ur_col, m_ur_entry;
+};
+
+// Derivatives of a sum of log G entries with respect to the entries of the factors: L's and
+// U's strict parts (U's by rows, as FactorPattern keeps them) and U's pivots. What
+// PathSums::add_log_partitions adds to and PathSums::move_counts turns into derivatives with
+// respect to the move weights.
+struct FactorSeeds {
+    std::vector<double> l, u, pivot;
+    void add(const FactorSeeds& other);
 };
 
 class PathSums {
@@ -124,8 +136,10 @@ class PathSums {
     // Spectral radius of M below 1 (every pivot positive): G exists and every Z is finite.
     // When false, nothing else may be called.
     bool convergent() const { return m_convergent; }
-    // Every factor entry is far above the double underflow limit (1e-300), so the double
-    // copy lost nothing: solves in doubles lose only values of the solution below e^-708.
+    // Every factor entry is far above the double underflow limit (1e-290), so the factors in
+    // doubles lost nothing: solves in doubles lose only values of the solution below e^-708.
+    // Where false, they lost entries below 1e-290, which only trips with Z far below that
+    // could notice (likelihood.cpp), and the long double factors are made when first asked for.
     bool double_factors_complete() const { return m_double_complete; }
     std::size_t factor_nonzeros() const {
         return m_pattern->m_l_row.size() + m_pattern->m_u_row.size() + m_pattern->m_position.size();
@@ -155,6 +169,25 @@ class PathSums {
     // Move weights exp(-cost) per transition.
     const std::vector<long double>& move_weights() const { return m_weight; }
 
+    // The likelihood's log partition functions of one destination d without a pass over the
+    // whole graph: G(o, d) = (U^-T e_o) . (L^-1 e_d), two solves that start from one edge
+    // each and touch only the positions it reaches in the factors (for nested dissection,
+    // about the separators above it). Returns sum_i c_i log Z(o_i, d), Z = G(o, d) / G(d, d),
+    // and adds its derivatives with respect to the factors to `seeds` (the same solves run
+    // backwards). In doubles, the two solves shifted by sqrt(shift) each; nothing is added and
+    // the result is empty where an origin's shift G(o, d) is not above `safe` or not finite.
+    std::optional<double> add_log_partitions(
+        graph::EdgeIndex d, std::span<const std::pair<std::uint32_t, double>> origins, double shift,
+        double safe, FactorSeeds& seeds) const;
+    // Zeros of the sizes add_log_partitions adds to.
+    FactorSeeds zero_seeds() const;
+    // From the derivatives of a sum of log G entries with respect to the factors, its
+    // derivatives with respect to the move weights times the weights (for the likelihood: the
+    // expected count of each move), by reverse-mode differentiation of the numeric LU: one
+    // pass back over the factorisation, at about twice its cost, whatever the number of
+    // destinations. From the factors in doubles: exact as add_log_partitions' values are.
+    void move_counts(const FactorSeeds& seeds, std::vector<double>& out) const;
+
     // The factors in Scalar (double, long double or Extended), as the solves take them.
     template <typename Scalar>
     Factors<Scalar> factors() const;
@@ -168,9 +201,14 @@ class PathSums {
     template <typename Scalar>
     struct Values {
         std::vector<Scalar> l, u, inverse_diag;  // U's diagonal inverted: x87 divides slowly
+        std::vector<Scalar> pivot;               // U's diagonal itself (the reverse pass)
     };
-    Values<long double> m_long;
-    Values<double> m_double;  // the same, rounded
+    // in long double, made on first need (a copy of the doubles where they are complete)
+    mutable std::once_flag m_long_once;
+    mutable Values<long double> m_long;
+    const Values<long double>& long_values() const;
+    Values<double> m_double;          // the factors in doubles (complete or not)
+    std::vector<double> m_u_by_rows;  // m_double.u in FactorPattern's row order
     // the factors and move weights with their exponents apart, made on first need
     struct ExtendedCopy {
         Values<Extended> values;
@@ -179,6 +217,7 @@ class PathSums {
     mutable std::once_flag m_extended_once;
     mutable ExtendedCopy m_extended;
     const ExtendedCopy& extended() const;
+    void u_by_rows();  // fills m_u_by_rows
 };
 
 }  // namespace routepref::maxent

@@ -66,6 +66,7 @@ std::vector<Trip> sample_trips(const graph::RoadGraph& graph,
     const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
 #pragma omp parallel num_threads(threads)
     {
+        BasicBlock<Extended> wide;
         LongBlock z;
 #pragma omp for schedule(dynamic, 1)
         for (std::size_t b = 0; b < n_blocks; ++b) {
@@ -93,9 +94,17 @@ std::vector<Trip> sample_trips(const graph::RoadGraph& graph,
                 }
                 od.emplace_back(o, d);
             }
+            // solved in Extended values (several times faster than x87's long doubles, and on
+            // the factors in doubles where they are complete), walked in long double
+            wide.reset(graph.num_edges(), last - first);
+            for (std::size_t c = 0; c < od.size(); ++c) wide(od[c].second, c) = Extended(1);
+            sums.solve(wide);
             z.reset(graph.num_edges(), last - first);
-            for (std::size_t c = 0; c < od.size(); ++c) z(od[c].second, c) = 1;
-            sums.solve(z);
+            for (std::size_t e = 0; e < z.rows(); ++e)
+                for (std::size_t c = 0; c < z.width(); ++c)
+                    z(e, c) = std::ldexp(
+                        static_cast<long double>(wide(e, c).m),
+                        static_cast<int>(std::clamp<std::int64_t>(wide(e, c).e, -20000, 20000)));
             for (std::size_t i = first; i < last; ++i) {
                 const std::size_t c = i - first;
                 const auto [o, d] = od[c];

@@ -52,21 +52,29 @@ std::vector<std::size_t> DistributedEvaluator::share(const maxent::Likelihood& l
 maxent::Evaluation DistributedEvaluator::operator()(const maxent::Likelihood& lik,
                                                     const Eigen::VectorXd& theta, int threads) {
     const auto mine = share(lik);
-    auto partial = lik.block_terms(theta, mine, threads);
+    std::vector<std::size_t> my_lanes;  // the joint destinations' lanes, round robin
+    for (std::size_t l = static_cast<std::size_t>(m_rank); l < maxent::Likelihood::kLanes;
+         l += static_cast<std::size_t>(m_size))
+        my_lanes.push_back(l);
+    auto partial = lik.block_terms(theta, mine, my_lanes, threads);
     // every process factorises the same matrix the same way: all see divergence, or none
     if (partial.diverged) return lik.sum_blocks(partial);
     const auto k = static_cast<std::size_t>(theta.size());
-    const std::size_t stride = k + 4;  // block, in range, extended, nll, gradient
+    // block (a lane l as -1 - l), in range, extended, nll, gradient
+    const std::size_t stride = k + 4;
     std::vector<double> sent;
-    sent.reserve(partial.blocks.size() * stride);
-    for (const auto& [b, t] : partial.blocks) {
-        sent.push_back(static_cast<double>(b));
+    sent.reserve((partial.blocks.size() + partial.lanes.size()) * stride);
+    auto send = [&](double b, const maxent::Likelihood::BlockTerms& t) {
+        sent.push_back(b);
         sent.push_back(t.in_range ? 1 : 0);
         sent.push_back(t.extended ? 1 : 0);
         sent.push_back(t.in_range ? t.nll : 0);
         for (std::size_t j = 0; j < k; ++j)
             sent.push_back(t.in_range ? t.gradient[static_cast<Eigen::Index>(j)] : 0);
-    }
+    };
+    for (const auto& [b, t] : partial.blocks) send(static_cast<double>(b), t);
+    for (const auto& [l, t] : partial.lanes) send(-1.0 - static_cast<double>(l), t);
+
     const int count = static_cast<int>(sent.size());
     std::vector<int> counts(static_cast<std::size_t>(m_size)), offsets(counts.size(), 0);
     MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, m_comm);
@@ -82,12 +90,19 @@ maxent::Evaluation DistributedEvaluator::operator()(const maxent::Likelihood& li
     cost.assign(lik.num_blocks(), kDoubleBlockCost);
     for (std::size_t at = 0; at + stride <= all.size(); at += stride) {
         maxent::Likelihood::BlockTerms t;
-        const auto b = static_cast<std::size_t>(all[at]);
         t.in_range = all[at + 1] != 0;
         t.extended = all[at + 2] != 0;
         t.nll = all[at + 3];
         t.gradient =
             Eigen::Map<const Eigen::VectorXd>(all.data() + at + 4, static_cast<Eigen::Index>(k));
+        if (all[at] < 0) {
+            const auto lane = static_cast<std::size_t>(-1.0 - all[at]);
+            if (lane >= maxent::Likelihood::kLanes)
+                throw std::runtime_error("a process sent an unknown lane");
+            whole.lanes.emplace_back(lane, std::move(t));
+            continue;
+        }
+        const auto b = static_cast<std::size_t>(all[at]);
         if (b >= cost.size()) throw std::runtime_error("a process sent an unknown block");
         cost[b] = t.extended ? kExtendedBlockCost : kDoubleBlockCost;
         whole.blocks.emplace_back(b, std::move(t));
