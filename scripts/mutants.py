@@ -121,6 +121,8 @@ M = [
  ("B9", "baselines/birl.cpp", "proposal[j] = std::abs(theta[j] + step[j] * normal(rng));",
   "proposal[j] = std::abs(theta[j] + 0.1 * step[j] * normal(rng));", ["baselines_test"], "",
   "BIRL: steps ten times too short"),
+ ("X10", "maxent/path_sums.cpp", "seeds.l[q] -= gi * vj;", "seeds.l[q] += gi * vj;",
+  ["maxent_test", "long_trips_test"], "", "the joint solves' L seeds with the wrong sign"),
  ("L1", "pipeline/steps.cpp", '":net=" + net.fingerprint +', '":net=" +',
   ["pipeline_test"], "", "the sample key without its network"),
 ]

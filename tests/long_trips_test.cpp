@@ -69,11 +69,8 @@ graph::RoadGraph grid100() {
 
 class LongTrips : public ::testing::TestWithParam<double> {};
 
-TEST_P(LongTrips, EqualTheScaledReferenceFarBelowTheDoubleRange) {
-    const auto g = grid100();
-    ASSERT_EQ(g.num_edges(), 39600u);
-
-    // start at the south-west corner on an edge that runs east along the border
+// The edge at the south-west corner that runs east along the border.
+std::uint32_t south_west_corner(const graph::RoadGraph& g) {
     std::uint32_t start = 0;
     double best_y = 1e300, best_x = 1e300;
     for (std::uint32_t e = 0; e < g.num_edges(); ++e) {
@@ -82,6 +79,20 @@ TEST_P(LongTrips, EqualTheScaledReferenceFarBelowTheDoubleRange) {
         if (s.front().y < best_y - 1 || (s.front().y < best_y + 1 && s.front().x < best_x))
             best_y = s.front().y, best_x = s.front().x, start = e;
     }
+    return start;
+}
+
+// Expects ev to equal the reference passes' loss and gradient for the trips (to 1e-9);
+// returns the smallest log Z.
+double expect_reference(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
+                        const std::vector<std::string>& names, const Eigen::VectorXd& theta,
+                        const std::vector<Trip>& trips, const Evaluation& ev);
+
+TEST_P(LongTrips, EqualTheScaledReferenceFarBelowTheDoubleRange) {
+    const auto g = grid100();
+    ASSERT_EQ(g.num_edges(), 39600u);
+
+    const std::uint32_t start = south_west_corner(g);
     // a snake of 320 edges, its first 200 and its first 4 (other destinations, the same
     // origin): one block whose two long trips need Extended values and whose short one does not,
     // so that the block is solved in both
@@ -100,7 +111,37 @@ TEST_P(LongTrips, EqualTheScaledReferenceFarBelowTheDoubleRange) {
     const Evaluation ev = lik.evaluate(theta);
     ASSERT_FALSE(ev.diverged);
     EXPECT_EQ(ev.extended_blocks, 1u);  // doubles would underflow here
+    const double min_log_z = expect_reference(g, f, names, theta, trips, ev);
+    std::cerr << "-log Z down to " << -min_log_z << ", blocks in Extended: " << ev.extended_blocks
+              << "\n";
+    // -log Z of about 1,000 (theta x 0.7) and 10,000 (x 7): far beyond e^-745
+    EXPECT_GT(-min_log_z, 700 * GetParam());
+}
 
+// Trips of 150 to 190 edges (-log Z about 165) are solved jointly (likelihood.cpp: solves
+// restricted to what their edges reach, one reverse pass of the factorisation), nothing in
+// Extended, and must equal the reference too.
+TEST(LongTrips, JointSolvesOfHundredsOfEdgesEqualTheScaledReference) {
+    const auto g = grid100();
+    std::vector<Trip> trips;  // from the corner: along the border, then snaking back
+    for (std::size_t length : {150u, 170u, 190u})
+        trips.push_back(snake(g, south_west_corner(g), length));
+    const std::vector<std::string> names = {"travel_time", "length", "turn_left", "turn_right",
+                                            "turn_uturn"};
+    const auto f = graph::compute_features(g, names);
+    Eigen::VectorXd theta(5);
+    theta << 0.2, 0.002, 0.4, 0.2, 1.0;
+    const Evaluation ev = Likelihood(g, f, trips).evaluate(theta);
+    ASSERT_FALSE(ev.diverged);
+    EXPECT_EQ(ev.extended_blocks, 0u);
+    const double min_log_z = expect_reference(g, f, names, theta, trips, ev);
+    std::cerr << "-log Z down to " << -min_log_z << "\n";
+    EXPECT_GT(-min_log_z, 150);
+}
+
+double expect_reference(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
+                        const std::vector<std::string>& names, const Eigen::VectorXd& theta,
+                        const std::vector<Trip>& trips, const Evaluation& ev) {
     double nll = 0, min_log_z = 0;
     Eigen::VectorXd grad = Eigen::VectorXd::Zero(theta.size());
     for (const auto& trip : trips) {
@@ -115,7 +156,10 @@ TEST_P(LongTrips, EqualTheScaledReferenceFarBelowTheDoubleRange) {
             obs[1] += g.length_m(graph::EdgeIndex(trip.edges[i]));
             const auto t = g.find_transition(graph::EdgeIndex(trip.edges[i - 1]),
                                              graph::EdgeIndex(trip.edges[i]));
-            ASSERT_TRUE(t);
+            if (!t) {
+                ADD_FAILURE() << "a trip's move is not a transition";
+                return 0;
+            }
             const auto turn = g.turn(*t);
             obs[2] += turn == TurnClass::left, obs[3] += turn == TurnClass::right;
             obs[4] += turn == TurnClass::uturn;
@@ -123,13 +167,10 @@ TEST_P(LongTrips, EqualTheScaledReferenceFarBelowTheDoubleRange) {
         nll += theta.dot(obs) + log_z;
         grad += obs - ref.expected;
     }
-    std::cerr << "-log Z down to " << -min_log_z << ", blocks in Extended: " << ev.extended_blocks
-              << "\n";
-    // -log Z of about 1,000 (theta x 0.7) and 10,000 (x 7): far beyond e^-745
-    EXPECT_GT(-min_log_z, 700 * GetParam());
     EXPECT_NEAR(ev.nll, nll, 1e-9 * std::abs(nll));
     for (Eigen::Index j = 0; j < grad.size(); ++j)
         EXPECT_NEAR(ev.gradient[j], grad[j], 1e-9 * grad.cwiseAbs().maxCoeff()) << names[j];
+    return min_log_z;
 }
 
 // Beyond even long double's range (-log Z above about 11,355): Extended values have exponents
