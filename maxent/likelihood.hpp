@@ -83,7 +83,7 @@ class Likelihood {
     // Destinations with short enough trips are not solved in their blocks but jointly, in
     // kLanes fixed shares ("lanes", likelihood.cpp): each lane is one unit of work as a block
     // is, summed after the blocks in lane order.
-    static constexpr std::size_t kLanes = 4;
+    static constexpr std::size_t kLanes = 2;
     // The terms of the given blocks and lanes at theta: one factorisation, then the lanes and
     // blocks over `threads` threads (<= 0: all cores).
     Partial block_terms(const Eigen::VectorXd& theta, std::span<const std::size_t> blocks,
