@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <stdexcept>
+#include <string>
 
 #include "maxent/path_sums.hpp"
 
@@ -391,31 +392,26 @@ Evaluation Likelihood::sum_blocks(const Partial& all) const {
         result.nll = std::numeric_limits<double>::infinity();
         return result;
     }
-    std::vector<const BlockTerms*> by_block(num_blocks(), nullptr);
-    for (const auto& [b, terms] : all.blocks) by_block.at(b) = &terms;
-    result.solve_blocks = by_block.size();
-    for (const auto* terms : by_block) {  // fixed order: same sums for any thread count
-        if (!terms) throw std::invalid_argument("sum_blocks: a block's terms are missing");
-        result.extended_blocks += terms->extended;
-        if (!terms->in_range) {
-            ++result.out_of_range;
-            continue;
+    // blocks in block order, then lanes in lane order: the same sums for any thread count
+    auto add = [&](const auto& units, std::size_t count, const char* what) {
+        std::vector<const BlockTerms*> in_order(count, nullptr);
+        for (const auto& [i, terms] : units) in_order.at(i) = &terms;
+        for (const auto* terms : in_order) {
+            if (!terms)
+                throw std::invalid_argument(std::string("sum_blocks: a ") + what +
+                                            "'s terms are missing");
+            result.extended_blocks += terms->extended;
+            if (!terms->in_range) {
+                ++result.out_of_range;
+                continue;
+            }
+            result.nll += terms->nll;
+            result.gradient += terms->gradient;
         }
-        result.nll += terms->nll;
-        result.gradient += terms->gradient;
-    }
-    std::vector<const BlockTerms*> by_lane(kLanes, nullptr);
-    for (const auto& [l, terms] : all.lanes) by_lane.at(l) = &terms;
-    for (const auto* terms : by_lane) {  // after the blocks, in lane order
-        if (!terms) throw std::invalid_argument("sum_blocks: a lane's terms are missing");
-        result.extended_blocks += terms->extended;
-        if (!terms->in_range) {
-            ++result.out_of_range;
-            continue;
-        }
-        result.nll += terms->nll;
-        result.gradient += terms->gradient;
-    }
+    };
+    result.solve_blocks = num_blocks();
+    add(all.blocks, num_blocks(), "block");
+    add(all.lanes, kLanes, "lane");
     if (result.out_of_range) result.nll = std::numeric_limits<double>::infinity();
     return result;
 }

@@ -11,13 +11,15 @@
 // not charged. NLL = sum over trips of [cost(trip) + log Z(e0, eT)]; its gradient is the
 // observed minus the expected feature counts.
 //
-// All of it comes from one sparse LU of I - M per evaluation (maxent/path_sums.hpp): two
-// triangular solves per destination, exact for every trip whatever its -log Z,
-// with no per-destination pass and no iteration. The same factorisation tests convergence:
-// where the weights make cycles too cheap (spectral radius of M >= 1) a pivot is not
-// positive and the evaluation reports divergence at the cost of that one factorisation.
-// Only edges that lie between some origin and some destination take part: a cheap loop in a
-// corner no trip can reach and leave (a clipped extract's exits) does not count.
+// All of it comes from one sparse LU of I - M per evaluation (maxent/path_sums.hpp): for
+// destinations with short enough trips, solves restricted to what each trip's two edges reach
+// in the factors and one reverse pass of the factorisation for many destinations at once
+// (docs/model.md); for the others two triangular solves per destination; exact for every trip
+// whatever its -log Z, with no per-destination pass over the graph and no iteration. The same
+// factorisation tests convergence: where the weights make cycles too cheap (spectral radius of M >=
+// 1) a pivot is not positive and the evaluation reports divergence at the cost of that one
+// factorisation. Only edges that lie between some origin and some destination take part: a cheap
+// loop in a corner no trip can reach and leave (a clipped extract's exits) does not count.
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
