@@ -155,26 +155,18 @@ namespace {
 // Entries at or above this are far from a double's floor (and from its subnormals).
 constexpr double kFloor = 1e-290;
 
-// The patterns the numeric factorisation walks (FactorPattern's, which PathSums may read).
-struct FactorPatternView {
-    const std::vector<std::uint32_t>&a_start, &a_row, &a_transition, &l_start, &l_row, &u_start,
-        &u_row;
-};
-
-enum class Factorisation {
-    not_convergent,  // a pivot is not positive: I - M is not a nonsingular M-matrix
-    complete,        // every pivot positive, every entry of the factors at or above kFloor
-    incomplete,      // every pivot positive, some entry below kFloor (or not finite)
-};
+}  // namespace
 
 // Left-looking LU without pivoting on the fixed pattern: column j of A scattered into x, then
 // each U(k, j), k < j in increasing order, is final and subtracts k's column of L. Every entry
 // of x that the updates touch is in the pattern, so x is cleared over it.
-template <typename Real, typename Values>
-Factorisation factorise(const FactorPatternView& pat, const std::vector<Real>& weight, Values& v) {
-    const std::size_t n = pat.a_start.size() - 1;
-    v.l.resize(pat.l_row.size());
-    v.u.resize(pat.u_row.size());
+template <typename Real>
+PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight,
+                                            Values<Real>& v) const {
+    const auto& pat = *m_pattern;
+    const std::size_t n = pat.m_position.size();
+    v.l.resize(pat.m_l_row.size());
+    v.u.resize(pat.m_u_row.size());
     v.inverse_diag.resize(n);
     v.pivot.resize(n);
     std::vector<Real> x(n, Real(0));
@@ -182,17 +174,17 @@ Factorisation factorise(const FactorPatternView& pat, const std::vector<Real>& w
     auto in_range = [](Real y) { return std::abs(y) >= Real(kFloor) && std::isfinite(y); };
     for (std::size_t j = 0; j < n; ++j) {
         x[j] = 1;
-        for (auto p = pat.a_start[j]; p < pat.a_start[j + 1]; ++p)
-            x[pat.a_row[p]] -= weight[pat.a_transition[p]];
-        for (auto p = pat.u_start[j]; p < pat.u_start[j + 1]; ++p) {
-            const auto k = pat.u_row[p];
+        for (auto p = pat.m_a_start[j]; p < pat.m_a_start[j + 1]; ++p)
+            x[pat.m_a_row[p]] -= weight[pat.m_a_transition[p]];
+        for (auto p = pat.m_u_start[j]; p < pat.m_u_start[j + 1]; ++p) {
+            const auto k = pat.m_u_row[p];
             const Real xk = x[k];
             v.u[p] = xk;
             x[k] = 0;
             complete = complete && in_range(xk);
             if (xk == 0) continue;
-            for (auto q = pat.l_start[k]; q < pat.l_start[k + 1]; ++q)
-                x[pat.l_row[q]] -= v.l[q] * xk;
+            for (auto q = pat.m_l_start[k]; q < pat.m_l_start[k + 1]; ++q)
+                x[pat.m_l_row[q]] -= v.l[q] * xk;
         }
         const Real d = x[j];
         x[j] = 0;
@@ -201,17 +193,15 @@ Factorisation factorise(const FactorPatternView& pat, const std::vector<Real>& w
         v.inverse_diag[j] = inv;
         v.pivot[j] = d;
         complete = complete && in_range(d) && in_range(inv);
-        for (auto q = pat.l_start[j]; q < pat.l_start[j + 1]; ++q) {
-            const Real l = x[pat.l_row[q]] * inv;
+        for (auto q = pat.m_l_start[j]; q < pat.m_l_start[j + 1]; ++q) {
+            const Real l = x[pat.m_l_row[q]] * inv;
             v.l[q] = l;
-            x[pat.l_row[q]] = 0;
+            x[pat.m_l_row[q]] = 0;
             complete = complete && in_range(l);
         }
     }
     return complete ? Factorisation::complete : Factorisation::incomplete;
 }
-
-}  // namespace
 
 PathSums::PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_cost,
                    const Eigen::VectorXd& transition_cost, const std::vector<char>* active)
@@ -222,17 +212,13 @@ PathSums::PathSums(std::shared_ptr<const FactorPattern> pattern, const Eigen::Ve
     : m_pattern(std::move(pattern)) {
     if ((edge_cost.array() < 0).any() || (transition_cost.array() < 0).any())
         throw std::invalid_argument("negative costs: weights must keep every cost >= 0");
-    const auto& structure = *m_pattern;
-    const auto& graph = structure.graph();
-    const FactorPatternView pat{structure.m_a_start, structure.m_a_row, structure.m_a_transition,
-                                structure.m_l_start, structure.m_l_row, structure.m_u_start,
-                                structure.m_u_row};
+    const auto& graph = m_pattern->graph();
     const std::size_t nt = graph.num_transitions();
     const auto targets = graph.transition_targets();
     using Real = long double;
     m_weight.assign(nt, Real(0));
     for (std::size_t t = 0; t < nt; ++t)
-        if (structure.m_active_moves[t])
+        if (m_pattern->m_active_moves[t])
             m_weight[t] = std::exp(-(static_cast<Real>(transition_cost[t]) +
                                      static_cast<Real>(edge_cost[targets[t]])));
 
@@ -247,14 +233,11 @@ PathSums::PathSums(std::shared_ptr<const FactorPattern> pattern, const Eigen::Ve
     m_weight_double.assign(m_weight.begin(), m_weight.end());
     const bool weights_in_range =
         std::all_of(m_weight.begin(), m_weight.end(), [](Real w) { return w == 0 || w >= kFloor; });
-    auto outcome = factorise(pat, m_weight_double, m_double);
+    auto outcome = factorise(m_weight_double, m_double);
     if (outcome == Factorisation::not_convergent) {
-        if (factorise(pat, m_weight, m_long) == Factorisation::not_convergent) return;
+        if (factorise(m_weight, m_long) == Factorisation::not_convergent) return;
         std::call_once(m_long_once, [] {});  // made
-        m_double.l.assign(m_long.l.begin(), m_long.l.end());
-        m_double.u.assign(m_long.u.begin(), m_long.u.end());
-        m_double.inverse_diag.assign(m_long.inverse_diag.begin(), m_long.inverse_diag.end());
-        m_double.pivot.assign(m_long.pivot.begin(), m_long.pivot.end());
+        assign(m_double, m_long);
         auto in_range = [](const std::vector<double>& values) {
             return std::all_of(values.begin(), values.end(),
                                [](double y) { return std::abs(y) >= kFloor; });
@@ -269,18 +252,10 @@ PathSums::PathSums(std::shared_ptr<const FactorPattern> pattern, const Eigen::Ve
 
 const PathSums::Values<long double>& PathSums::long_values() const {
     std::call_once(m_long_once, [this] {
-        auto& v = m_long;
-        const auto& p = *m_pattern;
-        const FactorPatternView pat{p.m_a_start, p.m_a_row,   p.m_a_transition, p.m_l_start,
-                                    p.m_l_row,   p.m_u_start, p.m_u_row};
         // doubles found every pivot positive; long double, more exact, could only disagree at
         // the very edge of the convergent region, where the doubles are kept
-        if (m_double_complete || factorise(pat, m_weight, v) == Factorisation::not_convergent) {
-            v.l.assign(m_double.l.begin(), m_double.l.end());
-            v.u.assign(m_double.u.begin(), m_double.u.end());
-            v.inverse_diag.assign(m_double.inverse_diag.begin(), m_double.inverse_diag.end());
-            v.pivot.assign(m_double.pivot.begin(), m_double.pivot.end());
-        }
+        if (m_double_complete || factorise(m_weight, m_long) == Factorisation::not_convergent)
+            assign(m_long, m_double);
     });
     return m_long;
 }
@@ -315,6 +290,7 @@ struct ReachWork {
     std::vector<std::uint32_t> origin_start;  // each origin's solve in reach_all / w_all
     std::vector<std::uint32_t> reach_all;
     std::vector<double> w_all;
+    std::vector<double> a;  // shift G(o, d) per origin, and shift G(d, d) last
     void size_for(std::size_t n) {
         if (v.size() == n) return;
         for (auto* x : {&v, &v_bar, &g, &w, &h}) x->assign(n, 0.0);
@@ -376,7 +352,8 @@ std::optional<double> PathSums::add_log_partitions(
     const std::size_t count = origins.size() + 1;
     k.origin_start.assign(1, 0);
     k.reach_all.clear(), k.w_all.clear();
-    std::vector<double> a(count);
+    auto& a = k.a;
+    a.resize(count);
     for (std::size_t i = 0; i < count; ++i) {
         const auto po = p.m_position[i < origins.size() ? origins[i].first : d.value()];
         k.reach(po, p.m_ur_start, p.m_ur_col, k.reach_u);
@@ -516,12 +493,8 @@ Factors<S> PathSums::factors() const {
 // solve in Extended, and the copy is 16 bytes per factor entry.
 const PathSums::ExtendedCopy& PathSums::extended() const {
     std::call_once(m_extended_once, [this] {
-        auto& x = m_extended;
-        const auto& v = long_values();
-        x.values.l.assign(v.l.begin(), v.l.end());
-        x.values.u.assign(v.u.begin(), v.u.end());
-        x.values.inverse_diag.assign(v.inverse_diag.begin(), v.inverse_diag.end());
-        x.weights.assign(m_weight.begin(), m_weight.end());
+        assign(m_extended.values, long_values());
+        m_extended.weights.assign(m_weight.begin(), m_weight.end());
     });
     return m_extended;
 }

@@ -203,6 +203,21 @@ class PathSums {
         std::vector<Scalar> l, u, inverse_diag;  // U's diagonal inverted: x87 divides slowly
         std::vector<Scalar> pivot;               // U's diagonal itself (the reverse pass)
     };
+    template <typename To, typename From>
+    static void assign(Values<To>& to, const Values<From>& from) {
+        to.l.assign(from.l.begin(), from.l.end());
+        to.u.assign(from.u.begin(), from.u.end());
+        to.inverse_diag.assign(from.inverse_diag.begin(), from.inverse_diag.end());
+        to.pivot.assign(from.pivot.begin(), from.pivot.end());
+    }
+    enum class Factorisation {
+        not_convergent,  // a pivot is not positive: I - M is not a nonsingular M-matrix
+        complete,        // every pivot positive, every entry of the factors at or above 1e-290
+        incomplete,      // every pivot positive, some entry below 1e-290 (or not finite)
+    };
+    // The numeric LU on the pattern (path_sums.cpp), in Real.
+    template <typename Real>
+    Factorisation factorise(const std::vector<Real>& weight, Values<Real>& v) const;
     // in long double, made on first need (a copy of the doubles where they are complete)
     mutable std::once_flag m_long_once;
     mutable Values<long double> m_long;
