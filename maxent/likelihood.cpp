@@ -343,15 +343,20 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
             FactorSeeds seeds = sums.zero_seeds();
             std::vector<std::size_t> unsolved;
             Eigen::VectorXd observed = Eigen::VectorXd::Zero(k);
+            std::vector<PathSums::JointDestination> share;
             for (std::size_t j = first; j < last; ++j) {
                 const auto& dest = m_destinations[joint[j]];
-                const auto log_z = sums.add_log_partitions(graph::EdgeIndex(dest.edge),
-                                                           dest.origins, shift, kSafeZ, seeds);
-                if (!log_z) {
+                share.push_back({graph::EdgeIndex(dest.edge), dest.origins});
+            }
+            const auto log_z = sums.add_log_partitions(share, shift, kSafeZ, seeds);
+            for (std::size_t j = first; j < last; ++j) {
+                const auto& dest = m_destinations[joint[j]];
+                if (!log_z[j - first]) {
                     unsolved.push_back(joint[j]);
                     continue;
                 }
-                r.nll += *log_z + theta.dot(dest.observed) + m_features.move_cost * dest.moves;
+                r.nll += *log_z[j - first] + theta.dot(dest.observed) +
+                         m_features.move_cost * dest.moves;
                 observed += dest.observed;
             }
             std::vector<double> moves;

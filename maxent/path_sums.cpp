@@ -281,30 +281,41 @@ FactorSeeds PathSums::zero_seeds() const {
 
 namespace {
 
-// Dense work vectors over the positions, zero outside what a solve touched (each solve clears
-// what it wrote), and the positions one edge reaches, per thread.
-struct ReachWork {
-    std::vector<double> v, v_bar, g, w, h;
-    std::vector<std::uint32_t> mark, stack, reach_l, reach_u;
+constexpr std::uint32_t kNone = ~std::uint32_t{0};
+// Columns solved together over the union of what their first edges reach in one factor:
+// rows are positions in increasing order, values rows x width, row by row (columns past the
+// block's own stay zero).
+struct SolveBlock {
+    std::size_t width = 0;
+    std::vector<std::uint32_t> rows;
+    std::vector<double> values;
+    void reset(std::vector<std::uint32_t> positions, std::size_t w) {
+        rows = std::move(positions), width = w;
+        values.assign(rows.size() * width, 0.0);
+    }
+    double* row(std::size_t i) { return values.data() + i * width; }
+    const double* row(std::size_t i) const { return values.data() + i * width; }
+};
+
+// Per thread: marks for the reach searches and each position's row in the block at hand.
+struct JointWork {
+    std::vector<std::uint32_t> mark, stack, slot;
     std::uint32_t stamp = 0;
-    std::vector<std::uint32_t> origin_start;  // each origin's solve in reach_all / w_all
-    std::vector<std::uint32_t> reach_all;
-    std::vector<double> w_all;
-    std::vector<double> a;  // shift G(o, d) per origin, and shift G(d, d) last
     void size_for(std::size_t n) {
-        if (v.size() == n) return;
-        for (auto* x : {&v, &v_bar, &g, &w, &h}) x->assign(n, 0.0);
-        mark.assign(n, 0);
+        if (slot.size() == n) return;
+        mark.assign(n, 0), slot.assign(n, kNone);
         stamp = 0;
     }
-    // The positions reachable from `from` through the compressed lists (start, next), sorted:
-    // the order in which a solve that starts from `from` may visit them.
-    void reach(std::uint32_t from, const std::vector<std::uint32_t>& start,
-               const std::vector<std::uint32_t>& next, std::vector<std::uint32_t>& out) {
+    // The positions reachable from any of `from` through the compressed lists (start, next),
+    // sorted: the order in which solves that start there may visit them.
+    std::vector<std::uint32_t> reach(std::span<const std::uint32_t> from,
+                                     const std::vector<std::uint32_t>& start,
+                                     const std::vector<std::uint32_t>& next) {
         if (++stamp == 0) std::fill(mark.begin(), mark.end(), 0), stamp = 1;
-        out.clear();
-        stack.assign(1, from);
-        mark[from] = stamp;
+        std::vector<std::uint32_t> out;
+        stack.clear();
+        for (const auto f : from)
+            if (mark[f] != stamp) mark[f] = stamp, stack.push_back(f);
         while (!stack.empty()) {
             const auto i = stack.back();
             stack.pop_back();
@@ -313,8 +324,38 @@ struct ReachWork {
                 if (const auto r = next[p]; mark[r] != stamp) mark[r] = stamp, stack.push_back(r);
         }
         std::sort(out.begin(), out.end());
+        return out;
+    }
+    void map(const SolveBlock& b) {
+        for (std::size_t i = 0; i < b.rows.size(); ++i)
+            slot[b.rows[i]] = static_cast<std::uint32_t>(i);
+    }
+    void unmap(const SolveBlock& b) {
+        for (const auto r : b.rows) slot[r] = kNone;
     }
 };
+
+// The sweeps in the AVX2 build where the processor has it (triangular_solves.hpp).
+void joint_forward(const JointSweep& s, double* x) {
+    has_avx2() ? avx2::joint_forward(s, x) : baseline::joint_forward(s, x);
+}
+void joint_backward(const JointSweep& s, const double* forward, double* back, double* seeds,
+                    double* pivot_seeds) {
+    has_avx2() ? avx2::joint_backward(s, forward, back, seeds, pivot_seeds)
+               : baseline::joint_backward(s, forward, back, seeds, pivot_seeds);
+}
+
+// Calls f(i, k) for every position that both blocks hold: a.rows[i] == b.rows[k].
+template <typename F>
+void for_common_rows(const SolveBlock& a, const SolveBlock& b, F f) {
+    for (std::size_t i = 0, k = 0; i < a.rows.size() && k < b.rows.size();)
+        if (a.rows[i] < b.rows[k])
+            ++i;
+        else if (b.rows[k] < a.rows[i])
+            ++k;
+        else
+            f(i++, k++);
+}
 
 }  // namespace
 
@@ -326,109 +367,194 @@ struct ReachWork {
 //   d phi / d L(q, k) = -g_q v_k,        g = L^-T v_bar    (on d's reach only),
 //   d phi / d U(j, i) = -w_j h_i,        h = U^-1 w_bar    (on o's reach only),
 // and the same for U's pivots (i = j). Origins carry lambda = c_o, d itself -N_d.
-std::optional<double> PathSums::add_log_partitions(
-    graph::EdgeIndex d, std::span<const std::pair<std::uint32_t, double>> origins, double shift,
-    double safe, FactorSeeds& seeds) const {
+//
+// The solves run in blocks of kJointWidth columns: destinations sorted by position (their L
+// columns and their own U columns, for G(d, d), together), and all origins sorted by position
+// apart from them, so that each block's columns reach nearly the same positions (for nested
+// dissection, the same separators). The origins' blocks find their destinations' v at the
+// positions both reach, where alone G(o, d) and the derivatives need it.
+std::vector<std::optional<double>> PathSums::add_log_partitions(
+    std::span<const JointDestination> dests, double shift, double safe, FactorSeeds& seeds) const {
     const auto& p = *m_pattern;
-    thread_local ReachWork work;
+    thread_local JointWork work;
     auto& k = work;
     k.size_for(p.m_position.size());
     const auto& l = m_double.l;
     const auto& u = m_u_by_rows;
     const auto& inv = m_double.inverse_diag;
     const double half = std::sqrt(shift);
-
-    // v = half L^-1 e_d, forward over d's reach
-    const auto pd = p.m_position[d.value()];
-    k.reach(pd, p.m_l_start, p.m_l_row, k.reach_l);
-    k.v[pd] = half;
-    for (const auto j : k.reach_l) {
-        const double vj = k.v[j];
-        if (vj == 0) continue;
-        for (auto q = p.m_l_start[j]; q < p.m_l_start[j + 1]; ++q) k.v[p.m_l_row[q]] -= l[q] * vj;
-    }
-
-    // w = half U^-T e_o for every origin and for d, forward over its reach; a = w . v
-    const std::size_t count = origins.size() + 1;
-    k.origin_start.assign(1, 0);
-    k.reach_all.clear(), k.w_all.clear();
-    auto& a = k.a;
-    a.resize(count);
-    for (std::size_t i = 0; i < count; ++i) {
-        const auto po = p.m_position[i < origins.size() ? origins[i].first : d.value()];
-        k.reach(po, p.m_ur_start, p.m_ur_col, k.reach_u);
-        k.w[po] = half;
-        double dot = 0;
-        for (const auto j : k.reach_u) {
-            const double wj = k.w[j] * inv[j];
-            k.w[j] = 0;
-            k.reach_all.push_back(j);
-            k.w_all.push_back(wj);
-            dot += wj * k.v[j];
-            if (wj == 0) continue;
-            for (auto q = p.m_ur_start[j]; q < p.m_ur_start[j + 1]; ++q)
-                k.w[p.m_ur_col[q]] -= u[q] * wj;
-        }
-        k.origin_start.push_back(static_cast<std::uint32_t>(k.reach_all.size()));
-        a[i] = dot;
-    }
-    auto clear_v = [&] {
-        for (const auto j : k.reach_l) k.v[j] = 0;
+    const std::size_t nd = dests.size();
+    // Nested dissection puts the edges of one part next to each other, and they share the
+    // separators above them: wide blocks. COLAMD's neighbours in position reach far apart.
+    const std::size_t W =
+        p.m_ordering == FactorPattern::Ordering::nested_dissection ? kWideJoint : kNarrowJoint;
+    auto position = [&](std::uint32_t edge) { return p.m_position[edge]; };
+    // A block of solves from the given first positions, one column each.
+    auto solve_from = [&](std::span<const std::uint32_t> starts, bool lower, SolveBlock& b) {
+        b.reset(k.reach(starts, lower ? p.m_l_start : p.m_ur_start, lower ? p.m_l_row : p.m_ur_col),
+                W);
+        k.map(b);
+        for (std::size_t c = 0; c < starts.size(); ++c) b.row(k.slot[starts[c]])[c] = half;
+        if (lower)
+            joint_forward({W, b.rows, k.slot.data(), p.m_l_start, p.m_l_row, l, nullptr},
+                          b.values.data());
+        else
+            joint_forward({W, b.rows, k.slot.data(), p.m_ur_start, p.m_ur_col, u, &inv},
+                          b.values.data());
+        k.unmap(b);
     };
-    const double add = a.back();  // shift G(d, d), at least shift
-    if (!(add >= shift) || !std::isfinite(add)) {
-        clear_v();
-        return std::nullopt;
-    }
-    double value = 0, trips = 0;
-    for (std::size_t i = 0; i < origins.size(); ++i) {
-        if (!(a[i] > safe) || !std::isfinite(a[i])) {
-            clear_v();
-            return std::nullopt;
+
+    // Destinations in blocks by position: v = half L^-1 e_d and w_d = half U^-T e_d.
+    std::vector<std::uint32_t> by_position(nd);
+    for (std::size_t d = 0; d < nd; ++d) by_position[d] = static_cast<std::uint32_t>(d);
+    std::stable_sort(by_position.begin(), by_position.end(), [&](auto a, auto b) {
+        return position(dests[a].edge.value()) < position(dests[b].edge.value());
+    });
+    struct DestBlock {
+        std::vector<std::uint32_t> members;  // destinations, one column each
+        SolveBlock v, w, v_bar;
+    };
+    std::vector<DestBlock> blocks((nd + W - 1) / W);
+    std::vector<std::uint32_t> block_of(nd), column_of(nd);
+    std::vector<double> a_dd(nd, 0.0);  // shift G(d, d)
+    std::vector<std::uint32_t> starts;
+    for (std::size_t b = 0; b < blocks.size(); ++b) {
+        auto& blk = blocks[b];
+        const auto first = by_position.begin() + static_cast<std::ptrdiff_t>(b * W);
+        blk.members.assign(first, first + static_cast<std::ptrdiff_t>(std::min(W, nd - b * W)));
+        starts.clear();
+        for (std::size_t c = 0; c < blk.members.size(); ++c) {
+            block_of[blk.members[c]] = static_cast<std::uint32_t>(b);
+            column_of[blk.members[c]] = static_cast<std::uint32_t>(c);
+            starts.push_back(position(dests[blk.members[c]].edge.value()));
         }
+        solve_from(starts, true, blk.v);
+        solve_from(starts, false, blk.w);
+        for_common_rows(blk.w, blk.v, [&](std::size_t i, std::size_t r) {
+            for (std::size_t c = 0; c < blk.members.size(); ++c)
+                a_dd[blk.members[c]] += blk.w.row(i)[c] * blk.v.row(r)[c];
+        });
+        blk.v_bar.reset(blk.v.rows, W);
+    }
+
+    // Origins in blocks by position: w_o = half U^-T e_o, and shift G(o, d) = w_o . v of its
+    // destination, from v at the block's rows (zero where v is).
+    struct Column {
+        std::uint32_t dest, origin;  // the destination, its origin's index in dests[dest]
+    };
+    std::vector<Column> columns;
+    for (std::size_t d = 0; d < nd; ++d)
+        for (std::size_t i = 0; i < dests[d].origins.size(); ++i)
+            columns.push_back({static_cast<std::uint32_t>(d), static_cast<std::uint32_t>(i)});
+    auto origin_position = [&](const Column& c) {
+        return position(dests[c.dest].origins[c.origin].first);
+    };
+    std::stable_sort(columns.begin(), columns.end(), [&](const Column& a, const Column& b) {
+        return origin_position(a) < origin_position(b);
+    });
+    std::vector<SolveBlock> origin_blocks((columns.size() + W - 1) / W);
+    auto block_columns = [&](std::size_t ob) { return std::min(W, columns.size() - ob * W); };
+    auto destination_v = [&](std::size_t ob, SolveBlock& out) {
+        const auto& w = origin_blocks[ob];
+        out.reset(w.rows, W);
+        for (std::size_t c = 0; c < block_columns(ob); ++c) {
+            const auto d = columns[ob * W + c].dest;
+            const auto& v = blocks[block_of[d]].v;
+            const auto cd = column_of[d];
+            for_common_rows(out, v,
+                            [&](std::size_t i, std::size_t r) { out.row(i)[c] = v.row(r)[cd]; });
+        }
+    };
+    std::vector<double> a_o(columns.size(), 0.0);
+    SolveBlock h;  // the destinations' v at an origin block's rows, then its backward values
+    for (std::size_t ob = 0; ob < origin_blocks.size(); ++ob) {
+        auto& w = origin_blocks[ob];
+        starts.clear();
+        for (std::size_t c = 0; c < block_columns(ob); ++c)
+            starts.push_back(origin_position(columns[ob * W + c]));
+        solve_from(starts, false, w);
+        destination_v(ob, h);
+        for (std::size_t i = 0; i < w.rows.size(); ++i)
+            for (std::size_t c = 0; c < block_columns(ob); ++c)
+                a_o[ob * W + c] += w.row(i)[c] * h.row(i)[c];
+    }
+
+    // sum_i c_i log Z(o_i, d) per destination that all its origins allow
+    std::vector<std::optional<double>> out(nd);
+    for (std::size_t d = 0; d < nd; ++d)
+        if (a_dd[d] >= shift && std::isfinite(a_dd[d])) out[d] = 0.0;
+    for (std::size_t c = 0; c < columns.size(); ++c)
+        if (!(a_o[c] > safe) || !std::isfinite(a_o[c])) out[columns[c].dest].reset();
+    std::vector<double> log_z(columns.size());  // in each destination's origin order
+    std::vector<std::uint32_t> column_start(nd + 1, 0);
+    for (std::size_t d = 0; d < nd; ++d)
+        column_start[d + 1] = column_start[d] + static_cast<std::uint32_t>(dests[d].origins.size());
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+        const auto [d, i] = columns[c];
         // log Z from the ratio where it is a normal double: the two logs apart are each about
         // log(shift) = 552 and their difference would keep two digits fewer
-        const double z = a[i] / add;
-        value += origins[i].second * (z >= 1e-300 ? std::log(z) : std::log(a[i]) - std::log(add));
-        trips += origins[i].second;
+        const double z = a_o[c] / a_dd[d];
+        log_z[column_start[d] + i] =
+            z >= 1e-300 ? std::log(z) : std::log(a_o[c]) - std::log(a_dd[d]);
+    }
+    std::vector<double> trips(nd, 0.0);
+    for (std::size_t d = 0; d < nd; ++d) {
+        if (!out[d]) continue;
+        for (std::size_t i = 0; i < dests[d].origins.size(); ++i) {
+            *out[d] += dests[d].origins[i].second * log_z[column_start[d] + i];
+            trips[d] += dests[d].origins[i].second;
+        }
     }
 
-    // Backwards: h = U^-1 w_bar over each origin's reach (its U seeds), v_bar summed
-    for (std::size_t i = 0; i < count; ++i) {
-        const double lambda = (i < origins.size() ? origins[i].second : -trips) / a[i];
-        const auto first = k.origin_start[i], last = k.origin_start[i + 1];
-        for (auto at = last; at-- > first;) {
-            const auto j = k.reach_all[at];
-            const double wj = k.w_all[at];
-            double acc = lambda * k.v[j];
-            for (auto q = p.m_ur_start[j]; q < p.m_ur_start[j + 1]; ++q) {
-                const double hi = k.h[p.m_ur_col[q]];
-                acc -= u[q] * hi;
-                seeds.u[q] -= wj * hi;
-            }
-            const double hj = acc * inv[j];
-            k.h[j] = hj;
-            seeds.pivot[j] -= wj * hj;
-            k.v_bar[j] += lambda * wj;
+    // Backwards, origins first: h = U^-1 (lambda v) over each origin block (its U seeds), and
+    // v_bar += lambda w_o where the destination's v is
+    for (std::size_t ob = 0; ob < origin_blocks.size(); ++ob) {
+        auto& w = origin_blocks[ob];
+        std::vector<double> lambda(W, 0.0);
+        for (std::size_t c = 0; c < block_columns(ob); ++c)
+            if (const auto [d, i] = columns[ob * W + c]; out[d])
+                lambda[c] = dests[d].origins[i].second / a_o[ob * W + c];
+        destination_v(ob, h);
+        for (std::size_t i = 0; i < h.rows.size(); ++i)
+            for (std::size_t c = 0; c < W; ++c) h.row(i)[c] *= lambda[c];
+        k.map(w);
+        joint_backward({W, w.rows, k.slot.data(), p.m_ur_start, p.m_ur_col, u, &inv},
+                       w.values.data(), h.values.data(), seeds.u.data(), seeds.pivot.data());
+        k.unmap(w);
+        for (std::size_t c = 0; c < block_columns(ob); ++c) {
+            const auto d = columns[ob * W + c].dest;
+            auto& v_bar = blocks[block_of[d]].v_bar;
+            const auto cd = column_of[d];
+            for_common_rows(w, v_bar, [&](std::size_t i, std::size_t r) {
+                v_bar.row(r)[cd] += lambda[c] * w.row(i)[c];
+            });
         }
-        for (auto at = first; at < last; ++at) k.h[k.reach_all[at]] = 0;
+        w = {};
     }
-    // g = L^-T v_bar over d's reach (its L seeds)
-    for (auto it = k.reach_l.rbegin(); it != k.reach_l.rend(); ++it) {
-        const auto j = *it;
-        const double vj = k.v[j];
-        double acc = k.v_bar[j];
-        for (auto q = p.m_l_start[j]; q < p.m_l_start[j + 1]; ++q) {
-            const double gi = k.g[p.m_l_row[q]];
-            acc -= l[q] * gi;
-            seeds.l[q] -= gi * vj;
-        }
-        k.g[j] = acc;
+    // then the destinations: their own U columns (lambda = -N_d / G(d, d)), and g = L^-T v_bar
+    // (their L seeds)
+    for (auto& blk : blocks) {
+        std::vector<double> lambda(W, 0.0);
+        for (std::size_t c = 0; c < blk.members.size(); ++c)
+            if (const auto d = blk.members[c]; out[d]) lambda[c] = -trips[d] / a_dd[d];
+        h.reset(blk.w.rows, W);
+        for_common_rows(h, blk.v, [&](std::size_t i, std::size_t r) {
+            for (std::size_t c = 0; c < W; ++c) h.row(i)[c] = lambda[c] * blk.v.row(r)[c];
+        });
+        k.map(blk.w);
+        joint_backward({W, blk.w.rows, k.slot.data(), p.m_ur_start, p.m_ur_col, u, &inv},
+                       blk.w.values.data(), h.values.data(), seeds.u.data(), seeds.pivot.data());
+        k.unmap(blk.w);
+        for_common_rows(blk.w, blk.v_bar, [&](std::size_t i, std::size_t r) {
+            for (std::size_t c = 0; c < W; ++c) blk.v_bar.row(r)[c] += lambda[c] * blk.w.row(i)[c];
+        });
+        k.map(blk.v);
+        joint_backward({W, blk.v.rows, k.slot.data(), p.m_l_start, p.m_l_row, l, nullptr},
+                       blk.v.values.data(), blk.v_bar.values.data(), seeds.l.data(), nullptr);
+        k.unmap(blk.v);
+        blk = {};
     }
-    for (const auto j : k.reach_l) k.g[j] = 0;
-    for (const auto j : k.reach_all) k.v_bar[j] = 0;
-    clear_v();
-    return value;
+    return out;
 }
 
 // The numeric LU (factorise) run backwards, column by column from the last: every quantity of

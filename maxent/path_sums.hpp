@@ -169,16 +169,22 @@ class PathSums {
     // Move weights exp(-cost) per transition.
     const std::vector<long double>& move_weights() const { return m_weight; }
 
-    // The likelihood's log partition functions of one destination d without a pass over the
+    // The likelihood's log partition functions of many destinations without a pass over the
     // whole graph: G(o, d) = (U^-T e_o) . (L^-1 e_d), two solves that start from one edge
     // each and touch only the positions it reaches in the factors (for nested dissection,
-    // about the separators above it). Returns sum_i c_i log Z(o_i, d), Z = G(o, d) / G(d, d),
-    // and adds its derivatives with respect to the factors to `seeds` (the same solves run
-    // backwards). In doubles, the two solves shifted by sqrt(shift) each; nothing is added and
-    // the result is empty where an origin's shift G(o, d) is not above `safe` or not finite.
-    std::optional<double> add_log_partitions(
-        graph::EdgeIndex d, std::span<const std::pair<std::uint32_t, double>> origins, double shift,
-        double safe, FactorSeeds& seeds) const;
+    // about the separators above it), run in blocks of columns that reach nearly the same
+    // positions. Returns per destination sum_i c_i log Z(o_i, d), Z = G(o, d) / G(d, d), and
+    // adds the derivatives with respect to the factors to `seeds` (the same solves run
+    // backwards). In doubles, the two solves shifted by sqrt(shift) each; a destination's
+    // result is empty, and nothing of it is added, where one of its origins' shift G(o, d) is
+    // not above `safe` or not finite.
+    struct JointDestination {
+        graph::EdgeIndex edge;
+        std::span<const std::pair<std::uint32_t, double>> origins;  // (origin edge, trips)
+    };
+    std::vector<std::optional<double>> add_log_partitions(std::span<const JointDestination> dests,
+                                                          double shift, double safe,
+                                                          FactorSeeds& seeds) const;
     // Zeros of the sizes add_log_partitions adds to.
     FactorSeeds zero_seeds() const;
     // From the derivatives of a sum of log G entries with respect to the factors, its

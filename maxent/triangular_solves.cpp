@@ -302,6 +302,92 @@ void move_flows(const BasicBlock<S>& y, const BasicBlock<S>& z, const std::uint3
     }
 }
 
+namespace {
+// the sum over the columns of x y in a fixed order (four partial sums, then pairwise): no
+// chain of dependent additions, and the same bits in either build
+template <std::size_t JW>
+inline double joint_dot(const double* x, const double* y) {
+    static_assert(JW % 4 == 0);
+    double s[4] = {0, 0, 0, 0};
+    for (std::size_t c = 0; c < JW; c += 4)
+        for (std::size_t m = 0; m < 4; ++m) s[m] += x[c + m] * y[c + m];
+    return (s[0] + s[1]) + (s[2] + s[3]);
+}
+
+template <std::size_t JW, bool Scaled>
+void joint_forward_impl(const JointSweep& s, double* x) {
+    for (std::size_t i = 0; i < s.rows.size(); ++i) {
+        const auto j = s.rows[i];
+        double* xi = x + i * JW;
+        double xj[JW];
+        bool zero = true;
+        for (std::size_t c = 0; c < JW; ++c) {
+            if constexpr (Scaled) xi[c] *= (*s.inverse_diag)[j];
+            xj[c] = xi[c];
+            zero &= xj[c] == 0;
+        }
+        if (zero) continue;
+        for (auto q = s.start[j]; q < s.start[j + 1]; ++q) {
+            double* y = x + std::size_t{s.slot[s.index[q]]} * JW;
+            const double e = s.entries[q];
+            for (std::size_t c = 0; c < JW; ++c) y[c] -= e * xj[c];
+        }
+    }
+}
+
+template <std::size_t JW, bool Scaled>
+void joint_backward_impl(const JointSweep& s, const double* forward, double* back, double* seeds,
+                         double* pivot_seeds) {
+    for (std::size_t i = s.rows.size(); i-- > 0;) {
+        const auto j = s.rows[i];
+        const double* x = forward + i * JW;
+        double* bi = back + i * JW;
+        double acc[JW];
+        std::copy(bi, bi + JW, acc);
+        for (auto q = s.start[j]; q < s.start[j + 1]; ++q) {
+            const double* b = back + std::size_t{s.slot[s.index[q]]} * JW;
+            const double e = s.entries[q];
+            for (std::size_t c = 0; c < JW; ++c) acc[c] -= e * b[c];
+            seeds[q] -= joint_dot<JW>(b, x);
+        }
+        if constexpr (Scaled)
+            for (std::size_t c = 0; c < JW; ++c) acc[c] *= (*s.inverse_diag)[j];
+        std::copy(acc, acc + JW, bi);
+        if constexpr (Scaled) pivot_seeds[j] -= joint_dot<JW>(x, acc);
+    }
+}
+
+template <std::size_t JW>
+void joint_forward_width(const JointSweep& s, double* x) {
+    s.inverse_diag ? joint_forward_impl<JW, true>(s, x) : joint_forward_impl<JW, false>(s, x);
+}
+template <std::size_t JW>
+void joint_backward_width(const JointSweep& s, const double* forward, double* back, double* seeds,
+                          double* pivot_seeds) {
+    s.inverse_diag ? joint_backward_impl<JW, true>(s, forward, back, seeds, pivot_seeds)
+                   : joint_backward_impl<JW, false>(s, forward, back, seeds, pivot_seeds);
+}
+}  // namespace
+
+void joint_forward(const JointSweep& s, double* x) {
+    if (s.width == kWideJoint)
+        joint_forward_width<kWideJoint>(s, x);
+    else if (s.width == kNarrowJoint)
+        joint_forward_width<kNarrowJoint>(s, x);
+    else
+        throw std::invalid_argument("joint_forward: no such width");
+}
+
+void joint_backward(const JointSweep& s, const double* forward, double* back, double* seeds,
+                    double* pivot_seeds) {
+    if (s.width == kWideJoint)
+        joint_backward_width<kWideJoint>(s, forward, back, seeds, pivot_seeds);
+    else if (s.width == kNarrowJoint)
+        joint_backward_width<kNarrowJoint>(s, forward, back, seeds, pivot_seeds);
+    else
+        throw std::invalid_argument("joint_backward: no such width");
+}
+
 template void move_flows(const BasicBlock<double>&, const BasicBlock<double>&, const std::uint32_t*,
                          const std::uint32_t*, const std::vector<double>&, double*);
 template void move_flows(const BasicBlock<Extended>&, const BasicBlock<Extended>&,

@@ -125,8 +125,8 @@ M = [
  ("B9", "baselines/birl.cpp", "proposal[j] = std::abs(theta[j] + step[j] * normal(rng));",
   "proposal[j] = std::abs(theta[j] + 0.1 * step[j] * normal(rng));", ["baselines_test"], "",
   "BIRL: steps ten times too short"),
- ("X10", "maxent/path_sums.cpp", "seeds.l[q] -= gi * vj;", "seeds.l[q] += gi * vj;",
-  ["maxent_test", "long_trips_test"], "", "the joint solves' L seeds with the wrong sign"),
+ ("X10", "maxent/triangular_solves.cpp", "seeds[q] -= joint_dot<JW>(b, x);", "seeds[q] += joint_dot<JW>(b, x);",
+  ["path_sums_test", "maxent_test", "long_trips_test"], "", "the joint solves' seeds with the wrong sign"),
  ("L1", "pipeline/steps.cpp", '":net=" + net.fingerprint +', '":net=" +',
   ["pipeline_test"], "", "the sample key without its network"),
 ]

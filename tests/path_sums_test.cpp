@@ -125,6 +125,72 @@ TEST(PathSums, PairsEqualTheDenseInverseAndTheColumnSolve) {
     expect_pairs_equal_the_dense_inverse_and_the_solve<long double>();
 }
 
+// sum over destinations and their origins of c log(G(o, d) / G(d, d)), from a dense inverse
+double dense_log_partitions(
+    const graph::RoadGraph& g, const Eigen::VectorXd& ec, const Eigen::VectorXd& tc,
+    const std::vector<std::pair<std::uint32_t, std::vector<std::pair<std::uint32_t, double>>>>&
+        dests) {
+    const auto n = static_cast<Eigen::Index>(g.num_edges());
+    const Eigen::MatrixXd inverse =
+        (Eigen::MatrixXd::Identity(n, n) - dense_m(g, ec, tc)).partialPivLu().inverse();
+    double sum = 0;
+    for (const auto& [d, origins] : dests)
+        for (const auto& [o, c] : origins) sum += c * std::log(inverse(o, d) / inverse(d, d));
+    return sum;
+}
+
+// The joint solves in blocks (wide for nested dissection, narrow for COLAMD, several blocks
+// each, destinations and origins in no order) against the dense inverse, and the move counts
+// from their seeds against central differences of the dense value in each move's cost.
+TEST(PathSums, JointLogPartitionsAndMoveCountsEqualTheDenseInverse) {
+    using O = FactorPattern::Ordering;
+    const auto g = testing::grid_graph(7, 7, 13);
+    const auto f = graph::compute_features(g, kFeatures);
+    Eigen::VectorXd ec, tc;
+    graph::costs(f, (Eigen::VectorXd(5) << 0.2, 0.003, 0.8, 0.4, 1.5).finished(), ec, tc);
+    const std::uint32_t n = g.num_edges();
+    std::vector<std::pair<std::uint32_t, std::vector<std::pair<std::uint32_t, double>>>> dests;
+    for (std::uint32_t i = 0; i < 45; ++i) {
+        const std::uint32_t d = (37 * i + 5) % n;
+        std::vector<std::pair<std::uint32_t, double>> origins;
+        for (std::uint32_t m = 0; m <= i % 3; ++m)
+            if (const std::uint32_t o = (53 * i + 17 * m + 3) % n; o != d)
+                origins.push_back({o, 1.0 + m});
+        dests.push_back({d, origins});
+    }
+    const double want = dense_log_partitions(g, ec, tc, dests);
+    for (const auto ordering : {O::colamd, O::nested_dissection})
+        for (const double shift : {1.0, 1e100}) {
+            const PathSums sums(std::make_shared<const FactorPattern>(g, nullptr, ordering), ec,
+                                tc);
+            ASSERT_TRUE(sums.convergent());
+            std::vector<PathSums::JointDestination> joint;
+            for (const auto& [d, origins] : dests) joint.push_back({graph::EdgeIndex(d), origins});
+            auto seeds = sums.zero_seeds();
+            const auto got = sums.add_log_partitions(joint, shift, 1e-300, seeds);
+            ASSERT_EQ(got.size(), dests.size());
+            double sum = 0;
+            for (const auto& value : got) {
+                ASSERT_TRUE(value.has_value());
+                sum += *value;
+            }
+            EXPECT_NEAR(sum, want, 1e-12 * std::abs(want));
+            std::vector<double> counts;
+            sums.move_counts(seeds, counts);
+            ASSERT_EQ(counts.size(), g.num_transitions());
+            const double h = 1e-5;
+            for (std::size_t t = 0; t < g.num_transitions(); t += 7) {
+                Eigen::VectorXd up = tc, down = tc;
+                up[static_cast<Eigen::Index>(t)] += h, down[static_cast<Eigen::Index>(t)] -= h;
+                // out[t] = m(t) d sum / d m(t) = -d sum / d cost(t)
+                const double fd = (dense_log_partitions(g, ec, down, dests) -
+                                   dense_log_partitions(g, ec, up, dests)) /
+                                  (2 * h);
+                EXPECT_NEAR(counts[t], fd, 1e-6 * std::abs(fd) + 1e-8) << "move " << t;
+            }
+        }
+}
+
 TEST(PathSums, ConvergentExactlyWhenTheSpectralRadiusIsBelowOne) {
     // every movement of the grid allowed (U-turns too): small weights make cycles free
     const auto g = testing::grid_graph(3, 3, 5);
