@@ -4,16 +4,21 @@
 #    the λ grid), ROUNDS rounds (default 3);
 #  - porto-sampled: 4000 trips sampled on the same extract from the decisive profile, λ = 0,
 #    one round (a run takes minutes);
+#  - grid-300k (with the argument 300k): 1000 trips sampled from turn costs on the 274 x 274
+#    netgenerate grid (299,208 edges; bench/run_scaling_bench.sh makes it), λ = 0 and 6 L-BFGS-B
+#    iterations on the features a uniform grid can tell apart, one round;
 # each trained by 1 process x 1 thread, 2 processes x 1 thread and (for comparison) 1 process
-# x 2 threads, interleaved; wall seconds, medians, the speed-up of the medians, bytes received
-# per process and whether every run gave the same weights. Usage: bench/run_mpi_bench.sh [ROUNDS]
+# x 2 threads, interleaved; wall seconds, medians, the speed-up of the medians, the L-BFGS-B
+# seconds of the model (its "seconds": the fit of the chosen λ, after the network, the trips and
+# the factor pattern are loaded and made), bytes received per process and whether every run
+# gave the same weights. Usage: bench/run_mpi_bench.sh [ROUNDS] [300k]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-rounds=${1:-3}
+rounds=${1:-3} large=${2:-}
 R=$(realpath build/release/tools/routepref); RM=$(realpath build/release/tools/routepref-mpi)
 out=build/bench-out; mkdir -p "$out"
 [ -f "$out/porto_real.db" ] || ./bench/porto_real.sh >/dev/null
-NET=../shared/data/porto/porto_drive.osm.pbf
+PORTO=../shared/data/porto/porto_drive.osm.pbf
 export OMPI_MCA_btl_vader_single_copy_mechanism=none
 MPIRUN=(mpirun --allow-run-as-root --oversubscribe --bind-to none)
 
@@ -32,28 +37,31 @@ bench() {
           "${EXTRA[@]}" > "$json" 2>/dev/null
       fi
       end=$(date +%s.%N)
-      python3 -c "import json; m=json.load(open('$json')); print('$p $t', $end - $start, json.dumps(m['weights'], sort_keys=True), m.get('bytes_received_per_process', 0))" >> "$log"
+      python3 -c "import json; m=json.load(open('$json')); print('$p $t', $end - $start, m['metrics']['seconds'], json.dumps(m['weights'], sort_keys=True), m.get('bytes_received_per_process', 0))" >> "$log"
     done
   done
   /usr/bin/python3 - "$log" "$label" <<'PY'
 import statistics, sys
-rows = [l.split(" ", 3) for l in open(sys.argv[1]).read().splitlines()]
+rows = [l.split(" ", 4) for l in open(sys.argv[1]).read().splitlines()]
 runs = {}
-for p, t, secs, rest in rows:
+for p, t, secs, fit, rest in rows:
     weights, received = rest.rsplit(" ", 1)
-    runs.setdefault((p, t), []).append((float(secs), weights, int(received)))
-same = len({w for v in runs.values() for _, w, _ in v}) == 1
-base = statistics.median(s for s, _, _ in runs[("1", "1")])
+    runs.setdefault((p, t), []).append((float(secs), float(fit), weights, int(received)))
+same = len({w for v in runs.values() for _, _, w, _ in v}) == 1
+base = statistics.median(s for s, _, _, _ in runs[("1", "1")])
+base_fit = statistics.median(f for _, f, _, _ in runs[("1", "1")])
 for (p, t), v in runs.items():
-    med = statistics.median(s for s, _, _ in v)
-    print(f"| {sys.argv[2]} | {p} x {t} | {', '.join(f'{s:.1f}' for s, _, _ in v)} | {med:.1f} | "
-          f"{base / med:.2f}x | {v[0][2]:,} | {'yes' if same else 'NO'} |")
+    med = statistics.median(s for s, _, _, _ in v)
+    fit = statistics.median(f for _, f, _, _ in v)
+    print(f"| {sys.argv[2]} | {p} x {t} | {', '.join(f'{s:.1f}' for s, _, _, _ in v)} | {med:.1f} | "
+          f"{base / med:.2f}x | {fit:.1f} | {base_fit / fit:.2f}x | {v[0][3]:,} | "
+          f"{'yes' if same else 'NO'} |")
 PY
 }
-echo "| case | processes x threads | runs (s) | median (s) | speed-up | bytes received per process | same weights |"
-echo "| --- | --- | --- | --- | --- | --- | --- |"
+echo "| case | processes x threads | runs (s) | median (s) | speed-up | L-BFGS-B (s) | its speed-up | bytes received per process | same weights |"
+echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
 taxi=$out/mpi_bench_taxi.db; cp "$out/porto_real.db" "$taxi"
-EXTRA=()
+NET=$PORTO EXTRA=()
 bench porto-taxi "$taxi" "$rounds"
 sampled=$out/mpi_bench_sampled.db
 if [ ! -f "$sampled" ]; then
@@ -62,3 +70,16 @@ if [ ! -f "$sampled" ]; then
 fi
 EXTRA=(--l2 0)
 bench porto-sampled "$sampled" 1
+[ "$large" = 300k ] || exit 0
+NET=build/bench-data/grid274.net.xml
+[ -f "$NET" ] || netgenerate --grid --grid.number 274 --grid.length 200 --default.lanenumber 1 \
+  --no-internal-links -o "$NET" >/dev/null
+grid=$out/mpi_bench_grid300k.db
+if [ ! -f "$grid" ]; then
+  echo '{"name": "turns", "weights": {"travel_time": 0.05, "turn_left": 1.0, "turn_right": 0.5, "turn_uturn": 3.0}}' \
+    > "$out/turns.json"
+  "$R" sample --net "$NET" --profile "$out/turns.json" --trips 1000 --seed 3 --min-distance 1000 \
+    --db "$grid" >/dev/null 2>&1
+fi
+EXTRA=(--l2 0 --max-iterations 6 --features travel_time,turn_left,turn_right,turn_uturn)
+bench grid-300k "$grid" 1

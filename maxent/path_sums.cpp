@@ -345,16 +345,12 @@ void joint_backward(const JointSweep& s, const double* forward, double* back, do
                : baseline::joint_backward(s, forward, back, seeds, pivot_seeds);
 }
 
-// Calls f(i, k) for every position that both blocks hold: a.rows[i] == b.rows[k].
+// Calls f(i, r) for every position that a block whose rows `slot` maps holds and b holds too
+// (a.rows[i] == b.rows[r]), in b's order.
 template <typename F>
-void for_common_rows(const SolveBlock& a, const SolveBlock& b, F f) {
-    for (std::size_t i = 0, k = 0; i < a.rows.size() && k < b.rows.size();)
-        if (a.rows[i] < b.rows[k])
-            ++i;
-        else if (b.rows[k] < a.rows[i])
-            ++k;
-        else
-            f(i++, k++);
+void for_common_rows(const std::vector<std::uint32_t>& slot, const SolveBlock& b, F f) {
+    for (std::size_t r = 0; r < b.rows.size(); ++r)
+        if (const auto i = slot[b.rows[r]]; i != kNone) f(std::size_t{i}, r);
 }
 
 }  // namespace
@@ -430,10 +426,12 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
         }
         solve_from(starts, true, blk.v);
         solve_from(starts, false, blk.w);
-        for_common_rows(blk.w, blk.v, [&](std::size_t i, std::size_t r) {
+        k.map(blk.w);
+        for_common_rows(k.slot, blk.v, [&](std::size_t i, std::size_t r) {
             for (std::size_t c = 0; c < blk.members.size(); ++c)
                 a_dd[blk.members[c]] += blk.w.row(i)[c] * blk.v.row(r)[c];
         });
+        k.unmap(blk.w);
         blk.v_bar.reset(blk.v.rows, W);
     }
 
@@ -454,6 +452,7 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
     });
     std::vector<SolveBlock> origin_blocks((columns.size() + W - 1) / W);
     auto block_columns = [&](std::size_t ob) { return std::min(W, columns.size() - ob * W); };
+    // (with the origin block's rows mapped)
     auto destination_v = [&](std::size_t ob, SolveBlock& out) {
         const auto& w = origin_blocks[ob];
         out.reset(w.rows, W);
@@ -461,7 +460,7 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
             const auto d = columns[ob * W + c].dest;
             const auto& v = blocks[block_of[d]].v;
             const auto cd = column_of[d];
-            for_common_rows(out, v,
+            for_common_rows(k.slot, v,
                             [&](std::size_t i, std::size_t r) { out.row(i)[c] = v.row(r)[cd]; });
         }
     };
@@ -473,7 +472,9 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
         for (std::size_t c = 0; c < block_columns(ob); ++c)
             starts.push_back(origin_position(columns[ob * W + c]));
         solve_from(starts, false, w);
+        k.map(w);
         destination_v(ob, h);
+        k.unmap(w);
         for (std::size_t i = 0; i < w.rows.size(); ++i)
             for (std::size_t c = 0; c < block_columns(ob); ++c)
                 a_o[ob * W + c] += w.row(i)[c] * h.row(i)[c];
@@ -514,21 +515,21 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
         for (std::size_t c = 0; c < block_columns(ob); ++c)
             if (const auto [d, i] = columns[ob * W + c]; out[d])
                 lambda[c] = dests[d].origins[i].second / a_o[ob * W + c];
+        k.map(w);
         destination_v(ob, h);
         for (std::size_t i = 0; i < h.rows.size(); ++i)
             for (std::size_t c = 0; c < W; ++c) h.row(i)[c] *= lambda[c];
-        k.map(w);
         joint_backward({W, w.rows, k.slot.data(), p.m_ur_start, p.m_ur_col, u, &inv},
                        w.values.data(), h.values.data(), seeds.u.data(), seeds.pivot.data());
-        k.unmap(w);
         for (std::size_t c = 0; c < block_columns(ob); ++c) {
             const auto d = columns[ob * W + c].dest;
             auto& v_bar = blocks[block_of[d]].v_bar;
             const auto cd = column_of[d];
-            for_common_rows(w, v_bar, [&](std::size_t i, std::size_t r) {
+            for_common_rows(k.slot, v_bar, [&](std::size_t i, std::size_t r) {
                 v_bar.row(r)[cd] += lambda[c] * w.row(i)[c];
             });
         }
+        k.unmap(w);
         w = {};
     }
     // then the destinations: their own U columns (lambda = -N_d / G(d, d)), and g = L^-T v_bar
@@ -538,16 +539,16 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
         for (std::size_t c = 0; c < blk.members.size(); ++c)
             if (const auto d = blk.members[c]; out[d]) lambda[c] = -trips[d] / a_dd[d];
         h.reset(blk.w.rows, W);
-        for_common_rows(h, blk.v, [&](std::size_t i, std::size_t r) {
+        k.map(blk.w);
+        for_common_rows(k.slot, blk.v, [&](std::size_t i, std::size_t r) {
             for (std::size_t c = 0; c < W; ++c) h.row(i)[c] = lambda[c] * blk.v.row(r)[c];
         });
-        k.map(blk.w);
         joint_backward({W, blk.w.rows, k.slot.data(), p.m_ur_start, p.m_ur_col, u, &inv},
                        blk.w.values.data(), h.values.data(), seeds.u.data(), seeds.pivot.data());
-        k.unmap(blk.w);
-        for_common_rows(blk.w, blk.v_bar, [&](std::size_t i, std::size_t r) {
+        for_common_rows(k.slot, blk.v_bar, [&](std::size_t i, std::size_t r) {
             for (std::size_t c = 0; c < W; ++c) blk.v_bar.row(r)[c] += lambda[c] * blk.w.row(i)[c];
         });
+        k.unmap(blk.w);
         k.map(blk.v);
         joint_backward({W, blk.v.rows, k.slot.data(), p.m_l_start, p.m_l_row, l, nullptr},
                        blk.v.values.data(), blk.v_bar.values.data(), seeds.l.data(), nullptr);
