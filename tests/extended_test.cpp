@@ -109,5 +109,57 @@ TEST(TriangularSolves, TheAvx2BuildGivesTheBaselinesBits) {
     }
 }
 
+// The joint solves' sweeps too, at both widths, scaled (U's way) and not (L's), forward and
+// backward, seeds included: over every position of L's columns, so that every entry counts.
+TEST(TriangularSolves, TheAvx2BuildOfTheJointSweepsGivesTheBaselinesBits) {
+    if (!has_avx2()) GTEST_SKIP() << "this processor has no AVX2";
+    const auto g = testing::grid_graph(12, 12, 3);
+    const auto f = graph::compute_features(g, {"travel_time", "turn_left", "turn_uturn"});
+    Eigen::VectorXd ec, tc;
+    graph::costs(f, (Eigen::VectorXd(3) << 0.3, 1.0, 2.0).finished(), ec, tc);
+    const PathSums sums(g, ec, tc);
+    ASSERT_TRUE(sums.convergent());
+    const auto factors = sums.factors<double>();
+    const std::size_t n = g.num_edges();
+    std::vector<std::uint32_t> rows(n), slot(n);
+    for (std::uint32_t i = 0; i < n; ++i) rows[i] = slot[i] = i;
+    auto same_bits = [](const std::vector<double>& a, const std::vector<double>& b) {
+        ASSERT_EQ(a.size(), b.size());
+        for (std::size_t i = 0; i < a.size(); ++i)
+            ASSERT_EQ(std::bit_cast<std::uint64_t>(a[i]), std::bit_cast<std::uint64_t>(b[i]))
+                << "entry " << i;
+    };
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(0, 1);
+    for (const std::size_t width : {kNarrowJoint, kWideJoint})
+        for (const bool scaled : {false, true}) {
+            const JointSweep s{width,
+                               rows,
+                               slot.data(),
+                               factors.l_start,
+                               factors.l_row,
+                               factors.l,
+                               scaled ? &factors.inverse_diag : nullptr};
+            std::vector<double> x(n * width), back(n * width);
+            for (std::size_t i = 0; i < x.size(); ++i) {
+                x[i] = u(rng) < 0.1 ? u(rng) : 0.0;
+                back[i] = u(rng) < 0.1 ? u(rng) : 0.0;
+            }
+            auto x1 = x, x2 = x, back1 = back, back2 = back;
+            baseline::joint_forward(s, x1.data());
+            avx2::joint_forward(s, x2.data());
+            same_bits(x1, x2);
+            std::vector<double> seeds1(factors.l.size(), 0.0), seeds2 = seeds1, pivots1(n, 0.0),
+                                                               pivots2 = pivots1;
+            baseline::joint_backward(s, x1.data(), back1.data(), seeds1.data(), pivots1.data());
+            avx2::joint_backward(s, x2.data(), back2.data(), seeds2.data(), pivots2.data());
+            same_bits(back1, back2);
+            same_bits(seeds1, seeds2);
+            same_bits(pivots1, pivots2);
+            EXPECT_NE(x1, x);  // the sweeps did something
+            EXPECT_NE(seeds1, std::vector<double>(factors.l.size(), 0.0));
+        }
+}
+
 }  // namespace
 }  // namespace routepref::maxent
