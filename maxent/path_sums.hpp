@@ -177,7 +177,7 @@ class PathSums {
     // adds the derivatives with respect to the factors to `seeds` (the same solves run
     // backwards). In doubles, the two solves shifted by sqrt(shift) each; a destination's
     // result is empty, and nothing of it is added, where one of its origins' shift G(o, d) is
-    // not above `safe` or not finite.
+    // not above `safe` or not finite (or its shift G(d, d) is below shift).
     struct JointDestination {
         graph::EdgeIndex edge;
         std::span<const std::pair<std::uint32_t, double>> origins;  // (origin edge, trips)
