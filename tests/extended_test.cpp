@@ -7,6 +7,7 @@
 
 #include <bit>
 #include <cmath>
+#include <memory>
 #include <random>
 
 #include "graph/features.hpp"
@@ -95,13 +96,23 @@ void expect_builds_agree(const PathSums& sums, std::size_t n, std::size_t width)
     }
 }
 
+// A 12 x 12 grid under turn costs, factorised.
+struct TurnGrid {
+    graph::RoadGraph g = testing::grid_graph(12, 12, 3);
+    std::unique_ptr<const PathSums> sums;
+    TurnGrid() {
+        const auto f = graph::compute_features(g, {"travel_time", "turn_left", "turn_uturn"});
+        Eigen::VectorXd ec, tc;
+        graph::costs(f, (Eigen::VectorXd(3) << 0.3, 1.0, 2.0).finished(), ec, tc);
+        sums = std::make_unique<const PathSums>(g, ec, tc);
+    }
+};
+
 TEST(TriangularSolves, TheAvx2BuildGivesTheBaselinesBits) {
     if (!has_avx2()) GTEST_SKIP() << "this processor has no AVX2";
-    const auto g = testing::grid_graph(12, 12, 3);
-    const auto f = graph::compute_features(g, {"travel_time", "turn_left", "turn_uturn"});
-    Eigen::VectorXd ec, tc;
-    graph::costs(f, (Eigen::VectorXd(3) << 0.3, 1.0, 2.0).finished(), ec, tc);
-    const PathSums sums(g, ec, tc);
+    const TurnGrid grid;
+    const auto& [g, sums_ptr] = grid;
+    const PathSums& sums = *sums_ptr;
     ASSERT_TRUE(sums.convergent());
     for (std::size_t width : {1u, 2u, 3u, 8u}) {
         expect_builds_agree<double>(sums, g.num_edges(), width);
@@ -113,11 +124,9 @@ TEST(TriangularSolves, TheAvx2BuildGivesTheBaselinesBits) {
 // backward, seeds included: over every position of L's columns, so that every entry counts.
 TEST(TriangularSolves, TheAvx2BuildOfTheJointSweepsGivesTheBaselinesBits) {
     if (!has_avx2()) GTEST_SKIP() << "this processor has no AVX2";
-    const auto g = testing::grid_graph(12, 12, 3);
-    const auto f = graph::compute_features(g, {"travel_time", "turn_left", "turn_uturn"});
-    Eigen::VectorXd ec, tc;
-    graph::costs(f, (Eigen::VectorXd(3) << 0.3, 1.0, 2.0).finished(), ec, tc);
-    const PathSums sums(g, ec, tc);
+    const TurnGrid grid;
+    const auto& [g, sums_ptr] = grid;
+    const PathSums& sums = *sums_ptr;
     ASSERT_TRUE(sums.convergent());
     const auto factors = sums.factors<double>();
     const std::size_t n = g.num_edges();
