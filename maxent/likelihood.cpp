@@ -244,7 +244,8 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
     Eigen::VectorXd edge_cost, transition_cost;
     graph::costs(m_features, theta, edge_cost, transition_cost);
     Partial out;
-    const PathSums sums(m_pattern, edge_cost, transition_cost);  // throws if < 0
+    const int n_threads = threads > 0 ? threads : omp_get_max_threads();
+    const PathSums sums(m_pattern, edge_cost, transition_cost, n_threads);  // throws if < 0
     out.factor_nonzeros = sums.factor_nonzeros();
     if (!sums.convergent()) {
         out.diverged = true;
@@ -278,7 +279,6 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
     for (const auto lane : lanes)
         if (lane >= kLanes) throw std::invalid_argument("block_terms: no such lane");
 
-    const int n_threads = threads > 0 ? threads : omp_get_max_threads();
     std::vector<BlockResult> results(blocks.size() + lanes.size());
     std::vector<char> extended(results.size(), 0);
 #pragma omp parallel num_threads(n_threads)

@@ -208,7 +208,7 @@ PathSums::PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_co
     : PathSums(std::make_shared<const FactorPattern>(graph, active), edge_cost, transition_cost) {}
 
 PathSums::PathSums(std::shared_ptr<const FactorPattern> pattern, const Eigen::VectorXd& edge_cost,
-                   const Eigen::VectorXd& transition_cost)
+                   const Eigen::VectorXd& transition_cost, int threads)
     : m_pattern(std::move(pattern)) {
     if ((edge_cost.array() < 0).any() || (transition_cost.array() < 0).any())
         throw std::invalid_argument("negative costs: weights must keep every cost >= 0");
@@ -217,6 +217,8 @@ PathSums::PathSums(std::shared_ptr<const FactorPattern> pattern, const Eigen::Ve
     const auto targets = graph.transition_targets();
     using Real = long double;
     m_weight.assign(nt, Real(0));
+    // x87's exp is slow: on Porto this loop takes about as long as the factorisation
+#pragma omp parallel for num_threads(std::max(threads, 1)) schedule(static)
     for (std::size_t t = 0; t < nt; ++t)
         if (m_pattern->m_active_moves[t])
             m_weight[t] = std::exp(-(static_cast<Real>(transition_cost[t]) +

@@ -129,9 +129,10 @@ class PathSums {
     // it, and cycles elsewhere (a loop the paths can never reach) cannot make it diverge.
     PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_cost,
              const Eigen::VectorXd& transition_cost, const std::vector<char>* active = nullptr);
-    // The same on a pattern made before: a likelihood makes one for all its evaluations.
+    // The same on a pattern made before: a likelihood makes one for all its evaluations. The
+    // move weights are computed on `threads` threads (the same values on any number).
     PathSums(std::shared_ptr<const FactorPattern> pattern, const Eigen::VectorXd& edge_cost,
-             const Eigen::VectorXd& transition_cost);
+             const Eigen::VectorXd& transition_cost, int threads = 1);
 
     // Spectral radius of M below 1 (every pivot positive): G exists and every Z is finite.
     // When false, nothing else may be called.
