@@ -366,11 +366,13 @@ void for_common_rows(const std::vector<std::uint32_t>& slot, const SolveBlock& b
 //   d phi / d U(j, i) = -w_j h_i,        h = U^-1 w_bar    (on o's reach only),
 // and the same for U's pivots (i = j). Origins carry lambda = c_o, d itself -N_d.
 //
-// The solves run in blocks of kJointWidth columns: destinations sorted by position (their L
-// columns and their own U columns, for G(d, d), together), and all origins sorted by position
-// apart from them, so that each block's columns reach nearly the same positions (for nested
-// dissection, the same separators). The origins' blocks find their destinations' v at the
-// positions both reach, where alone G(o, d) and the derivatives need it.
+// The solves run in blocks of W columns (kWideJoint or kNarrowJoint, triangular_solves.hpp):
+// destinations sorted by position (their L columns and their own U columns, for G(d, d),
+// together), and all origins sorted by position apart from them, so that each block's columns
+// reach nearly the same positions (for nested dissection, the same separators). The origins'
+// blocks find their destinations' v at the positions both reach, where alone G(o, d) and the
+// derivatives need it. Every block's forward values come first, so that a destination one of
+// whose values fails is left out (lambda = 0) before any seed is added.
 std::vector<std::optional<double>> PathSums::add_log_partitions(
     std::span<const JointDestination> dests, double shift, double safe, FactorSeeds& seeds) const {
     const auto& p = *m_pattern;
