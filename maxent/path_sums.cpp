@@ -440,7 +440,8 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
     }
 
     // Origins in blocks by position: w_o = half U^-T e_o, and shift G(o, d) = w_o . v of its
-    // destination, from v at the block's rows (zero where v is).
+    // destination, from v at the block's rows (zero where v is). Columns are numbered in
+    // destination and origin order; `by_origin` lists them by their origin's position.
     struct Column {
         std::uint32_t dest, origin;  // the destination, its origin's index in dests[dest]
     };
@@ -448,20 +449,24 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
     for (std::size_t d = 0; d < nd; ++d)
         for (std::size_t i = 0; i < dests[d].origins.size(); ++i)
             columns.push_back({static_cast<std::uint32_t>(d), static_cast<std::uint32_t>(i)});
-    auto origin_position = [&](const Column& c) {
-        return position(dests[c.dest].origins[c.origin].first);
+    auto origin_position = [&](std::uint32_t c) {
+        return position(dests[columns[c].dest].origins[columns[c].origin].first);
     };
-    std::stable_sort(columns.begin(), columns.end(), [&](const Column& a, const Column& b) {
-        return origin_position(a) < origin_position(b);
-    });
+    std::vector<std::uint32_t> by_origin(columns.size());
+    for (std::size_t c = 0; c < columns.size(); ++c) by_origin[c] = static_cast<std::uint32_t>(c);
+    std::stable_sort(by_origin.begin(), by_origin.end(),
+                     [&](auto a, auto b) { return origin_position(a) < origin_position(b); });
     std::vector<SolveBlock> origin_blocks((columns.size() + W - 1) / W);
     auto block_columns = [&](std::size_t ob) { return std::min(W, columns.size() - ob * W); };
-    // (with the origin block's rows mapped)
+    auto column_at = [&](std::size_t ob, std::size_t c) { return by_origin[ob * W + c]; };
+    // With the origin block's rows mapped. Made again for the backward sweep rather than kept:
+    // it costs a pass over the destinations' rows, and keeping it would double the origin
+    // blocks' memory.
     auto destination_v = [&](std::size_t ob, SolveBlock& out) {
         const auto& w = origin_blocks[ob];
         out.reset(w.rows, W);
         for (std::size_t c = 0; c < block_columns(ob); ++c) {
-            const auto d = columns[ob * W + c].dest;
+            const auto d = columns[column_at(ob, c)].dest;
             const auto& v = blocks[block_of[d]].v;
             const auto cd = column_of[d];
             for_common_rows(k.slot, v,
@@ -474,14 +479,14 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
         auto& w = origin_blocks[ob];
         starts.clear();
         for (std::size_t c = 0; c < block_columns(ob); ++c)
-            starts.push_back(origin_position(columns[ob * W + c]));
+            starts.push_back(origin_position(column_at(ob, c)));
         solve_from(starts, false, w);
         k.map(w);
         destination_v(ob, h);
         k.unmap(w);
         for (std::size_t i = 0; i < w.rows.size(); ++i)
             for (std::size_t c = 0; c < block_columns(ob); ++c)
-                a_o[ob * W + c] += w.row(i)[c] * h.row(i)[c];
+                a_o[column_at(ob, c)] += w.row(i)[c] * h.row(i)[c];
     }
 
     // sum_i c_i log Z(o_i, d) per destination that all its origins allow
@@ -490,25 +495,16 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
         if (a_dd[d] >= shift && std::isfinite(a_dd[d])) out[d] = 0.0;
     for (std::size_t c = 0; c < columns.size(); ++c)
         if (!(a_o[c] > safe) || !std::isfinite(a_o[c])) out[columns[c].dest].reset();
-    std::vector<double> log_z(columns.size());  // in each destination's origin order
-    std::vector<std::uint32_t> column_start(nd + 1, 0);
-    for (std::size_t d = 0; d < nd; ++d)
-        column_start[d + 1] = column_start[d] + static_cast<std::uint32_t>(dests[d].origins.size());
-    for (std::size_t c = 0; c < columns.size(); ++c) {
+    std::vector<double> trips(nd, 0.0);
+    for (std::size_t c = 0; c < columns.size(); ++c) {  // in each destination's origin order
         const auto [d, i] = columns[c];
+        if (!out[d]) continue;
         // log Z from the ratio where it is a normal double: the two logs apart are each about
         // log(shift) = 552 and their difference would keep two digits fewer
         const double z = a_o[c] / a_dd[d];
-        log_z[column_start[d] + i] =
-            z >= 1e-300 ? std::log(z) : std::log(a_o[c]) - std::log(a_dd[d]);
-    }
-    std::vector<double> trips(nd, 0.0);
-    for (std::size_t d = 0; d < nd; ++d) {
-        if (!out[d]) continue;
-        for (std::size_t i = 0; i < dests[d].origins.size(); ++i) {
-            *out[d] += dests[d].origins[i].second * log_z[column_start[d] + i];
-            trips[d] += dests[d].origins[i].second;
-        }
+        const double count = dests[d].origins[i].second;
+        *out[d] += count * (z >= 1e-300 ? std::log(z) : std::log(a_o[c]) - std::log(a_dd[d]));
+        trips[d] += count;
     }
 
     // Backwards, origins first: h = U^-1 (lambda v) over each origin block (its U seeds), and
@@ -517,8 +513,8 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
         auto& w = origin_blocks[ob];
         std::vector<double> lambda(W, 0.0);
         for (std::size_t c = 0; c < block_columns(ob); ++c)
-            if (const auto [d, i] = columns[ob * W + c]; out[d])
-                lambda[c] = dests[d].origins[i].second / a_o[ob * W + c];
+            if (const auto [d, i] = columns[column_at(ob, c)]; out[d])
+                lambda[c] = dests[d].origins[i].second / a_o[column_at(ob, c)];
         k.map(w);
         destination_v(ob, h);
         for (std::size_t i = 0; i < h.rows.size(); ++i)
@@ -526,7 +522,7 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
         joint_backward({W, w.rows, k.slot.data(), p.m_ur_start, p.m_ur_col, u, &inv},
                        w.values.data(), h.values.data(), seeds.u.data(), seeds.pivot.data());
         for (std::size_t c = 0; c < block_columns(ob); ++c) {
-            const auto d = columns[ob * W + c].dest;
+            const auto d = columns[column_at(ob, c)].dest;
             auto& v_bar = blocks[block_of[d]].v_bar;
             const auto cd = column_of[d];
             for_common_rows(k.slot, v_bar, [&](std::size_t i, std::size_t r) {

@@ -357,35 +357,30 @@ void joint_backward_impl(const JointSweep& s, const double* forward, double* bac
     }
 }
 
-template <std::size_t JW>
-void joint_forward_width(const JointSweep& s, double* x) {
-    s.inverse_diag ? joint_forward_impl<JW, true>(s, x) : joint_forward_impl<JW, false>(s, x);
-}
-template <std::size_t JW>
-void joint_backward_width(const JointSweep& s, const double* forward, double* back, double* seeds,
-                          double* pivot_seeds) {
-    s.inverse_diag ? joint_backward_impl<JW, true>(s, forward, back, seeds, pivot_seeds)
-                   : joint_backward_impl<JW, false>(s, forward, back, seeds, pivot_seeds);
+// f(width) with the width a compile-time constant: the sweeps' two widths.
+template <typename F>
+void at_width(std::size_t width, F f) {
+    if (width == kWideJoint)
+        f(std::integral_constant<std::size_t, kWideJoint>{});
+    else if (width == kNarrowJoint)
+        f(std::integral_constant<std::size_t, kNarrowJoint>{});
+    else
+        throw std::invalid_argument("joint sweeps: no such width");
 }
 }  // namespace
 
 void joint_forward(const JointSweep& s, double* x) {
-    if (s.width == kWideJoint)
-        joint_forward_width<kWideJoint>(s, x);
-    else if (s.width == kNarrowJoint)
-        joint_forward_width<kNarrowJoint>(s, x);
-    else
-        throw std::invalid_argument("joint_forward: no such width");
+    at_width(s.width, [&](auto jw) {
+        s.inverse_diag ? joint_forward_impl<jw, true>(s, x) : joint_forward_impl<jw, false>(s, x);
+    });
 }
 
 void joint_backward(const JointSweep& s, const double* forward, double* back, double* seeds,
                     double* pivot_seeds) {
-    if (s.width == kWideJoint)
-        joint_backward_width<kWideJoint>(s, forward, back, seeds, pivot_seeds);
-    else if (s.width == kNarrowJoint)
-        joint_backward_width<kNarrowJoint>(s, forward, back, seeds, pivot_seeds);
-    else
-        throw std::invalid_argument("joint_backward: no such width");
+    at_width(s.width, [&](auto jw) {
+        s.inverse_diag ? joint_backward_impl<jw, true>(s, forward, back, seeds, pivot_seeds)
+                       : joint_backward_impl<jw, false>(s, forward, back, seeds, pivot_seeds);
+    });
 }
 
 template void move_flows(const BasicBlock<double>&, const BasicBlock<double>&, const std::uint32_t*,
