@@ -10,28 +10,36 @@
 namespace routepref::maxent {
 
 Eigen::MatrixXd observed_information(const Likelihood& likelihood, const Eigen::VectorXd& theta,
-                                     int threads, const Evaluator& evaluator) {
+                                     int threads, const BatchEvaluator& batch) {
     const Eigen::Index k = theta.size();
-    Eigen::MatrixXd h(k, k);
-    auto gradient = [&](const Eigen::VectorXd& t) {
-        const auto ev =
-            evaluator ? evaluator(likelihood, t, threads) : likelihood.evaluate(t, threads);
-        if (!std::isfinite(ev.nll))
-            throw std::runtime_error("the likelihood diverges next to the estimate");
-        return ev.gradient;
-    };
+    // column j from the gradients at points[2j] and points[2j + 1], `step` apart
+    std::vector<Eigen::VectorXd> points;
+    std::vector<double> steps;
     for (Eigen::Index j = 0; j < k; ++j) {
         // about the cube root of the double epsilon, relative: the central difference's
         // truncation and rounding errors balance there
         const double step = 1e-5 * std::max(1.0, std::abs(theta[j]));
         Eigen::VectorXd up = theta, down = theta;
         up[j] += step;
-        if (theta[j] - step >= 0) {
-            down[j] -= step;
-            h.col(j) = (gradient(up) - gradient(down)) / (2 * step);
-        } else {
-            h.col(j) = (gradient(up) - gradient(theta)) / step;
-        }
+        const bool central = theta[j] - step >= 0;
+        if (central) down[j] -= step;
+        points.push_back(up);
+        points.push_back(down);
+        steps.push_back(central ? 2 * step : step);
+    }
+    std::vector<Evaluation> at;
+    if (batch) {
+        at = batch(likelihood, points, threads);
+    } else {
+        for (const auto& p : points) at.push_back(likelihood.evaluate(p, threads));
+    }
+    Eigen::MatrixXd h(k, k);
+    for (Eigen::Index j = 0; j < k; ++j) {
+        const auto& up = at[static_cast<std::size_t>(2 * j)];
+        const auto& down = at[static_cast<std::size_t>(2 * j + 1)];
+        if (!std::isfinite(up.nll) || !std::isfinite(down.nll))
+            throw std::runtime_error("the likelihood diverges next to the estimate");
+        h.col(j) = (up.gradient - down.gradient) / steps[static_cast<std::size_t>(j)];
     }
     return (h + h.transpose()) / 2;
 }

@@ -238,14 +238,15 @@ std::size_t Likelihood::num_blocks() const { return (m_destinations.size() + kBl
 
 Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
                                             std::span<const std::size_t> blocks,
-                                            std::span<const std::size_t> lanes, int threads) const {
+                                            std::span<const std::size_t> lanes, int threads,
+                                            const Team* team) const {
     const auto k = static_cast<Eigen::Index>(m_features.size());
     if (theta.size() != k) throw std::invalid_argument("theta has the wrong size");
     Eigen::VectorXd edge_cost, transition_cost;
     graph::costs(m_features, theta, edge_cost, transition_cost);
     Partial out;
     const int n_threads = threads > 0 ? threads : omp_get_max_threads();
-    const PathSums sums(m_pattern, edge_cost, transition_cost, n_threads);  // throws if < 0
+    const PathSums sums(m_pattern, edge_cost, transition_cost, n_threads, team);  // throws if < 0
     out.factor_nonzeros = sums.factor_nonzeros();
     if (!sums.convergent()) {
         out.diverged = true;

@@ -86,10 +86,12 @@ class Likelihood {
     // kLanes fixed shares ("lanes", likelihood.cpp): each lane is one unit of work as a block
     // is, summed after the blocks in lane order.
     static constexpr std::size_t kLanes = 2;
-    // The terms of the given blocks and lanes at theta: one factorisation, then the lanes and
-    // blocks over `threads` threads (<= 0: all cores).
+    // The terms of the given blocks and lanes at theta: one factorisation (with a `team`, made
+    // in shares by its processes, see PathSums), then the lanes and blocks over `threads`
+    // threads (<= 0: all cores).
     Partial block_terms(const Eigen::VectorXd& theta, std::span<const std::size_t> blocks,
-                        std::span<const std::size_t> lanes, int threads = 0) const;
+                        std::span<const std::size_t> lanes, int threads = 0,
+                        const Team* team = nullptr) const;
     // evaluate()'s result from the terms of every block and lane (in any order; summed in
     // block order, then lane order).
     Evaluation sum_blocks(const Partial& all) const;
@@ -129,6 +131,11 @@ class Likelihood {
 // process; a distributed run (mpi/) spreads the blocks over processes.
 using Evaluator = std::function<Evaluation(const Likelihood& likelihood,
                                            const Eigen::VectorXd& theta, int threads)>;
+// Where evaluations at points that do not depend on one another run (the observed
+// information's): empty for one after another in this process; a distributed run gives each
+// process a share of the points, each evaluated whole there (the same result to the bit).
+using BatchEvaluator = std::function<std::vector<Evaluation>(
+    const Likelihood& likelihood, std::span<const Eigen::VectorXd> thetas, int threads)>;
 
 // Feature counts of one path (edge features of every edge after the first, transition
 // features of every move). Throws std::invalid_argument if a move is not a transition.

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <iostream>
 #include <mutex>
+#include <numeric>
+#include <queue>
 #include <stdexcept>
 
 // After <iostream>: Eigen's METIS header uses std::cerr without including it.
@@ -150,6 +152,117 @@ FactorPattern::FactorPattern(const graph::RoadGraph& graph, const std::vector<ch
     }
 }
 
+const FactorPattern::Split& FactorPattern::split(std::size_t groups) const {
+    std::lock_guard lock(m_split_mutex);
+    auto& kept = m_splits[groups];
+    if (kept) return *kept;
+    const std::size_t n = m_position.size();
+    constexpr auto kNone = UINT32_MAX;
+    // The elimination tree of A + A^T (Liu 1986, with path compression): a column's parent is
+    // the first later column that the Cholesky factor of A + A^T links it to. The LU without
+    // pivoting fills no more than that factor (George and Ng 1987), so every column that
+    // column j of the LU reads (the rows of U(:, j)) lies in j's subtree, and disjoint
+    // subtrees can be factorised at the same time.
+    std::vector<std::uint32_t> below_start(n + 1, 0), below;  // neighbours i < j of j
+    for (std::uint32_t j = 0; j < n; ++j)
+        for (auto p = m_a_start[j]; p < m_a_start[j + 1]; ++p)
+            if (const auto r = m_a_row[p]; r != j) ++below_start[std::max(r, j) + 1];
+    std::partial_sum(below_start.begin(), below_start.end(), below_start.begin());
+    below.resize(below_start[n]);
+    std::vector<std::uint32_t> next(below_start.begin(), below_start.end() - 1);
+    for (std::uint32_t j = 0; j < n; ++j)
+        for (auto p = m_a_start[j]; p < m_a_start[j + 1]; ++p)
+            if (const auto r = m_a_row[p]; r != j) below[next[std::max(r, j)]++] = std::min(r, j);
+    std::vector<std::uint32_t> parent(n, kNone), ancestor(n, kNone);
+    for (std::uint32_t j = 0; j < n; ++j)
+        for (auto p = below_start[j]; p < below_start[j + 1]; ++p) {
+            auto r = below[p];
+            while (ancestor[r] != kNone && ancestor[r] != j) r = std::exchange(ancestor[r], j);
+            if (ancestor[r] == kNone) ancestor[r] = j, parent[r] = j;
+        }
+    // Each column's work (multiply-adds, entries written) and each subtree's.
+    std::vector<double> work(n), subtree(n, 0);
+    for (std::uint32_t j = 0; j < n; ++j) {
+        double w = 1 + (m_a_start[j + 1] - m_a_start[j]) + (m_l_start[j + 1] - m_l_start[j]);
+        for (auto p = m_u_start[j]; p < m_u_start[j + 1]; ++p)
+            w += 1 + (m_l_start[m_u_row[p] + 1] - m_l_start[m_u_row[p]]);
+        work[j] = w;
+    }
+    std::vector<std::uint32_t> child_start(n + 1, 0), child(n);
+    for (std::uint32_t j = 0; j < n; ++j) {
+        subtree[j] += work[j];
+        if (parent[j] != kNone) subtree[parent[j]] += subtree[j], ++child_start[parent[j] + 1];
+    }
+    std::partial_sum(child_start.begin(), child_start.end(), child_start.begin());
+    next.assign(child_start.begin(), child_start.end() - 1);
+    for (std::uint32_t j = 0; j < n; ++j)
+        if (parent[j] != kNone) child[next[parent[j]]++] = j;
+
+    // The subtrees are given out largest first, each to the group with the least work so far
+    // (LPT). While the largest is more than a group's share, its root goes to the top and its
+    // children become subtrees of their own; a few splits more are tried past that, and the
+    // number of splits that finishes soonest (top work plus the busiest group's) is kept.
+    using Tree = std::pair<double, std::uint32_t>;  // (work, root): the largest first, ties alike
+    auto roots = [&] {
+        std::priority_queue<Tree> q;
+        for (std::uint32_t j = 0; j < n; ++j)
+            if (parent[j] == kNone) q.emplace(subtree[j], j);
+        return q;
+    };
+    auto open = [&](std::priority_queue<Tree>& q) {
+        const auto r = q.top().second;
+        q.pop();
+        for (auto c = child_start[r]; c < child_start[r + 1]; ++c)
+            q.emplace(subtree[child[c]], child[c]);
+        return r;
+    };
+    auto makespan = [&](std::priority_queue<Tree> q, std::vector<std::uint32_t>* owner) {
+        std::vector<double> load(groups, 0);
+        while (!q.empty()) {
+            const auto g = static_cast<std::size_t>(std::min_element(load.begin(), load.end()) -
+                                                    load.begin());
+            load[g] += q.top().first;
+            if (owner) (*owner)[q.top().second] = static_cast<std::uint32_t>(g);
+            q.pop();
+        }
+        return *std::max_element(load.begin(), load.end());
+    };
+    const int kSplitsPast = std::getenv("SPLITS_PAST") ? std::atoi(std::getenv("SPLITS_PAST")) : 64;
+    auto q = roots();
+    double top = 0, rest = std::accumulate(work.begin(), work.end(), 0.0);
+    std::size_t best_splits = 0, splits = 0;
+    double best = makespan(q, nullptr);
+    for (int past = 0; !q.empty() && past < kSplitsPast; ++splits) {
+        if (q.top().first * static_cast<double>(groups) <= rest) ++past;
+        const auto r = open(q);
+        top += work[r], rest -= work[r];
+        if (past == 0 && q.size() > 0 && q.top().first * static_cast<double>(groups) > rest)
+            continue;  // the largest subtree is still more than a share: no assignment fits
+        if (const double t = top + makespan(q, nullptr); t < best) best = t, best_splits = splits + 1;
+    }
+    // That assignment again, and every column under a subtree root to the root's group.
+    auto result = std::make_unique<Split>();
+    result->groups.resize(groups);
+    result->group_work.assign(groups, 0);
+    q = roots();
+    std::vector<std::uint32_t> owner(n, kNone);
+    for (std::size_t i = 0; i < best_splits; ++i) result->top.push_back(open(q));
+    makespan(q, &owner);
+    for (std::uint32_t j = n; j-- > 0;)  // parents first
+        if (owner[j] == kNone && parent[j] != kNone && owner[parent[j]] != kNone)
+            owner[j] = owner[parent[j]];
+    for (std::uint32_t j = 0; j < n; ++j)
+        if (owner[j] != kNone) {
+            result->groups[owner[j]].push_back(j);
+            result->group_work[owner[j]] += work[j];
+        }
+    std::sort(result->top.begin(), result->top.end());
+    for (const auto j : result->top) result->top_work += work[j];
+    if (std::getenv("SPLIT_DEBUG")) { std::cerr << "split " << groups << " top " << result->top.size() << " work " << result->top_work; for (auto w : result->group_work) std::cerr << " " << w; std::cerr << " total " << std::accumulate(work.begin(), work.end(), 0.0) << "\n"; }
+    kept = std::move(result);
+    return *kept;
+}
+
 namespace {
 
 // Entries at or above this are far from a double's floor (and from its subnormals).
@@ -159,20 +272,21 @@ constexpr double kFloor = 1e-290;
 
 // Left-looking LU without pivoting on the fixed pattern: column j of A scattered into x, then
 // each U(k, j), k < j in increasing order, is final and subtracts k's column of L. Every entry
-// of x that the updates touch is in the pattern, so x is cleared over it.
+// of x that the updates touch is in the pattern, so x is cleared over it. A column reads only
+// the columns of its subtree (FactorPattern::split), so the groups of a split are made at once
+// (on threads, or one per process of a team and then exchanged), then the top columns.
 template <typename Real>
-PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight,
-                                            Values<Real>& v) const {
+PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Values<Real>& v,
+                                            int threads, const Team* team) const {
     const auto& pat = *m_pattern;
     const std::size_t n = pat.m_position.size();
     v.l.resize(pat.m_l_row.size());
     v.u.resize(pat.m_u_row.size());
     v.inverse_diag.resize(n);
     v.pivot.resize(n);
-    std::vector<Real> x(n, Real(0));
-    bool complete = true;
     auto in_range = [](Real y) { return std::abs(y) >= Real(kFloor) && std::isfinite(y); };
-    for (std::size_t j = 0; j < n; ++j) {
+    // Column j into v, x all zeros before and after; false where its pivot is not positive.
+    auto column = [&](std::uint32_t j, std::vector<Real>& x, bool& complete) {
         x[j] = 1;
         for (auto p = pat.m_a_start[j]; p < pat.m_a_start[j + 1]; ++p)
             x[pat.m_a_row[p]] -= weight[pat.m_a_transition[p]];
@@ -188,7 +302,10 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight,
         }
         const Real d = x[j];
         x[j] = 0;
-        if (!(d > 0) || !std::isfinite(d)) return Factorisation::not_convergent;
+        if (!(d > 0) || !std::isfinite(d)) {
+            for (auto q = pat.m_l_start[j]; q < pat.m_l_start[j + 1]; ++q) x[pat.m_l_row[q]] = 0;
+            return false;
+        }
         const Real inv = 1 / d;
         v.inverse_diag[j] = inv;
         v.pivot[j] = d;
@@ -199,7 +316,82 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight,
             x[pat.m_l_row[q]] = 0;
             complete = complete && in_range(l);
         }
+        return true;
+    };
+    std::vector<Real> x(n, Real(0));
+    bool complete = true;
+    const std::size_t groups =
+        team ? static_cast<std::size_t>(team->size()) : static_cast<std::size_t>(std::max(threads, 1));
+    if (groups < 2 || n < 2) {
+        for (std::uint32_t j = 0; j < n; ++j)
+            if (!column(j, x, complete)) return Factorisation::not_convergent;
+        return complete ? Factorisation::complete : Factorisation::incomplete;
     }
+    const auto& split = pat.split(groups);
+    enum : int { kComplete, kIncomplete, kNotConvergent };
+    std::vector<int> verdict(groups, kComplete);
+    auto make = [&](std::size_t g, std::vector<Real>& y) {
+        bool c = true;
+        for (const auto j : split.groups[g])
+            if (!column(j, y, c)) {
+                verdict[g] = kNotConvergent;
+                return;
+            }
+        verdict[g] = c ? kComplete : kIncomplete;
+    };
+    if (team) {
+        // this process's group, then every group's columns (its verdict first) to every process
+        const auto me = static_cast<std::size_t>(team->rank());
+        make(me, x);
+        std::vector<std::size_t> counts(groups);
+        for (std::size_t g = 0; g < groups; ++g) {
+            counts[g] = 1;
+            for (const auto j : split.groups[g])
+                counts[g] += 2 + (pat.m_u_start[j + 1] - pat.m_u_start[j]) +
+                             (pat.m_l_start[j + 1] - pat.m_l_start[j]);
+        }
+        std::vector<Real> mine;
+        mine.reserve(counts[me]);
+        mine.push_back(static_cast<Real>(verdict[me]));
+        for (const auto j : split.groups[me]) {
+            mine.insert(mine.end(), v.u.begin() + pat.m_u_start[j], v.u.begin() + pat.m_u_start[j + 1]);
+            mine.insert(mine.end(), v.l.begin() + pat.m_l_start[j], v.l.begin() + pat.m_l_start[j + 1]);
+            mine.push_back(v.pivot[j]);
+            mine.push_back(v.inverse_diag[j]);
+        }
+        std::vector<Real> all(std::accumulate(counts.begin(), counts.end(), std::size_t{0}));
+        team->all_gather(mine.data(), all.data(), counts, sizeof(Real));
+        for (std::size_t g = 0, at = 0; g < groups; ++g) {
+            verdict[g] = static_cast<int>(all[at]);
+            if (g == me || verdict[g] == kNotConvergent) {
+                at += counts[g];
+                continue;
+            }
+            ++at;
+            for (const auto j : split.groups[g]) {
+                const auto nu = pat.m_u_start[j + 1] - pat.m_u_start[j];
+                const auto nl = pat.m_l_start[j + 1] - pat.m_l_start[j];
+                std::copy_n(all.begin() + at, nu, v.u.begin() + pat.m_u_start[j]);
+                std::copy_n(all.begin() + at + nu, nl, v.l.begin() + pat.m_l_start[j]);
+                v.pivot[j] = all[at + nu + nl];
+                v.inverse_diag[j] = all[at + nu + nl + 1];
+                at += nu + nl + 2;
+            }
+        }
+    } else {
+#pragma omp parallel num_threads(static_cast<int>(groups))
+        {
+            std::vector<Real> y(n, Real(0));
+#pragma omp for schedule(static, 1)
+            for (std::size_t g = 0; g < groups; ++g) make(g, y);
+        }
+    }
+    for (const auto c : verdict) {
+        if (c == kNotConvergent) return Factorisation::not_convergent;
+        complete = complete && c == kComplete;
+    }
+    for (const auto j : split.top)
+        if (!column(j, x, complete)) return Factorisation::not_convergent;
     return complete ? Factorisation::complete : Factorisation::incomplete;
 }
 
@@ -208,7 +400,7 @@ PathSums::PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_co
     : PathSums(std::make_shared<const FactorPattern>(graph, active), edge_cost, transition_cost) {}
 
 PathSums::PathSums(std::shared_ptr<const FactorPattern> pattern, const Eigen::VectorXd& edge_cost,
-                   const Eigen::VectorXd& transition_cost, int threads)
+                   const Eigen::VectorXd& transition_cost, int threads, const Team* team)
     : m_pattern(std::move(pattern)) {
     if ((edge_cost.array() < 0).any() || (transition_cost.array() < 0).any())
         throw std::invalid_argument("negative costs: weights must keep every cost >= 0");
@@ -217,12 +409,26 @@ PathSums::PathSums(std::shared_ptr<const FactorPattern> pattern, const Eigen::Ve
     const auto targets = graph.transition_targets();
     using Real = long double;
     m_weight.assign(nt, Real(0));
-    // x87's exp is slow: on Porto this loop takes about as long as the factorisation
+    if (team && team->size() < 2) team = nullptr;
+    // x87's exp is slow: on Porto this loop takes about as long as the factorisation. With a
+    // team, each process makes an equal share of the transitions and all are exchanged.
+    const auto processes = static_cast<std::size_t>(team ? team->size() : 1);
+    const auto me = static_cast<std::size_t>(team ? team->rank() : 0);
+    const std::size_t first = nt * me / processes, last = nt * (me + 1) / processes;
+    std::vector<Real> share(last - first, Real(0));
 #pragma omp parallel for num_threads(std::max(threads, 1)) schedule(static)
-    for (std::size_t t = 0; t < nt; ++t)
+    for (std::size_t t = first; t < last; ++t)
         if (m_pattern->m_active_moves[t])
-            m_weight[t] = std::exp(-(static_cast<Real>(transition_cost[t]) +
-                                     static_cast<Real>(edge_cost[targets[t]])));
+            share[t - first] = std::exp(-(static_cast<Real>(transition_cost[t]) +
+                                          static_cast<Real>(edge_cost[targets[t]])));
+    if (team) {
+        std::vector<std::size_t> counts(processes);
+        for (std::size_t r = 0; r < processes; ++r)
+            counts[r] = nt * (r + 1) / processes - nt * r / processes;
+        team->all_gather(share.data(), m_weight.data(), counts, sizeof(Real));
+    } else {
+        std::copy(share.begin(), share.end(), m_weight.begin());
+    }
 
     // Doubles: four times faster than x87's long doubles, and exact whenever no weight and no
     // factor entry comes near the double range's floor (a fill entry is a sum of same-signed
@@ -235,9 +441,9 @@ PathSums::PathSums(std::shared_ptr<const FactorPattern> pattern, const Eigen::Ve
     m_weight_double.assign(m_weight.begin(), m_weight.end());
     const bool weights_in_range =
         std::all_of(m_weight.begin(), m_weight.end(), [](Real w) { return w == 0 || w >= kFloor; });
-    auto outcome = factorise(m_weight_double, m_double);
+    auto outcome = factorise(m_weight_double, m_double, threads, team);
     if (outcome == Factorisation::not_convergent) {
-        if (factorise(m_weight, m_long) == Factorisation::not_convergent) return;
+        if (factorise(m_weight, m_long, threads, team) == Factorisation::not_convergent) return;
         std::call_once(m_long_once, [] {});  // made
         assign(m_double, m_long);
         auto in_range = [](const std::vector<double>& values) {

@@ -34,6 +34,7 @@
 // compressed columns, which the triangular solves below use directly and transposed.
 #include <Eigen/Core>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -75,6 +76,20 @@ class BasicBlock {
 using Block = BasicBlock<double>;
 using LongBlock = BasicBlock<long double>;
 
+// The processes of a distributed evaluation (mpi/), for what every one of them needs whole:
+// the move weights and the factors are made in shares, one per process, and exchanged, the
+// same to the bit as one process makes them alone.
+class Team {
+  public:
+    virtual ~Team() = default;
+    virtual int rank() const = 0;
+    virtual int size() const = 0;
+    // Every process's `mine` (counts[r] elements of `bytes` bytes for process r) into `all`,
+    // in process order (MPI_Allgatherv).
+    virtual void all_gather(const void* mine, void* all, std::span<const std::size_t> counts,
+                            std::size_t bytes) const = 0;
+};
+
 // The elimination structure of I - M: the fill-reducing symmetric ordering and the patterns of
 // the LU factors. It depends on the graph and the active part only, never on the weights.
 class FactorPattern {
@@ -92,6 +107,18 @@ class FactorPattern {
     std::size_t factor_entries() const {
         return m_l_row.size() + m_u_row.size() + m_position.size();
     }
+    // The columns (elimination positions) in `groups` sets that the left-looking LU can make
+    // at the same time, each needing only columns of its own, and the columns left above them
+    // (`top`, made after all groups): whole subtrees of the elimination tree of A + A^T, which
+    // holds every column a column of the LU reads, given out by their work (multiply-adds).
+    struct Split {
+        std::vector<std::vector<std::uint32_t>> groups;  // each in increasing position
+        std::vector<std::uint32_t> top;                  // in increasing position
+        std::vector<double> group_work;
+        double top_work = 0;
+    };
+    // Made on first need for each number of groups (>= 2), then kept.
+    const Split& split(std::size_t groups) const;
 
   private:
     friend class PathSums;
@@ -110,6 +137,8 @@ class FactorPattern {
     std::vector<std::uint32_t> m_l_start, m_l_row, m_u_start, m_u_row;
     // U's strict upper part by rows: columns, and each entry's index in m_u_row.
     std::vector<std::uint32_t> m_ur_start, m_ur_col, m_ur_entry;
+    mutable std::mutex m_split_mutex;
+    mutable std::map<std::size_t, std::unique_ptr<const Split>> m_splits;
 };
 
 // Derivatives of a sum of log G entries with respect to the entries of the factors: L's and
@@ -130,9 +159,11 @@ class PathSums {
     PathSums(const graph::RoadGraph& graph, const Eigen::VectorXd& edge_cost,
              const Eigen::VectorXd& transition_cost, const std::vector<char>* active = nullptr);
     // The same on a pattern made before: a likelihood makes one for all its evaluations. The
-    // move weights are computed on `threads` threads (the same values on any number).
+    // move weights and the factors are made on `threads` threads, or with a `team` in a share
+    // per process (one thread each for the factors): the same values for any number.
     PathSums(std::shared_ptr<const FactorPattern> pattern, const Eigen::VectorXd& edge_cost,
-             const Eigen::VectorXd& transition_cost, int threads = 1);
+             const Eigen::VectorXd& transition_cost, int threads = 1,
+             const Team* team = nullptr);
 
     // Spectral radius of M below 1 (every pivot positive): G exists and every Z is finite.
     // When false, nothing else may be called.
@@ -222,9 +253,12 @@ class PathSums {
         complete,        // every pivot positive, every entry of the factors at or above 1e-290
         incomplete,      // every pivot positive, some entry below 1e-290 (or not finite)
     };
-    // The numeric LU on the pattern (path_sums.cpp), in Real.
+    // The numeric LU on the pattern (path_sums.cpp), in Real: with more than one thread or a
+    // team, the groups of FactorPattern::split at once (every column is made by the same
+    // operations in the same order, so the factors are the same to the bit).
     template <typename Real>
-    Factorisation factorise(const std::vector<Real>& weight, Values<Real>& v) const;
+    Factorisation factorise(const std::vector<Real>& weight, Values<Real>& v, int threads = 1,
+                            const Team* team = nullptr) const;
     // in long double, made on first need (a copy of the doubles where they are complete)
     mutable std::once_flag m_long_once;
     mutable Values<long double> m_long;

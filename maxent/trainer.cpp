@@ -300,7 +300,10 @@ L2Selection select_l2(const Likelihood& train_set, const Likelihood& validation,
             best.result = std::move(r);
         }
     }
-    if (!polish) return best;
+    if (!polish) {
+        best.validation_nll = best_nll;
+        return best;
+    }
     if (options.progress)
         *options.progress << "l2 " << best.l2 << ": fitted on to the full tolerance\n";
     TrainResult r = run(grid.size(), best.l2, best.result.theta);
@@ -312,7 +315,7 @@ L2Selection select_l2(const Likelihood& train_set, const Likelihood& validation,
     r.iterations += best.result.iterations;
     r.evaluations += best.result.evaluations;
     r.seconds += best.result.seconds;
-    best.grid[best_index].second = validation_nll(r.theta);
+    best.grid[best_index].second = best.validation_nll = validation_nll(r.theta);
     best.result = std::move(r);
     return best;
 }

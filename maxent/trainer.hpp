@@ -80,6 +80,7 @@ struct L2Selection {
     double l2 = 0;
     TrainResult result;
     std::vector<std::pair<double, double>> grid;          // (l2, validation NLL per trip)
+    double validation_nll = 0;                            // per trip, at result.theta
     std::vector<std::vector<IterationRecord>> histories;  // of each l2 of the grid
 };
 // A λ-grid run under way, as a checkpoint keeps it: the results of the λs finished (in grid

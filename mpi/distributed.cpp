@@ -1,6 +1,7 @@
 #include "mpi/distributed.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 
@@ -22,7 +23,34 @@ int world_size() {
     return s;
 }
 
-DistributedEvaluator::DistributedEvaluator(MPI_Comm comm) : m_comm(comm) {
+CommTeam::CommTeam(MPI_Comm comm) : m_comm(comm) {
+    MPI_Comm_rank(comm, &m_rank);
+    MPI_Comm_size(comm, &m_size);
+}
+
+void CommTeam::all_gather(const void* mine, void* all, std::span<const std::size_t> counts,
+                          std::size_t bytes) const {
+    if (counts.size() != static_cast<std::size_t>(m_size))
+        throw std::invalid_argument("all_gather: one count per process");
+    std::vector<int> n(counts.size()), offsets(counts.size(), 0);
+    std::size_t total = 0;
+    for (std::size_t r = 0; r < counts.size(); ++r) {
+        total += counts[r];
+        if (total > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+            throw std::runtime_error("all_gather: more elements than MPI counts hold");
+        n[r] = static_cast<int>(counts[r]);
+        if (r > 0) offsets[r] = offsets[r - 1] + n[r - 1];
+    }
+    MPI_Datatype element;
+    MPI_Type_contiguous(static_cast<int>(bytes), MPI_BYTE, &element);
+    MPI_Type_commit(&element);
+    MPI_Allgatherv(mine, n[static_cast<std::size_t>(m_rank)], element, all, n.data(),
+                   offsets.data(), element, m_comm);
+    MPI_Type_free(&element);
+    m_bytes += (total - counts[static_cast<std::size_t>(m_rank)]) * bytes;
+}
+
+DistributedEvaluator::DistributedEvaluator(MPI_Comm comm) : m_comm(comm), m_team(comm) {
     MPI_Comm_rank(comm, &m_rank);
     MPI_Comm_size(comm, &m_size);
 }
@@ -56,7 +84,7 @@ maxent::Evaluation DistributedEvaluator::operator()(const maxent::Likelihood& li
     for (std::size_t l = static_cast<std::size_t>(m_rank); l < maxent::Likelihood::kLanes;
          l += static_cast<std::size_t>(m_size))
         my_lanes.push_back(l);
-    auto partial = lik.block_terms(theta, mine, my_lanes, threads);
+    auto partial = lik.block_terms(theta, mine, my_lanes, threads, &m_team);
     // every process factorises the same matrix the same way: all see divergence, or none
     if (partial.diverged) return lik.sum_blocks(partial);
     const auto k = static_cast<std::size_t>(theta.size());
@@ -82,7 +110,7 @@ maxent::Evaluation DistributedEvaluator::operator()(const maxent::Likelihood& li
     std::vector<double> all(static_cast<std::size_t>(offsets.back() + counts.back()));
     MPI_Allgatherv(sent.data(), count, MPI_DOUBLE, all.data(), counts.data(), offsets.data(),
                    MPI_DOUBLE, m_comm);
-    m_bytes += all.size() * sizeof(double);
+    m_bytes += (all.size() - sent.size()) * sizeof(double);
 
     maxent::Likelihood::Partial whole;
     whole.factor_nonzeros = partial.factor_nonzeros;
@@ -108,6 +136,47 @@ maxent::Evaluation DistributedEvaluator::operator()(const maxent::Likelihood& li
         whole.blocks.emplace_back(b, std::move(t));
     }
     return lik.sum_blocks(whole);
+}
+
+std::vector<maxent::Evaluation> DistributedEvaluator::batch(const maxent::Likelihood& lik,
+                                                            std::span<const Eigen::VectorXd> thetas,
+                                                            int threads) {
+    const std::size_t n = thetas.size(), p = static_cast<std::size_t>(m_size);
+    const auto me = static_cast<std::size_t>(m_rank);
+    const auto k = static_cast<std::size_t>(lik.observed_total().size());
+    // nll, diverged, out of range, extended blocks, trips, factor nonzeros, solve blocks,
+    // gradient
+    const std::size_t stride = k + 7;
+    auto first = [&](std::size_t r) { return n * r / p; };
+    std::vector<double> mine;
+    for (std::size_t i = first(me); i < first(me + 1); ++i) {
+        const auto ev = lik.evaluate(thetas[i], threads);
+        for (const double x :
+             {ev.nll, ev.diverged ? 1.0 : 0.0, static_cast<double>(ev.out_of_range),
+              static_cast<double>(ev.extended_blocks), static_cast<double>(ev.trips),
+              static_cast<double>(ev.factor_nonzeros), static_cast<double>(ev.solve_blocks)})
+            mine.push_back(x);
+        for (std::size_t j = 0; j < k; ++j)
+            mine.push_back(ev.gradient.size() ? ev.gradient[static_cast<Eigen::Index>(j)] : 0.0);
+    }
+    std::vector<std::size_t> counts(p);
+    for (std::size_t r = 0; r < p; ++r) counts[r] = (first(r + 1) - first(r)) * stride;
+    std::vector<double> all(n * stride);
+    m_team.all_gather(mine.data(), all.data(), counts, sizeof(double));
+    std::vector<maxent::Evaluation> out(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const double* at = all.data() + i * stride;
+        auto& ev = out[i];
+        ev.nll = at[0];
+        ev.diverged = at[1] != 0;
+        ev.out_of_range = static_cast<std::size_t>(at[2]);
+        ev.extended_blocks = static_cast<std::size_t>(at[3]);
+        ev.trips = static_cast<std::size_t>(at[4]);
+        ev.factor_nonzeros = static_cast<std::size_t>(at[5]);
+        ev.solve_blocks = static_cast<std::size_t>(at[6]);
+        ev.gradient = Eigen::Map<const Eigen::VectorXd>(at + 7, static_cast<Eigen::Index>(k));
+    }
+    return out;
 }
 
 }  // namespace routepref::mpi

@@ -1,9 +1,11 @@
 #pragma once
 // MaxEnt evaluations spread over MPI processes (Open MPI): data-parallel training.
 //
-// Every process holds the network, the features and the trips, and factorises I - M itself
-// (the factorisation is one sparse LU: replicating it costs one LU per process and saves
-// sending the factors). The destinations' blocks (maxent::Likelihood::block_terms) are
+// Every process holds the network, the features and the trips. The move weights and the
+// sparse LU of I - M are made in shares, one per process (independent subtrees of the
+// elimination tree, maxent::FactorPattern::split), and exchanged with MPI_Allgatherv, so that
+// every process holds the whole factors, the same to the bit as one process makes them; the
+// columns above the subtrees are made by every process. The destinations' blocks (maxent::Likelihood::block_terms) are
 // shared out by their estimated cost: a block solved in doubles counts 1, one with
 // destinations in Extended values 3 (measured on Porto's taxi trips: a gradient with every
 // destination in Extended took 2.75 times the one in doubles), from the
@@ -27,18 +29,40 @@
 
 namespace routepref::mpi {
 
-class DistributedEvaluator {
+// maxent::Team over a communicator.
+class CommTeam : public maxent::Team {
   public:
-    explicit DistributedEvaluator(MPI_Comm comm);
-    maxent::Evaluation operator()(const maxent::Likelihood& likelihood,
-                                  const Eigen::VectorXd& theta, int threads);
-    // The blocks this process solves next for `likelihood`: the cost-ordered assignment.
-    std::vector<std::size_t> share(const maxent::Likelihood& likelihood) const;
+    explicit CommTeam(MPI_Comm comm);
+    int rank() const override { return m_rank; }
+    int size() const override { return m_size; }
+    void all_gather(const void* mine, void* all, std::span<const std::size_t> counts,
+                    std::size_t bytes) const override;
     std::size_t bytes_received() const { return m_bytes; }  // by this process, so far
 
   private:
     MPI_Comm m_comm;
     int m_rank = 0, m_size = 1;
+    mutable std::size_t m_bytes = 0;
+};
+
+class DistributedEvaluator {
+  public:
+    explicit DistributedEvaluator(MPI_Comm comm);
+    maxent::Evaluation operator()(const maxent::Likelihood& likelihood,
+                                  const Eigen::VectorXd& theta, int threads);
+    // Evaluations at independent points (maxent::BatchEvaluator): each process evaluates an
+    // equal share of them whole, alone, and one MPI_Allgatherv gives every process all.
+    std::vector<maxent::Evaluation> batch(const maxent::Likelihood& likelihood,
+                                          std::span<const Eigen::VectorXd> thetas, int threads);
+    // The blocks this process solves next for `likelihood`: the cost-ordered assignment.
+    std::vector<std::size_t> share(const maxent::Likelihood& likelihood) const;
+    // by this process, so far: the blocks' terms and the factors' shares
+    std::size_t bytes_received() const { return m_bytes + m_team.bytes_received(); }
+
+  private:
+    MPI_Comm m_comm;
+    int m_rank = 0, m_size = 1;
+    CommTeam m_team;
     std::map<const maxent::Likelihood*, std::vector<double>> m_cost;  // per block
     std::size_t m_bytes = 0;
 };

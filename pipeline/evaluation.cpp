@@ -99,7 +99,7 @@ ComparisonReport compare_learners(store::Database& db, const Network& net,
         s.model = "eval-" + learner;
         s.checkpoint.clear();
         const auto start = std::chrono::steady_clock::now();
-        const auto trained = train_into(db, net, s, TrainRun{{}, false, &std::cerr});
+        const auto trained = train_into(db, net, s, TrainRun{{}, {}, false, &std::cerr});
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         r.train_trips = trained.train_trips;

@@ -530,7 +530,6 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
         report.history.emplace_back(sel.grid[i].first, sel.histories[i]);
     if (result.status == maxent::TrainStatus::numerical_problem)
         throw std::runtime_error("training failed: " + result.message);
-    const auto v = maxent::evaluate(validation_lik, result.theta, to);
     report.status = maxent::to_string(result.status);
     report.message = result.message;
     report.iterations = result.iterations;
@@ -539,14 +538,15 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
     report.train_trips = train_trips.size();
     report.validation_trips = validation_trips.size();
     report.train_nll_per_trip = result.nll_per_trip;
-    if (v.trips) report.validation_nll_per_trip = v.nll / static_cast<double>(v.trips);
+    // select_l2 evaluated the validation trips at the result already
+    if (!validation_trips.empty()) report.validation_nll_per_trip = sel.validation_nll;
     report.projected_gradient_norm = result.projected_gradient_norm;
     if (run.progress)
         *run.progress << "standard errors: the observed information at the estimate ("
                       << 2 * result.theta.size() << " evaluations) ...\n";
     try {
         const Eigen::VectorXd se = maxent::standard_errors(
-            maxent::observed_information(train_lik, result.theta, s.threads, run.evaluator), l2);
+            maxent::observed_information(train_lik, result.theta, s.threads, run.batch), l2);
         report.standard_errors.assign(se.data(), se.data() + se.size());
     } catch (const std::runtime_error& e) {  // the model is saved all the same, without them
         report.standard_errors.assign(static_cast<std::size_t>(result.theta.size()),

@@ -116,6 +116,7 @@ void write_checkpoint(const std::string& path, const nlohmann::json& key,
 
 struct TrainRun {
     maxent::Evaluator evaluator;
+    maxent::BatchEvaluator batch;  // the standard errors' evaluations
     bool save = true;
     std::ostream* progress = &std::cerr;
 };

@@ -43,6 +43,8 @@ int train(const routepref::tools::TrainArgs& a) {
     run.evaluator = [evaluator](const maxent::Likelihood& l, const Eigen::VectorXd& t, int n) {
         return (*evaluator)(l, t, n);
     };
+    run.batch = [evaluator](const maxent::Likelihood& l, std::span<const Eigen::VectorXd> t,
+                            int n) { return evaluator->batch(l, t, n); };
     run.save = rank == 0;
     run.progress = rank == 0 ? &std::cerr : nullptr;
     const auto report = pipeline::train_into(*db, net, a.settings, run);
