@@ -219,15 +219,15 @@ const FactorPattern::Split& FactorPattern::split(std::size_t groups) const {
     auto makespan = [&](std::priority_queue<Tree> q, std::vector<std::uint32_t>* owner) {
         std::vector<double> load(groups, 0);
         while (!q.empty()) {
-            const auto g = static_cast<std::size_t>(std::min_element(load.begin(), load.end()) -
-                                                    load.begin());
+            const auto g =
+                static_cast<std::size_t>(std::min_element(load.begin(), load.end()) - load.begin());
             load[g] += q.top().first;
             if (owner) (*owner)[q.top().second] = static_cast<std::uint32_t>(g);
             q.pop();
         }
         return *std::max_element(load.begin(), load.end());
     };
-    const int kSplitsPast = std::getenv("SPLITS_PAST") ? std::atoi(std::getenv("SPLITS_PAST")) : 64;
+    constexpr int kSplitsPast = 64;
     auto q = roots();
     double top = 0, rest = std::accumulate(work.begin(), work.end(), 0.0);
     std::size_t best_splits = 0, splits = 0;
@@ -238,7 +238,8 @@ const FactorPattern::Split& FactorPattern::split(std::size_t groups) const {
         top += work[r], rest -= work[r];
         if (past == 0 && q.size() > 0 && q.top().first * static_cast<double>(groups) > rest)
             continue;  // the largest subtree is still more than a share: no assignment fits
-        if (const double t = top + makespan(q, nullptr); t < best) best = t, best_splits = splits + 1;
+        if (const double t = top + makespan(q, nullptr); t < best)
+            best = t, best_splits = splits + 1;
     }
     // That assignment again, and every column under a subtree root to the root's group.
     auto result = std::make_unique<Split>();
@@ -258,7 +259,6 @@ const FactorPattern::Split& FactorPattern::split(std::size_t groups) const {
         }
     std::sort(result->top.begin(), result->top.end());
     for (const auto j : result->top) result->top_work += work[j];
-    if (std::getenv("SPLIT_DEBUG")) { std::cerr << "split " << groups << " top " << result->top.size() << " work " << result->top_work; for (auto w : result->group_work) std::cerr << " " << w; std::cerr << " total " << std::accumulate(work.begin(), work.end(), 0.0) << "\n"; }
     kept = std::move(result);
     return *kept;
 }
@@ -320,8 +320,8 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
     };
     std::vector<Real> x(n, Real(0));
     bool complete = true;
-    const std::size_t groups =
-        team ? static_cast<std::size_t>(team->size()) : static_cast<std::size_t>(std::max(threads, 1));
+    const std::size_t groups = team ? static_cast<std::size_t>(team->size())
+                                    : static_cast<std::size_t>(std::max(threads, 1));
     if (groups < 2 || n < 2) {
         for (std::uint32_t j = 0; j < n; ++j)
             if (!column(j, x, complete)) return Factorisation::not_convergent;
@@ -340,46 +340,32 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
         verdict[g] = c ? kComplete : kIncomplete;
     };
     if (team) {
-        // this process's group, then every group's columns (its verdict first) to every process
-        const auto me = static_cast<std::size_t>(team->rank());
-        make(me, x);
-        std::vector<std::size_t> counts(groups);
+        // this process's group, then every group's columns and verdict to every process: each
+        // run of consecutive columns is one place in each of the four arrays
+        make(static_cast<std::size_t>(team->rank()), x);
+        std::vector<std::vector<Team::Span>> from(groups);
         for (std::size_t g = 0; g < groups; ++g) {
-            counts[g] = 1;
-            for (const auto j : split.groups[g])
-                counts[g] += 2 + (pat.m_u_start[j + 1] - pat.m_u_start[j]) +
-                             (pat.m_l_start[j + 1] - pat.m_l_start[j]);
-        }
-        std::vector<Real> mine;
-        mine.reserve(counts[me]);
-        mine.push_back(static_cast<Real>(verdict[me]));
-        for (const auto j : split.groups[me]) {
-            mine.insert(mine.end(), v.u.begin() + pat.m_u_start[j], v.u.begin() + pat.m_u_start[j + 1]);
-            mine.insert(mine.end(), v.l.begin() + pat.m_l_start[j], v.l.begin() + pat.m_l_start[j + 1]);
-            mine.push_back(v.pivot[j]);
-            mine.push_back(v.inverse_diag[j]);
-        }
-        std::vector<Real> all(std::accumulate(counts.begin(), counts.end(), std::size_t{0}));
-        team->all_gather(mine.data(), all.data(), counts, sizeof(Real));
-        for (std::size_t g = 0, at = 0; g < groups; ++g) {
-            verdict[g] = static_cast<int>(all[at]);
-            if (g == me || verdict[g] == kNotConvergent) {
-                at += counts[g];
-                continue;
-            }
-            ++at;
-            for (const auto j : split.groups[g]) {
-                const auto nu = pat.m_u_start[j + 1] - pat.m_u_start[j];
-                const auto nl = pat.m_l_start[j + 1] - pat.m_l_start[j];
-                std::copy_n(all.begin() + at, nu, v.u.begin() + pat.m_u_start[j]);
-                std::copy_n(all.begin() + at + nu, nl, v.l.begin() + pat.m_l_start[j]);
-                v.pivot[j] = all[at + nu + nl];
-                v.inverse_diag[j] = all[at + nu + nl + 1];
-                at += nu + nl + 2;
+            from[g].push_back({&verdict[g], sizeof(int)});
+            const auto& columns = split.groups[g];
+            for (std::size_t i = 0, end; i < columns.size(); i = end) {
+                for (end = i + 1; end < columns.size() && columns[end] == columns[end - 1] + 1;)
+                    ++end;
+                const auto first = columns[i], last = columns[end - 1] + 1;
+                auto place = [&](std::vector<Real>& values, std::size_t from_entry,
+                                 std::size_t to_entry) {
+                    if (to_entry > from_entry)
+                        from[g].push_back(
+                            {values.data() + from_entry, (to_entry - from_entry) * sizeof(Real)});
+                };
+                place(v.u, pat.m_u_start[first], pat.m_u_start[last]);
+                place(v.l, pat.m_l_start[first], pat.m_l_start[last]);
+                place(v.pivot, first, last);
+                place(v.inverse_diag, first, last);
             }
         }
+        team->share(from);
     } else {
-#pragma omp parallel num_threads(static_cast<int>(groups))
+#pragma omp parallel num_threads(static_cast <int>(groups))
         {
             std::vector<Real> y(n, Real(0));
 #pragma omp for schedule(static, 1)
@@ -414,20 +400,17 @@ PathSums::PathSums(std::shared_ptr<const FactorPattern> pattern, const Eigen::Ve
     // team, each process makes an equal share of the transitions and all are exchanged.
     const auto processes = static_cast<std::size_t>(team ? team->size() : 1);
     const auto me = static_cast<std::size_t>(team ? team->rank() : 0);
-    const std::size_t first = nt * me / processes, last = nt * (me + 1) / processes;
-    std::vector<Real> share(last - first, Real(0));
+    auto first = [&](std::size_t r) { return nt * r / processes; };
 #pragma omp parallel for num_threads(std::max(threads, 1)) schedule(static)
-    for (std::size_t t = first; t < last; ++t)
+    for (std::size_t t = first(me); t < first(me + 1); ++t)
         if (m_pattern->m_active_moves[t])
-            share[t - first] = std::exp(-(static_cast<Real>(transition_cost[t]) +
-                                          static_cast<Real>(edge_cost[targets[t]])));
+            m_weight[t] = std::exp(-(static_cast<Real>(transition_cost[t]) +
+                                     static_cast<Real>(edge_cost[targets[t]])));
     if (team) {
-        std::vector<std::size_t> counts(processes);
+        std::vector<std::vector<Team::Span>> from(processes);
         for (std::size_t r = 0; r < processes; ++r)
-            counts[r] = nt * (r + 1) / processes - nt * r / processes;
-        team->all_gather(share.data(), m_weight.data(), counts, sizeof(Real));
-    } else {
-        std::copy(share.begin(), share.end(), m_weight.begin());
+            from[r] = {{m_weight.data() + first(r), (first(r + 1) - first(r)) * sizeof(Real)}};
+        team->share(from);
     }
 
     // Doubles: four times faster than x87's long doubles, and exact whenever no weight and no

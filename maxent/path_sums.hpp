@@ -81,13 +81,18 @@ using LongBlock = BasicBlock<long double>;
 // same to the bit as one process makes them alone.
 class Team {
   public:
+    // Bytes at one place in memory.
+    struct Span {
+        void* data;
+        std::size_t bytes;
+    };
     virtual ~Team() = default;
     virtual int rank() const = 0;
     virtual int size() const = 0;
-    // Every process's `mine` (counts[r] elements of `bytes` bytes for process r) into `all`,
-    // in process order (MPI_Allgatherv).
-    virtual void all_gather(const void* mine, void* all, std::span<const std::size_t> counts,
-                            std::size_t bytes) const = 0;
+    // `from[r]`: the places that process r has filled and every other process wants, in the
+    // same arrays on every process; afterwards every process holds every process's (one
+    // MPI_Alltoallw, each place sent where it is, without packing).
+    virtual void share(std::span<const std::vector<Span>> from) const = 0;
 };
 
 // The elimination structure of I - M: the fill-reducing symmetric ordering and the patterns of
@@ -162,8 +167,7 @@ class PathSums {
     // move weights and the factors are made on `threads` threads, or with a `team` in a share
     // per process (one thread each for the factors): the same values for any number.
     PathSums(std::shared_ptr<const FactorPattern> pattern, const Eigen::VectorXd& edge_cost,
-             const Eigen::VectorXd& transition_cost, int threads = 1,
-             const Team* team = nullptr);
+             const Eigen::VectorXd& transition_cost, int threads = 1, const Team* team = nullptr);
 
     // Spectral radius of M below 1 (every pivot positive): G exists and every Z is finite.
     // When false, nothing else may be called.

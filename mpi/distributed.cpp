@@ -28,26 +28,41 @@ CommTeam::CommTeam(MPI_Comm comm) : m_comm(comm) {
     MPI_Comm_size(comm, &m_size);
 }
 
-void CommTeam::all_gather(const void* mine, void* all, std::span<const std::size_t> counts,
-                          std::size_t bytes) const {
-    if (counts.size() != static_cast<std::size_t>(m_size))
-        throw std::invalid_argument("all_gather: one count per process");
-    std::vector<int> n(counts.size()), offsets(counts.size(), 0);
-    std::size_t total = 0;
-    for (std::size_t r = 0; r < counts.size(); ++r) {
-        total += counts[r];
-        if (total > static_cast<std::size_t>(std::numeric_limits<int>::max()))
-            throw std::runtime_error("all_gather: more elements than MPI counts hold");
-        n[r] = static_cast<int>(counts[r]);
-        if (r > 0) offsets[r] = offsets[r - 1] + n[r - 1];
+void CommTeam::share(std::span<const std::vector<Span>> from) const {
+    if (from.size() != static_cast<std::size_t>(m_size))
+        throw std::invalid_argument("share: one list of places per process");
+    // process r's places as one datatype of absolute addresses (used with MPI_BOTTOM); a
+    // place larger than an int's bytes in several blocks
+    auto places = [&](const std::vector<Span>& spans) {
+        std::vector<int> lengths;
+        std::vector<MPI_Aint> at;
+        constexpr std::size_t kMax = 1 << 30;
+        for (const auto& s : spans)
+            for (std::size_t off = 0; off < s.bytes; off += kMax) {
+                MPI_Aint address;
+                MPI_Get_address(static_cast<char*>(s.data) + off, &address);
+                at.push_back(address);
+                lengths.push_back(static_cast<int>(std::min(kMax, s.bytes - off)));
+            }
+        MPI_Datatype type;
+        MPI_Type_create_hindexed(static_cast<int>(lengths.size()), lengths.data(), at.data(),
+                                 MPI_BYTE, &type);
+        MPI_Type_commit(&type);
+        return type;
+    };
+    const auto n = static_cast<std::size_t>(m_size), me = static_cast<std::size_t>(m_rank);
+    std::vector<MPI_Datatype> types(n);
+    std::vector<int> sends(n, 0), receives(n, 0), displacements(n, 0);
+    for (std::size_t r = 0; r < n; ++r) {
+        types[r] = places(from[r]);
+        if (r == me) continue;
+        sends[r] = receives[r] = 1;
+        for (const auto& s : from[r]) m_bytes += s.bytes;
     }
-    MPI_Datatype element;
-    MPI_Type_contiguous(static_cast<int>(bytes), MPI_BYTE, &element);
-    MPI_Type_commit(&element);
-    MPI_Allgatherv(mine, n[static_cast<std::size_t>(m_rank)], element, all, n.data(),
-                   offsets.data(), element, m_comm);
-    MPI_Type_free(&element);
-    m_bytes += (total - counts[static_cast<std::size_t>(m_rank)]) * bytes;
+    std::vector<MPI_Datatype> send_types(n, types[me]);
+    MPI_Alltoallw(MPI_BOTTOM, sends.data(), displacements.data(), send_types.data(), MPI_BOTTOM,
+                  receives.data(), displacements.data(), types.data(), m_comm);
+    for (auto& t : types) MPI_Type_free(&t);
 }
 
 DistributedEvaluator::DistributedEvaluator(MPI_Comm comm) : m_comm(comm), m_team(comm) {
@@ -159,10 +174,14 @@ std::vector<maxent::Evaluation> DistributedEvaluator::batch(const maxent::Likeli
         for (std::size_t j = 0; j < k; ++j)
             mine.push_back(ev.gradient.size() ? ev.gradient[static_cast<Eigen::Index>(j)] : 0.0);
     }
-    std::vector<std::size_t> counts(p);
-    for (std::size_t r = 0; r < p; ++r) counts[r] = (first(r + 1) - first(r)) * stride;
     std::vector<double> all(n * stride);
-    m_team.all_gather(mine.data(), all.data(), counts, sizeof(double));
+    std::copy(mine.begin(), mine.end(),
+              all.begin() + static_cast<std::ptrdiff_t>(first(me) * stride));
+    std::vector<std::vector<maxent::Team::Span>> from(p);
+    for (std::size_t r = 0; r < p; ++r)
+        from[r] = {
+            {all.data() + first(r) * stride, (first(r + 1) - first(r)) * stride * sizeof(double)}};
+    m_team.share(from);
     std::vector<maxent::Evaluation> out(n);
     for (std::size_t i = 0; i < n; ++i) {
         const double* at = all.data() + i * stride;

@@ -5,10 +5,10 @@
 // sparse LU of I - M are made in shares, one per process (independent subtrees of the
 // elimination tree, maxent::FactorPattern::split), and exchanged with MPI_Allgatherv, so that
 // every process holds the whole factors, the same to the bit as one process makes them; the
-// columns above the subtrees are made by every process. The destinations' blocks (maxent::Likelihood::block_terms) are
-// shared out by their estimated cost: a block solved in doubles counts 1, one with
-// destinations in Extended values 3 (measured on Porto's taxi trips: a gradient with every
-// destination in Extended took 2.75 times the one in doubles), from the
+// columns above the subtrees are made by every process. The destinations' blocks
+// (maxent::Likelihood::block_terms) are shared out by their estimated cost: a block solved in
+// doubles counts 1, one with destinations in Extended values 3 (measured on Porto's taxi trips: a
+// gradient with every destination in Extended took 2.75 times the one in doubles), from the
 // previous evaluation of the same likelihood; the costliest blocks go first, each to the
 // process with the least work so far. Each process solves its blocks, and one MPI_Allgatherv
 // per evaluation gives every process every block's terms, which each sums in block order:
@@ -35,8 +35,7 @@ class CommTeam : public maxent::Team {
     explicit CommTeam(MPI_Comm comm);
     int rank() const override { return m_rank; }
     int size() const override { return m_size; }
-    void all_gather(const void* mine, void* all, std::span<const std::size_t> counts,
-                    std::size_t bytes) const override;
+    void share(std::span<const std::vector<Span>> from) const override;
     std::size_t bytes_received() const { return m_bytes; }  // by this process, so far
 
   private:
