@@ -32,7 +32,7 @@ Eigen::VectorXd path_features(const graph::RoadGraph& graph, const graph::Featur
 }
 
 Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
-                       const std::vector<Trip>& trips)
+                       const std::vector<Trip>& trips, const Team* team)
     : m_graph(graph), m_features(features) {
     const auto k = static_cast<Eigen::Index>(features.size());
     m_observed_total = Eigen::VectorXd::Zero(k);
@@ -98,7 +98,8 @@ Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatric
     search(to_destination, destinations, false);
     std::vector<char> active(n);
     for (std::size_t e = 0; e < n; ++e) active[e] = from_origin[e] && to_destination[e];
-    m_pattern = std::make_shared<const FactorPattern>(graph, &active);
+    m_pattern = std::make_shared<const FactorPattern>(
+        graph, &active, FactorPattern::Ordering::fewest_entries, team);
 }
 
 namespace {

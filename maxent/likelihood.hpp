@@ -56,11 +56,12 @@ struct Evaluation {
 // before the end): std::invalid_argument names the bad trip.
 class Likelihood {
   public:
+    // With a `team`, its processes make the factor pattern together (FactorPattern).
     Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
-               const std::vector<Trip>& trips);
+               const std::vector<Trip>& trips, const Team* team = nullptr);
     // The graph and the features are kept by reference: temporaries would dangle.
     Likelihood(const graph::RoadGraph& graph, graph::FeatureMatrices&& features,
-               const std::vector<Trip>& trips) = delete;
+               const std::vector<Trip>& trips, const Team* team = nullptr) = delete;
 
     // Negative log-likelihood and gradient at theta; threads <= 0 means all cores. The result
     // is bit-for-bit the same for any thread count.

@@ -105,8 +105,13 @@ void FactorPattern::structure(std::vector<std::uint32_t> position) {
         }
 }
 
+std::vector<std::vector<std::uint32_t>*> FactorPattern::arrays() {
+    return {&m_position, &m_a_start, &m_a_row,    &m_a_transition, &m_l_start, &m_l_row,
+            &m_u_start,  &m_u_row,   &m_ur_start, &m_ur_col,       &m_ur_entry};
+}
+
 FactorPattern::FactorPattern(const graph::RoadGraph& graph, const std::vector<char>* active,
-                             Ordering ordering)
+                             Ordering ordering, const Team* team)
     : m_graph(graph) {
     const std::size_t n = graph.num_edges(), nt = graph.num_transitions();
     const auto sources = graph.transition_sources(), targets = graph.transition_targets();
@@ -129,6 +134,35 @@ FactorPattern::FactorPattern(const graph::RoadGraph& graph, const std::vector<ch
     // factor entries per edge against 6.5), nested dissection on grids (100 x 100: 46 against
     // 85). With `fewest_entries` both are worked out and the sparser kept: the patterns cost
     // far less than the evaluations that reuse them.
+    if (team && team->size() >= 2 && ordering == Ordering::fewest_entries && n >= 2) {
+        // each candidate on its own process, then the sparser one to all (the same rule as
+        // below: nested dissection only where it has fewer entries)
+        const int rank = team->rank();
+        if (rank == 0) structure(colamd(a));
+        if (rank == 1) structure(nested_dissection(a));
+        std::vector<std::uint64_t> entries(2, 0);
+        if (rank < 2) entries[static_cast<std::size_t>(rank)] = factor_entries();
+        std::vector<std::vector<Team::Span>> from(static_cast<std::size_t>(team->size()));
+        from[0] = {{&entries[0], sizeof(std::uint64_t)}};
+        from[1] = {{&entries[1], sizeof(std::uint64_t)}};
+        team->share(from);
+        const std::size_t winner = entries[1] < entries[0] ? 1 : 0;
+        m_ordering = winner ? Ordering::nested_dissection : Ordering::colamd;
+        const auto kept = arrays();
+        std::vector<std::uint64_t> sizes(kept.size());
+        for (std::size_t i = 0; i < kept.size(); ++i) sizes[i] = kept[i]->size();
+        for (auto& f : from) f.clear();
+        from[winner] = {{sizes.data(), sizes.size() * sizeof(std::uint64_t)}};
+        team->share(from);
+        from[winner].clear();
+        for (std::size_t i = 0; i < kept.size(); ++i) {
+            if (static_cast<std::size_t>(rank) != winner) kept[i]->resize(sizes[i]);
+            if (sizes[i])
+                from[winner].push_back({kept[i]->data(), sizes[i] * sizeof(std::uint32_t)});
+        }
+        team->share(from);
+        return;
+    }
     if (ordering != Ordering::nested_dissection) {
         structure(colamd(a));
         m_ordering = Ordering::colamd;

@@ -104,9 +104,12 @@ class FactorPattern {
         colamd,             // COLAMD (Eigen's), for an LU of A
         nested_dissection,  // METIS's nested dissection of A + A^T
     };
-    // `active` as in PathSums; copied.
+    // `active` as in PathSums; copied. With a team of two processes or more, `fewest_entries`
+    // works out COLAMD's pattern on the first and nested dissection's on the second, and the
+    // sparser is shared: the same pattern as one process makes.
     explicit FactorPattern(const graph::RoadGraph& graph, const std::vector<char>* active = nullptr,
-                           Ordering ordering = Ordering::fewest_entries);
+                           Ordering ordering = Ordering::fewest_entries,
+                           const Team* team = nullptr);
     const graph::RoadGraph& graph() const { return m_graph; }
     Ordering ordering() const { return m_ordering; }  // the one used
     std::size_t factor_entries() const {
@@ -129,6 +132,8 @@ class FactorPattern {
     friend class PathSums;
     // Fills in everything below for the ordering `position`.
     void structure(std::vector<std::uint32_t> position);
+    // The arrays structure() fills.
+    std::vector<std::vector<std::uint32_t>*> arrays();
 
     const graph::RoadGraph& m_graph;
     Ordering m_ordering = Ordering::colamd;

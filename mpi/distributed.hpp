@@ -57,6 +57,7 @@ class DistributedEvaluator {
     std::vector<std::size_t> share(const maxent::Likelihood& likelihood) const;
     // by this process, so far: the blocks' terms and the factors' shares
     std::size_t bytes_received() const { return m_bytes + m_team.bytes_received(); }
+    const CommTeam& team() const { return m_team; }
 
   private:
     MPI_Comm m_comm;

@@ -93,13 +93,15 @@ ComparisonReport compare_learners(store::Database& db, const Network& net,
     ComparisonReport r;
     r.split = split;
     r.trips = test.size();
+    TrainRun quiet;  // not saved; progress on stderr
+    quiet.save = false;
     for (const auto& learner : learners) {
         TrainSettings s = settings;
         s.learner = learner;
         s.model = "eval-" + learner;
         s.checkpoint.clear();
         const auto start = std::chrono::steady_clock::now();
-        const auto trained = train_into(db, net, s, TrainRun{{}, {}, false, &std::cerr});
+        const auto trained = train_into(db, net, s, quiet);
         const double seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         r.train_trips = trained.train_trips;

@@ -488,8 +488,8 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
     }
     if (s.learner != "maxent")
         return train_baseline(db, net, s, run, f, train_trips, validation_trips, std::move(report));
-    const maxent::Likelihood train_lik(g, f, train_trips);
-    const maxent::Likelihood validation_lik(g, f, validation_trips);
+    const maxent::Likelihood train_lik(g, f, train_trips, run.team);
+    const maxent::Likelihood validation_lik(g, f, validation_trips, run.team);
 
     maxent::TrainOptions to;
     to.max_iterations = s.max_iterations;

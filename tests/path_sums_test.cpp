@@ -7,7 +7,12 @@
 
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
+#include <barrier>
 #include <cmath>
+#include <cstring>
+#include <deque>
+#include <numeric>
+#include <thread>
 
 #include "maxent/move_cost.hpp"
 #include "tests/test_graphs.hpp"
@@ -96,6 +101,143 @@ TEST(FactorPattern, KeepsTheOrderingWithFewerFactorEntries) {
                                        : O::colamd);
         // every pattern holds at least the matrix: the diagonal and each move
         EXPECT_GE(colamd.factor_entries(), g.num_edges() + g.num_transitions());
+    }
+}
+
+// Every column once, in a group or the top; a group's columns read (the rows of U) and write
+// (the rows of L) only its own columns and the top's: the elimination tree's promise, checked
+// on the factors' patterns themselves.
+TEST(FactorPattern, SplitsIntoGroupsThatNeedOnlyTheirOwnColumns) {
+    using O = FactorPattern::Ordering;
+    const auto g = testing::grid_graph(14, 14, 5);
+    Eigen::VectorXd ec = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(g.num_edges()), 1.0);
+    Eigen::VectorXd tc = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(g.num_transitions()));
+    for (const auto ordering : {O::colamd, O::nested_dissection}) {
+        const auto pattern = std::make_shared<const FactorPattern>(g, nullptr, ordering);
+        const PathSums sums(pattern, ec, tc);
+        const auto f = sums.factors<double>();
+        const std::size_t n = g.num_edges();
+        for (std::size_t groups : {2u, 3u, 4u}) {
+            const auto& split = pattern->split(groups);
+            ASSERT_EQ(split.groups.size(), groups);
+            constexpr std::size_t kTop = SIZE_MAX;
+            std::vector<std::size_t> owner(n, SIZE_MAX - 1);
+            for (std::size_t gr = 0; gr < groups; ++gr) {
+                EXPECT_TRUE(std::is_sorted(split.groups[gr].begin(), split.groups[gr].end()));
+                for (const auto j : split.groups[gr]) {
+                    ASSERT_EQ(owner[j], SIZE_MAX - 1) << "column " << j << " twice";
+                    owner[j] = gr;
+                }
+                // every group has work, and no group more than twice its share of it
+                const double below =
+                    std::accumulate(split.group_work.begin(), split.group_work.end(), 0.0);
+                EXPECT_GT(split.groups[gr].size(), 0u);
+                EXPECT_LE(split.group_work[gr], 2 * below / static_cast<double>(groups));
+            }
+            EXPECT_TRUE(std::is_sorted(split.top.begin(), split.top.end()));
+            for (const auto j : split.top) {
+                ASSERT_EQ(owner[j], SIZE_MAX - 1) << "column " << j << " twice";
+                owner[j] = kTop;
+            }
+            for (std::size_t j = 0; j < n; ++j) {
+                ASSERT_NE(owner[j], SIZE_MAX - 1) << "column " << j << " in no group";
+                if (owner[j] == kTop) continue;
+                for (auto p = f.u_start[j]; p < f.u_start[j + 1]; ++p)
+                    ASSERT_EQ(owner[f.u_row[p]], owner[j])
+                        << "column " << j << " reads " << f.u_row[p];
+                for (auto p = f.l_start[j]; p < f.l_start[j + 1]; ++p)
+                    ASSERT_TRUE(owner[f.l_row[p]] == owner[j] || owner[f.l_row[p]] == kTop)
+                        << "column " << j << " writes " << f.l_row[p];
+            }
+        }
+    }
+}
+
+// Processes as threads of this one (for the test): share() waits for all, then copies each
+// process's places from its own arrays into everyone else's, the sizes checked.
+class ThreadTeam {
+  public:
+    explicit ThreadTeam(int size) : m_sync(size), m_posted(static_cast<std::size_t>(size)) {
+        for (int r = 0; r < size; ++r) m_members.emplace_back(*this, r);
+    }
+    const Team& member(int r) const { return m_members[static_cast<std::size_t>(r)]; }
+
+  private:
+    struct Member : Team {
+        Member(ThreadTeam& t, int r) : team(t), r(r) {}
+        ThreadTeam& team;
+        int r;
+        int rank() const override { return r; }
+        int size() const override { return static_cast<int>(team.m_members.size()); }
+        void share(std::span<const std::vector<Span>> from) const override {
+            const auto me = static_cast<std::size_t>(r);
+            team.m_posted[me] = from;
+            team.m_sync.arrive_and_wait();
+            for (std::size_t q = 0; q < from.size(); ++q) {
+                if (q == me) continue;
+                const auto& theirs = team.m_posted[q][q];
+                ASSERT_EQ(theirs.size(), from[q].size());
+                for (std::size_t i = 0; i < theirs.size(); ++i) {
+                    ASSERT_EQ(theirs[i].bytes, from[q][i].bytes);
+                    std::memcpy(from[q][i].data, theirs[i].data, theirs[i].bytes);
+                }
+            }
+            team.m_sync.arrive_and_wait();
+        }
+    };
+    std::barrier<> m_sync;
+    std::vector<std::span<const std::vector<Team::Span>>> m_posted;
+    std::deque<Member> m_members;
+};
+
+// The factors made on several threads, or in shares by a team of 2 or 3 processes (with the
+// pattern made by the team too), are the one thread's to the bit; a weight vector outside
+// the convergent region is found so by all of them.
+TEST(PathSums, FactorsInSharesAreTheOneThreadsBits) {
+    const auto g = testing::grid_graph(14, 14, 5);
+    const auto features = graph::compute_features(g, {"travel_time", "turn_left", "turn_uturn"});
+    Eigen::VectorXd ec, tc, free_ec, free_tc;
+    graph::costs(features, (Eigen::VectorXd(3) << 0.3, 1.0, 2.0).finished(), ec, tc);
+    graph::costs(features, Eigen::VectorXd::Zero(3), free_ec, free_tc);  // every move weighs 1
+    const auto pattern = std::make_shared<const FactorPattern>(g);
+    const PathSums one(pattern, ec, tc, 1);
+    ASSERT_TRUE(one.convergent());
+    ASSERT_FALSE(PathSums(pattern, free_ec, free_tc, 1).convergent());
+    auto expect_same = [&](const PathSums& other, const std::string& how) {
+        ASSERT_TRUE(other.convergent()) << how;
+        const auto a = one.factors<double>(), b = other.factors<double>();
+        EXPECT_EQ(a.position, b.position) << how;
+        EXPECT_EQ(a.l, b.l) << how;
+        EXPECT_EQ(a.u, b.u) << how;
+        EXPECT_EQ(a.inverse_diag, b.inverse_diag) << how;
+        EXPECT_EQ(one.move_weights(), other.move_weights()) << how;
+        EXPECT_EQ(one.double_factors_complete(), other.double_factors_complete()) << how;
+    };
+    for (const int threads : {2, 3}) {
+        expect_same(PathSums(pattern, ec, tc, threads), std::to_string(threads) + " threads");
+        EXPECT_FALSE(PathSums(pattern, free_ec, free_tc, threads).convergent());
+    }
+    for (const int processes : {2, 3}) {
+        const ThreadTeam team(processes);
+        std::vector<std::unique_ptr<const PathSums>> sums(static_cast<std::size_t>(processes));
+        std::vector<char> diverged(sums.size());
+        std::vector<std::thread> run;
+        for (int r = 0; r < processes; ++r)
+            run.emplace_back([&, r] {
+                const auto& member = team.member(r);
+                const auto shared = std::make_shared<const FactorPattern>(
+                    g, nullptr, FactorPattern::Ordering::fewest_entries, &member);
+                sums[static_cast<std::size_t>(r)] =
+                    std::make_unique<const PathSums>(shared, ec, tc, 1, &member);
+                diverged[static_cast<std::size_t>(r)] =
+                    !PathSums(shared, free_ec, free_tc, 1, &member).convergent();
+            });
+        for (auto& t : run) t.join();
+        for (std::size_t r = 0; r < sums.size(); ++r) {
+            const auto how = "process " + std::to_string(r) + " of " + std::to_string(processes);
+            expect_same(*sums[r], how);
+            EXPECT_TRUE(diverged[r]) << how;
+        }
     }
 }
 

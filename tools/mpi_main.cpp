@@ -45,6 +45,7 @@ int train(const routepref::tools::TrainArgs& a) {
     };
     run.batch = [evaluator](const maxent::Likelihood& l, std::span<const Eigen::VectorXd> t,
                             int n) { return evaluator->batch(l, t, n); };
+    run.team = &evaluator->team();
     run.save = rank == 0;
     run.progress = rank == 0 ? &std::cerr : nullptr;
     const auto report = pipeline::train_into(*db, net, a.settings, run);
