@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -283,6 +284,7 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
 
     std::vector<BlockResult> results(blocks.size() + lanes.size());
     std::vector<char> extended(results.size(), 0);
+    std::vector<double> seconds(results.size(), 0);
 #pragma omp parallel num_threads(n_threads)
     {
         BlockSolver<double> fast(*this, sums, theta);
@@ -325,9 +327,7 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
             r.counts += b.counts;
             return true;
         };
-        // lanes first: the larger tasks
-#pragma omp for schedule(dynamic, 1)
-        for (std::size_t i = 0; i < results.size(); ++i) {
+        auto unit = [&](std::size_t i) {
             auto& r = results[i];
             r = {true, 0, Eigen::VectorXd::Zero(k), {}};
             if (i >= lanes.size()) {
@@ -336,12 +336,12 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
                 for (std::size_t d = first; d < std::min(nd, first + kBlock); ++d)
                     if (how[d] != kJoint) (how[d] == kWide ? wide_ones : narrow).push_back(d);
                 extended[i] = alone(std::move(narrow), std::move(wide_ones), r);
-                continue;
+                return;
             }
             const std::size_t lane = lanes[i];
             const std::size_t first = joint.size() * lane / kLanes;
             const std::size_t last = joint.size() * (lane + 1) / kLanes;
-            if (first == last) continue;
+            if (first == last) return;
             FactorSeeds seeds = sums.zero_seeds();
             std::vector<std::size_t> unsolved;
             Eigen::VectorXd observed = Eigen::VectorXd::Zero(k);
@@ -375,16 +375,24 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
                                       unsolved.begin() + static_cast<std::ptrdiff_t>(std::min(
                                                              unsolved.size(), j + kBlock))},
                                      {}, r);
+        };
+        // lanes first: the larger tasks
+#pragma omp for schedule(dynamic, 1)
+        for (std::size_t i = 0; i < results.size(); ++i) {
+            const auto start = std::chrono::steady_clock::now();
+            unit(i);
+            seconds[i] =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         }
     }
     for (std::size_t i = 0; i < lanes.size(); ++i)
         out.lanes.push_back({lanes[i],
                              {results[i].in_range, extended[i] != 0, results[i].nll,
-                              std::move(results[i].counts)}});
+                              std::move(results[i].counts), seconds[i]}});
     for (std::size_t i = lanes.size(); i < results.size(); ++i)
         out.blocks.push_back({blocks[i - lanes.size()],
                               {results[i].in_range, extended[i] != 0, results[i].nll,
-                               std::move(results[i].counts)}});
+                               std::move(results[i].counts), seconds[i]}});
     return out;
 }
 

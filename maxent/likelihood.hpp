@@ -75,6 +75,7 @@ class Likelihood {
         bool extended = false;  // with destinations solved in Extended
         double nll = 0;
         Eigen::VectorXd gradient;
+        double seconds = 0;  // how long it took (to share the next evaluation's work out by)
     };
     struct Partial {
         bool diverged = false;  // then `blocks` is empty

@@ -7,10 +7,6 @@
 
 namespace routepref::mpi {
 
-namespace {
-constexpr double kDoubleBlockCost = 1, kExtendedBlockCost = 3;
-}
-
 int world_rank() {
     int r = 0;
     MPI_Comm_rank(MPI_COMM_WORLD, &r);
@@ -72,20 +68,21 @@ DistributedEvaluator::DistributedEvaluator(MPI_Comm comm) : m_comm(comm), m_team
 
 std::vector<std::size_t> DistributedEvaluator::share(const maxent::Likelihood& lik) const {
     const std::size_t n = lik.num_blocks();
-    std::vector<double> cost(n, kDoubleBlockCost);
-    if (const auto it = m_cost.find(&lik); it != m_cost.end() && it->second.size() == n)
-        cost = it->second;
-    // longest processing time first; ties by block and by process, so every process computes
-    // the same assignment
+    Cost cost{std::vector<double>(n, 1.0), std::vector<double>(maxent::Likelihood::kLanes, 0.0)};
+    if (const auto it = m_cost.find(&lik); it != m_cost.end()) cost = it->second;
+    // each process starts with its lanes' seconds; then longest processing time first, ties by
+    // block and by process, so every process computes the same assignment
+    std::vector<double> load(static_cast<std::size_t>(m_size), 0.0);
+    for (std::size_t l = 0; l < cost.lane.size(); ++l) load[l % load.size()] += cost.lane[l];
     std::vector<std::size_t> order(n);
     std::iota(order.begin(), order.end(), 0);
-    std::stable_sort(order.begin(), order.end(), [&](auto a, auto b) { return cost[a] > cost[b]; });
-    std::vector<double> load(static_cast<std::size_t>(m_size), 0.0);
+    std::stable_sort(order.begin(), order.end(),
+                     [&](auto a, auto b) { return cost.block[a] > cost.block[b]; });
     std::vector<std::size_t> mine;
     for (auto b : order) {
         const auto to =
             static_cast<std::size_t>(std::min_element(load.begin(), load.end()) - load.begin());
-        load[to] += cost[b];
+        load[to] += cost.block[b];
         if (to == static_cast<std::size_t>(m_rank)) mine.push_back(b);
     }
     std::sort(mine.begin(), mine.end());
@@ -103,14 +100,15 @@ maxent::Evaluation DistributedEvaluator::operator()(const maxent::Likelihood& li
     // every process factorises the same matrix the same way: all see divergence, or none
     if (partial.diverged) return lik.sum_blocks(partial);
     const auto k = static_cast<std::size_t>(theta.size());
-    // block (a lane l as -1 - l), in range, extended, nll, gradient
-    const std::size_t stride = k + 4;
+    // block (a lane l as -1 - l), in range, extended, seconds, nll, gradient
+    const std::size_t stride = k + 5;
     std::vector<double> sent;
     sent.reserve((partial.blocks.size() + partial.lanes.size()) * stride);
     auto send = [&](double b, const maxent::Likelihood::BlockTerms& t) {
         sent.push_back(b);
         sent.push_back(t.in_range ? 1 : 0);
         sent.push_back(t.extended ? 1 : 0);
+        sent.push_back(t.seconds);
         sent.push_back(t.in_range ? t.nll : 0);
         for (std::size_t j = 0; j < k; ++j)
             sent.push_back(t.in_range ? t.gradient[static_cast<Eigen::Index>(j)] : 0);
@@ -129,25 +127,29 @@ maxent::Evaluation DistributedEvaluator::operator()(const maxent::Likelihood& li
 
     maxent::Likelihood::Partial whole;
     whole.factor_nonzeros = partial.factor_nonzeros;
+    // the next evaluation's work shared out by this one's seconds
     auto& cost = m_cost[&lik];
-    cost.assign(lik.num_blocks(), kDoubleBlockCost);
+    cost.block.assign(lik.num_blocks(), 0.0);
+    cost.lane.assign(maxent::Likelihood::kLanes, 0.0);
     for (std::size_t at = 0; at + stride <= all.size(); at += stride) {
         maxent::Likelihood::BlockTerms t;
         t.in_range = all[at + 1] != 0;
         t.extended = all[at + 2] != 0;
-        t.nll = all[at + 3];
+        t.seconds = all[at + 3];
+        t.nll = all[at + 4];
         t.gradient =
-            Eigen::Map<const Eigen::VectorXd>(all.data() + at + 4, static_cast<Eigen::Index>(k));
+            Eigen::Map<const Eigen::VectorXd>(all.data() + at + 5, static_cast<Eigen::Index>(k));
         if (all[at] < 0) {
             const auto lane = static_cast<std::size_t>(-1.0 - all[at]);
             if (lane >= maxent::Likelihood::kLanes)
                 throw std::runtime_error("a process sent an unknown lane");
+            cost.lane[lane] = t.seconds;
             whole.lanes.emplace_back(lane, std::move(t));
             continue;
         }
         const auto b = static_cast<std::size_t>(all[at]);
-        if (b >= cost.size()) throw std::runtime_error("a process sent an unknown block");
-        cost[b] = t.extended ? kExtendedBlockCost : kDoubleBlockCost;
+        if (b >= cost.block.size()) throw std::runtime_error("a process sent an unknown block");
+        cost.block[b] = t.seconds;
         whole.blocks.emplace_back(b, std::move(t));
     }
     return lik.sum_blocks(whole);

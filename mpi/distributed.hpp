@@ -1,19 +1,24 @@
 #pragma once
 // MaxEnt evaluations spread over MPI processes (Open MPI): data-parallel training.
 //
-// Every process holds the network, the features and the trips. The move weights and the
-// sparse LU of I - M are made in shares, one per process (independent subtrees of the
-// elimination tree, maxent::FactorPattern::split), and exchanged with MPI_Allgatherv, so that
-// every process holds the whole factors, the same to the bit as one process makes them; the
-// columns above the subtrees are made by every process. The destinations' blocks
-// (maxent::Likelihood::block_terms) are shared out by their estimated cost: a block solved in
-// doubles counts 1, one with destinations in Extended values 3 (measured on Porto's taxi trips: a
-// gradient with every destination in Extended took 2.75 times the one in doubles), from the
-// previous evaluation of the same likelihood; the costliest blocks go first, each to the
-// process with the least work so far. Each process solves its blocks, and one MPI_Allgatherv
-// per evaluation gives every process every block's terms, which each sums in block order:
-// the loss and gradient are the one-process ones to the bit, for any number of processes and
-// threads, and so is everything the optimiser does with them.
+// Every process holds the network, the features and the trips. What every process needs
+// whole is made in shares and exchanged (CommTeam::share, one MPI_Alltoallw each, in place):
+// the two candidate factor patterns of each likelihood (COLAMD's on the first process, nested
+// dissection's on the second), the move weights, and the sparse LU of I - M per evaluation
+// (one group of independent subtrees of the elimination tree per process,
+// maxent::FactorPattern::split; the columns above them every process makes itself). Every
+// process then holds the factors the one-process run makes, to the bit.
+//
+// The destinations' blocks and lanes (maxent::Likelihood::block_terms) are shared out by the
+// seconds each took in the previous evaluation of the same likelihood (at the first, the
+// blocks alike): every process starts with its lanes (lane l on process l mod N), and the
+// costliest blocks go first, each to the process with the least work so far. Each process
+// solves its share, and one MPI_Allgatherv per evaluation gives every process every block's
+// and lane's terms (with their seconds, so that every process computes the same next
+// assignment), which each sums in block order, then lane order: the loss and gradient are
+// the one-process ones to the bit, for any number of processes and threads, and so is
+// everything the optimiser does with them. The standard errors' evaluations are spread whole
+// (batch()).
 //
 // The optimiser (L-BFGS-B over a handful of weights) runs on every process alike: it sees
 // the same numbers bit for bit and takes the same steps, so no process waits for another's
@@ -63,7 +68,10 @@ class DistributedEvaluator {
     MPI_Comm m_comm;
     int m_rank = 0, m_size = 1;
     CommTeam m_team;
-    std::map<const maxent::Likelihood*, std::vector<double>> m_cost;  // per block
+    struct Cost {
+        std::vector<double> block, lane;  // seconds in the last evaluation
+    };
+    std::map<const maxent::Likelihood*, Cost> m_cost;
     std::size_t m_bytes = 0;
 };
 

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # routepref-mpi against routepref on DRT (1500 sampled trips of the decisive profile): the
 # model trained by 1, 2 and 4 processes (and 2 processes x 2 threads) equals the one-process
-# `routepref train` to the bit: weights, λ, iterations and the whole per-iteration history;
-# a process killed mid-run fails the job and keeps the stored model, and --checkpoint resumes.
+# `routepref train` to the bit: weights, λ, iterations, the whole per-iteration history and the
+# standard errors; a process killed mid-run fails the job and keeps the stored model, and
+# --checkpoint resumes.
 # Usage: mpi_check.sh ROUTEPREF ROUTEPREF_MPI NET PROFILE WORKDIR
 set -euo pipefail
 RP=$(realpath "$1"); RPMPI=$(realpath "$2"); NET=$3; PROFILE=$(realpath "$4"); WORK=$5
@@ -31,9 +32,10 @@ for run in runs:
     assert m["processes"] == int(p), m["processes"]
     assert m["weights"] == one["weights"], (run, m["weights"], one["weights"])
     assert m["l2"] == one["l2"]
+    # (as JSON text: a standard error the trips cannot identify is NaN, never equal to itself)
     for key in ("iterations", "evaluations", "train_nll_per_trip", "validation_nll_per_trip",
-                "l2_grid", "history"):
-        assert m["metrics"][key] == one["metrics"][key], (run, key)
+                "l2_grid", "history", "standard_errors"):
+        assert json.dumps(m["metrics"][key]) == json.dumps(one["metrics"][key]), (run, key)
     print(f"{p} processes x {t} threads: the same model ({m['metrics']['iterations']} iterations, "
           f"{m['bytes_received_per_process']} bytes received per process)")
 print("mpi same model ok")
