@@ -7,8 +7,10 @@
 #  - grid-300k (with the argument 300k): 1000 trips sampled from turn costs on the 274 x 274
 #    netgenerate grid (299,208 edges; bench/run_scaling_bench.sh makes it), λ = 0 and 6 L-BFGS-B
 #    iterations on the features a uniform grid can tell apart, one round;
-# each trained by 1 process x 1 thread, 2 processes x 1 thread and (for comparison) 1 process
-# x 2 threads, interleaved; wall seconds, medians, the speed-up of the medians, the L-BFGS-B
+# each trained by 1 process x 1 thread, 2 processes x 1 thread and, for comparison, 1 process
+# x 2 threads and two runs of 1 process x 1 thread at once ("1+1": what this machine gives two
+# independent jobs; its speed-up counts both, twice the one run's time over the pair's),
+# interleaved; wall seconds, medians, the speed-up of the medians, the L-BFGS-B
 # seconds of the model (its "seconds": the fit of the chosen λ, after the network, the trips and
 # the factor pattern are loaded and made), bytes received per process and whether every run
 # gave the same weights. Usage: bench/run_mpi_bench.sh [ROUNDS] [300k]
@@ -27,10 +29,18 @@ bench() {
   local label=$1 db=$2 n=$3
   local log=$out/mpi_bench_$label.txt; : > "$log"
   for round in $(seq "$n"); do
-    for run in "1 1" "2 1" "1 2"; do
+    for run in "1 1" "2 1" "1 2" "1+1 1"; do
       local p=${run% *} t=${run#* } start end json=$out/mpi_bench_${label}_${run/ /x}.json
       start=$(date +%s.%N)
-      if [ "$p" = 1 ] && [ "$t" = 2 ]; then
+      if [ "$p" = 1+1 ]; then  # two one-process runs at once, each on a copy of the store
+        cp "$db" "$db.copy"
+        "${MPIRUN[@]}" -np 1 "$RM" train --net "$NET" --db "$db.copy" --model b --threads 1 \
+          "${EXTRA[@]}" > "$json.copy" 2>/dev/null &
+        "${MPIRUN[@]}" -np 1 "$RM" train --net "$NET" --db "$db" --model b --threads 1 \
+          "${EXTRA[@]}" > "$json" 2>/dev/null
+        wait
+        rm -f "$db.copy"
+      elif [ "$p" = 1 ] && [ "$t" = 2 ]; then
         "$R" train --net "$NET" --db "$db" --model b --threads 2 "${EXTRA[@]}" > "$json" 2>/dev/null
       else
         "${MPIRUN[@]}" -np "$p" "$RM" train --net "$NET" --db "$db" --model b --threads "$t" \
@@ -53,8 +63,10 @@ base_fit = statistics.median(f for _, f, _, _ in runs[("1", "1")])
 for (p, t), v in runs.items():
     med = statistics.median(s for s, _, _, _ in v)
     fit = statistics.median(f for _, f, _, _ in v)
+    # two runs at once: the work of two in that time (the machine's own ceiling for 2 cores)
+    n = 2 if p == "1+1" else 1
     print(f"| {sys.argv[2]} | {p} x {t} | {', '.join(f'{s:.1f}' for s, _, _, _ in v)} | {med:.1f} | "
-          f"{base / med:.2f}x | {fit:.1f} | {base_fit / fit:.2f}x | {v[0][3]:,} | "
+          f"{n * base / med:.2f}x | {fit:.1f} | {n * base_fit / fit:.2f}x | {v[0][3]:,} | "
           f"{'yes' if same else 'NO'} |")
 PY
 }
