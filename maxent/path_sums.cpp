@@ -399,7 +399,8 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
         }
         team->share(from);
     } else {
-#pragma omp parallel num_threads(static_cast <int>(groups))
+        const int on = static_cast<int>(groups);  // one thread per group
+#pragma omp parallel num_threads(on)
         {
             std::vector<Real> y(n, Real(0));
 #pragma omp for schedule(static, 1)
