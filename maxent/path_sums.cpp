@@ -156,7 +156,10 @@ FactorPattern::FactorPattern(const graph::RoadGraph& graph, const std::vector<ch
         team->share(from);
         from[winner].clear();
         for (std::size_t i = 0; i < kept.size(); ++i) {
-            if (static_cast<std::size_t>(rank) != winner) kept[i]->resize(sizes[i]);
+            if (static_cast<std::size_t>(rank) != winner) {  // the loser's arrays freed
+                kept[i]->resize(sizes[i]);
+                kept[i]->shrink_to_fit();
+            }
             if (sizes[i])
                 from[winner].push_back({kept[i]->data(), sizes[i] * sizeof(std::uint32_t)});
         }
