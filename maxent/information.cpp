@@ -10,7 +10,7 @@
 namespace routepref::maxent {
 
 Eigen::MatrixXd observed_information(const Likelihood& likelihood, const Eigen::VectorXd& theta,
-                                     int threads, const BatchEvaluator& batch) {
+                                     int threads, const Evaluator& evaluator) {
     const Eigen::Index k = theta.size();
     // column j from the gradients at points[2j] and points[2j + 1], `step` apart
     std::vector<Eigen::VectorXd> points;
@@ -28,11 +28,9 @@ Eigen::MatrixXd observed_information(const Likelihood& likelihood, const Eigen::
         steps.push_back(central ? 2 * step : step);
     }
     std::vector<Evaluation> at;
-    if (batch) {
-        at = batch(likelihood, points, threads);
-    } else {
-        for (const auto& p : points) at.push_back(likelihood.evaluate(p, threads));
-    }
+    for (const auto& p : points)
+        at.push_back(evaluator ? evaluator(likelihood, p, threads)
+                               : likelihood.evaluate(p, threads));
     Eigen::MatrixXd h(k, k);
     for (Eigen::Index j = 0; j < k; ++j) {
         const auto& up = at[static_cast<std::size_t>(2 * j)];

@@ -10,9 +10,9 @@
 namespace routepref::maxent {
 
 // H(i, j) = d^2 NLL / d theta_i d theta_j, symmetrised. 2 x (number of features) evaluations,
-// by `batch` where one is given (a distributed run: every process must call this).
+// by `evaluator` where one is given (a distributed run: every process must call this).
 Eigen::MatrixXd observed_information(const Likelihood& likelihood, const Eigen::VectorXd& theta,
-                                     int threads = 0, const BatchEvaluator& batch = {});
+                                     int threads = 0, const Evaluator& evaluator = {});
 
 // sqrt(diag((H + 2 l2 I)^-1)) over the weights the trips identify, NaN for the others: a
 // feature no trip's paths can vary (H's diagonal entry is zero, e.g. a road class the trips

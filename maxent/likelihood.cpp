@@ -33,7 +33,33 @@ Eigen::VectorXd path_features(const graph::RoadGraph& graph, const graph::Featur
 }
 
 Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
-                       const std::vector<Trip>& trips, const Team* team)
+                       const std::vector<Trip>& trips)
+    : Likelihood(graph, features, trips, Unpatterned{}) {
+    const auto active = active_edges();
+    m_pattern = std::make_shared<const FactorPattern>(graph, &active);
+}
+
+std::vector<Likelihood> Likelihood::several(const graph::RoadGraph& graph,
+                                            const graph::FeatureMatrices& features,
+                                            std::span<const std::vector<Trip>* const> trip_sets,
+                                            const Team* team) {
+    std::vector<Likelihood> out;
+    for (const auto* trips : trip_sets) {
+        if (team && team->size() >= 2)
+            out.push_back(Likelihood(graph, features, *trips, Unpatterned{}));
+        else
+            out.emplace_back(graph, features, *trips);
+    }
+    if (!team || team->size() < 2) return out;
+    std::vector<std::vector<char>> active;
+    for (const auto& l : out) active.push_back(l.active_edges());
+    const auto patterns = FactorPattern::made_by(*team, graph, active);
+    for (std::size_t i = 0; i < out.size(); ++i) out[i].m_pattern = patterns[i];
+    return out;
+}
+
+Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
+                       const std::vector<Trip>& trips, Unpatterned)
     : m_graph(graph), m_features(features) {
     const auto k = static_cast<Eigen::Index>(features.size());
     m_observed_total = Eigen::VectorXd::Zero(k);
@@ -73,7 +99,10 @@ Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatric
             it->second += 1;
     }
     for (auto& [d, dest] : by_destination) m_destinations.push_back(std::move(dest));
+}
 
+std::vector<char> Likelihood::active_edges() const {
+    const auto& graph = m_graph;
     // forward search from every origin, backward from every destination
     const std::size_t n = graph.num_edges();
     std::vector<char> from_origin(n, 0), to_destination(n, 0);
@@ -99,8 +128,7 @@ Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatric
     search(to_destination, destinations, false);
     std::vector<char> active(n);
     for (std::size_t e = 0; e < n; ++e) active[e] = from_origin[e] && to_destination[e];
-    m_pattern = std::make_shared<const FactorPattern>(
-        graph, &active, FactorPattern::Ordering::fewest_entries, team);
+    return active;
 }
 
 namespace {

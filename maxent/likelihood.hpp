@@ -56,12 +56,17 @@ struct Evaluation {
 // before the end): std::invalid_argument names the bad trip.
 class Likelihood {
   public:
-    // With a `team`, its processes make the factor pattern together (FactorPattern).
     Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
-               const std::vector<Trip>& trips, const Team* team = nullptr);
+               const std::vector<Trip>& trips);
     // The graph and the features are kept by reference: temporaries would dangle.
     Likelihood(const graph::RoadGraph& graph, graph::FeatureMatrices&& features,
-               const std::vector<Trip>& trips, const Team* team = nullptr) = delete;
+               const std::vector<Trip>& trips) = delete;
+    // One likelihood per trip set, in order; with a `team`, its processes make the factor
+    // patterns at once, one each (FactorPattern::made_by): the same likelihoods.
+    static std::vector<Likelihood> several(const graph::RoadGraph& graph,
+                                           const graph::FeatureMatrices& features,
+                                           std::span<const std::vector<Trip>* const> trip_sets,
+                                           const Team* team = nullptr);
 
     // Negative log-likelihood and gradient at theta; threads <= 0 means all cores. The result
     // is bit-for-bit the same for any thread count.
@@ -106,6 +111,12 @@ class Likelihood {
   private:
     template <typename Scalar>
     struct BlockSolver;
+    struct Unpatterned {};
+    // Everything but the pattern.
+    Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
+               const std::vector<Trip>& trips, Unpatterned);
+    // The edges between some trip's origin and some trip's destination, one flag each.
+    std::vector<char> active_edges() const;
     struct Destination {
         std::uint32_t edge;
         std::vector<std::pair<std::uint32_t, double>> origins;  // (origin, trips)
@@ -133,11 +144,6 @@ class Likelihood {
 // process; a distributed run (mpi/) spreads the blocks over processes.
 using Evaluator = std::function<Evaluation(const Likelihood& likelihood,
                                            const Eigen::VectorXd& theta, int threads)>;
-// Where evaluations at points that do not depend on one another run (the observed
-// information's): empty for one after another in this process; a distributed run gives each
-// process a share of the points, each evaluated whole there (the same result to the bit).
-using BatchEvaluator = std::function<std::vector<Evaluation>(
-    const Likelihood& likelihood, std::span<const Eigen::VectorXd> thetas, int threads)>;
 
 // Feature counts of one path (edge features of every edge after the first, transition
 // features of every move). Throws std::invalid_argument if a move is not a transition.

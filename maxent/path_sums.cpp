@@ -32,7 +32,12 @@ std::vector<std::uint32_t> colamd(const Pattern& a) {
 // inverse permutation, as its Cholesky solvers use it): inverted here.
 std::vector<std::uint32_t> nested_dissection(const Pattern& a) {
     Permutation at;
-    Eigen::MetisOrdering<int>()(a, at);
+    {
+        // METIS keeps its random generator's state in a global: calls at once would share it
+        static std::mutex one_at_a_time;
+        const std::lock_guard lock(one_at_a_time);
+        Eigen::MetisOrdering<int>()(a, at);
+    }
     std::vector<std::uint32_t> position(static_cast<std::size_t>(at.size()));
     for (std::size_t j = 0; j < position.size(); ++j)
         position[static_cast<std::size_t>(at.indices()[static_cast<Eigen::Index>(j)])] =
@@ -42,7 +47,7 @@ std::vector<std::uint32_t> nested_dissection(const Pattern& a) {
 
 }  // namespace
 
-void FactorPattern::structure(std::vector<std::uint32_t> position) {
+bool FactorPattern::structure(std::vector<std::uint32_t> position, std::size_t most_entries) {
     const std::size_t n = m_graph.num_edges();
     const auto sources = m_graph.transition_sources();
     m_position = std::move(position);
@@ -87,6 +92,10 @@ void FactorPattern::structure(std::vector<std::uint32_t> position) {
         m_l_row.insert(m_l_row.end(), split, rows.end());
         m_l_start.push_back(static_cast<std::uint32_t>(m_l_row.size()));
         m_u_start.push_back(static_cast<std::uint32_t>(m_u_row.size()));
+        if (m_l_row.size() + m_u_row.size() + n > most_entries) {
+            for (auto* a : arrays()) *a = {};
+            return false;
+        }
     }
 
     // U by rows as well, for the solves with U^T that start from one edge (path_sums.hpp):
@@ -103,6 +112,7 @@ void FactorPattern::structure(std::vector<std::uint32_t> position) {
             m_ur_col[at] = j;
             m_ur_entry[at] = p;
         }
+    return true;
 }
 
 std::vector<std::vector<std::uint32_t>*> FactorPattern::arrays() {
@@ -111,15 +121,24 @@ std::vector<std::vector<std::uint32_t>*> FactorPattern::arrays() {
 }
 
 FactorPattern::FactorPattern(const graph::RoadGraph& graph, const std::vector<char>* active,
-                             Ordering ordering, const Team* team)
+                             Ordering ordering)
+    : FactorPattern(graph, active, Unmade{}) {
+    make(ordering);
+}
+
+FactorPattern::FactorPattern(const graph::RoadGraph& graph, const std::vector<char>* active, Unmade)
     : m_graph(graph) {
-    const std::size_t n = graph.num_edges(), nt = graph.num_transitions();
+    const std::size_t nt = graph.num_transitions();
     const auto sources = graph.transition_sources(), targets = graph.transition_targets();
     m_active_moves.assign(nt, 1);
     if (active)
         for (std::size_t t = 0; t < nt; ++t)
             m_active_moves[t] = (*active)[sources[t]] && (*active)[targets[t]];
+}
 
+void FactorPattern::make(Ordering ordering) {
+    const std::size_t n = m_graph.num_edges(), nt = m_graph.num_transitions();
+    const auto sources = m_graph.transition_sources(), targets = m_graph.transition_targets();
     // The pattern of I - M: column a holds the moves into a.
     std::vector<Eigen::Triplet<double>> entries;
     entries.reserve(n + nt);
@@ -133,60 +152,66 @@ FactorPattern::FactorPattern(const graph::RoadGraph& graph, const std::vector<ch
     // Neither ordering wins everywhere (docs/model.md): COLAMD on street networks (Porto: 6.0
     // factor entries per edge against 6.5), nested dissection on grids (100 x 100: 46 against
     // 85). With `fewest_entries` both are worked out and the sparser kept: the patterns cost
-    // far less than the evaluations that reuse them.
-    if (team && team->size() >= 2 && ordering == Ordering::fewest_entries && n >= 2) {
-        // each candidate on its own process, then the sparser one to all (the same rule as
-        // below: nested dissection only where it has fewer entries)
-        const int rank = team->rank();
-        if (rank == 0) structure(colamd(a));
-        if (rank == 1) structure(nested_dissection(a));
-        std::vector<std::uint64_t> entries(2, 0);
-        if (rank < 2) entries[static_cast<std::size_t>(rank)] = factor_entries();
-        std::vector<std::vector<Team::Span>> from(static_cast<std::size_t>(team->size()));
-        from[0] = {{&entries[0], sizeof(std::uint64_t)}};
-        from[1] = {{&entries[1], sizeof(std::uint64_t)}};
-        team->share(from);
-        const std::size_t winner = entries[1] < entries[0] ? 1 : 0;
-        m_ordering = winner ? Ordering::nested_dissection : Ordering::colamd;
-        const auto kept = arrays();
-        std::vector<std::uint64_t> sizes(kept.size());
-        for (std::size_t i = 0; i < kept.size(); ++i) sizes[i] = kept[i]->size();
-        for (auto& f : from) f.clear();
-        from[winner] = {{sizes.data(), sizes.size() * sizeof(std::uint64_t)}};
-        team->share(from);
-        from[winner].clear();
-        for (std::size_t i = 0; i < kept.size(); ++i) {
-            if (static_cast<std::size_t>(rank) != winner) {  // the loser's arrays freed
-                kept[i]->resize(sizes[i]);
-                kept[i]->shrink_to_fit();
-            }
-            if (sizes[i])
-                from[winner].push_back({kept[i]->data(), sizes[i] * sizeof(std::uint32_t)});
-        }
-        team->share(from);
-        return;
-    }
-    if (ordering != Ordering::nested_dissection) {
+    // far less than the evaluations that reuse them. Nested dissection's first, so that
+    // COLAMD's can stop as soon as it has more entries (on the 274 x 274 grid it would have
+    // 41 million, three times as many, and take 6.5 s of the two orderings' 9.7 s).
+    if (ordering == Ordering::colamd || n < 2) {  // METIS wants two vertices at least
         structure(colamd(a));
         m_ordering = Ordering::colamd;
-    }
-    if (ordering == Ordering::colamd || n < 2) return;  // METIS wants two vertices at least
-    if (ordering == Ordering::nested_dissection) {
-        structure(nested_dissection(a));
-        m_ordering = Ordering::nested_dissection;
         return;
     }
-    FactorPattern other(graph, active, Ordering::nested_dissection);
-    if (other.factor_entries() < factor_entries()) {
-        m_position = std::move(other.m_position);
-        m_a_start = std::move(other.m_a_start), m_a_row = std::move(other.m_a_row);
-        m_a_transition = std::move(other.m_a_transition);
-        m_l_start = std::move(other.m_l_start), m_l_row = std::move(other.m_l_row);
-        m_u_start = std::move(other.m_u_start), m_u_row = std::move(other.m_u_row);
-        m_ur_start = std::move(other.m_ur_start), m_ur_col = std::move(other.m_ur_col);
-        m_ur_entry = std::move(other.m_ur_entry);
-        m_ordering = Ordering::nested_dissection;
+    structure(nested_dissection(a));
+    m_ordering = Ordering::nested_dissection;
+    if (ordering == Ordering::nested_dissection) return;
+    // COLAMD's kept where it has no more entries: nested dissection only where it has fewer
+    FactorPattern other(m_graph, nullptr, Unmade{});
+    other.m_active_moves = m_active_moves;
+    if (other.structure(colamd(a), factor_entries())) {
+        const auto mine = arrays(), theirs = other.arrays();
+        for (std::size_t i = 0; i < mine.size(); ++i) std::swap(*mine[i], *theirs[i]);
+        m_ordering = Ordering::colamd;
     }
+}
+
+std::vector<std::shared_ptr<const FactorPattern>> FactorPattern::made_by(
+    const Team& team, const graph::RoadGraph& graph, std::span<const std::vector<char>> active,
+    Ordering ordering) {
+    const std::size_t processes = static_cast<std::size_t>(team.size()), count = active.size();
+    const auto me = static_cast<std::size_t>(team.rank());
+    auto owner = [&](std::size_t i) { return i % processes; };
+    std::vector<std::shared_ptr<FactorPattern>> made(count);
+    for (std::size_t i = 0; i < count; ++i) {
+        made[i] = std::shared_ptr<FactorPattern>(new FactorPattern(graph, &active[i], Unmade{}));
+        if (owner(i) == me) made[i]->make(ordering);
+    }
+    // each pattern's ordering and array sizes from its owner, then the arrays themselves
+    const std::size_t per_pattern = count ? made[0]->arrays().size() : 0;
+    std::vector<std::uint64_t> sizes(count * (per_pattern + 1), 0);
+    std::vector<std::vector<Team::Span>> from(processes);
+    for (std::size_t i = 0; i < count; ++i) {
+        auto* at = sizes.data() + i * (per_pattern + 1);
+        if (owner(i) == me) {
+            at[0] = static_cast<std::uint64_t>(made[i]->m_ordering);
+            const auto arrays = made[i]->arrays();
+            for (std::size_t a = 0; a < per_pattern; ++a) at[a + 1] = arrays[a]->size();
+        }
+        from[owner(i)].push_back({at, (per_pattern + 1) * sizeof(std::uint64_t)});
+    }
+    team.share(from);
+    for (auto& f : from) f.clear();
+    for (std::size_t i = 0; i < count; ++i) {
+        const auto* at = sizes.data() + i * (per_pattern + 1);
+        made[i]->m_ordering = static_cast<Ordering>(at[0]);
+        const auto arrays = made[i]->arrays();
+        for (std::size_t a = 0; a < per_pattern; ++a) {
+            arrays[a]->resize(at[a + 1]);
+            if (at[a + 1])
+                from[owner(i)].push_back(
+                    {arrays[a]->data(), arrays[a]->size() * sizeof(std::uint32_t)});
+        }
+    }
+    team.share(from);
+    return {made.begin(), made.end()};
 }
 
 const FactorPattern::Split& FactorPattern::split(std::size_t groups) const {

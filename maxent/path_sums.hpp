@@ -34,6 +34,7 @@
 // compressed columns, which the triangular solves below use directly and transposed.
 #include <Eigen/Core>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -104,12 +105,15 @@ class FactorPattern {
         colamd,             // COLAMD (Eigen's), for an LU of A
         nested_dissection,  // METIS's nested dissection of A + A^T
     };
-    // `active` as in PathSums; copied. With a team of two processes or more, `fewest_entries`
-    // works out COLAMD's pattern on the first and nested dissection's on the second, and the
-    // sparser is shared: the same pattern as one process makes.
+    // `active` as in PathSums; copied.
     explicit FactorPattern(const graph::RoadGraph& graph, const std::vector<char>* active = nullptr,
-                           Ordering ordering = Ordering::fewest_entries,
-                           const Team* team = nullptr);
+                           Ordering ordering = Ordering::fewest_entries);
+    // The patterns of several active sets on one graph, made by a team at once: set i's on
+    // process i mod the team's size, then sent to all. Each is the pattern one process makes
+    // alone.
+    static std::vector<std::shared_ptr<const FactorPattern>> made_by(
+        const Team& team, const graph::RoadGraph& graph, std::span<const std::vector<char>> active,
+        Ordering ordering = Ordering::fewest_entries);
     const graph::RoadGraph& graph() const { return m_graph; }
     Ordering ordering() const { return m_ordering; }  // the one used
     std::size_t factor_entries() const {
@@ -130,8 +134,14 @@ class FactorPattern {
 
   private:
     friend class PathSums;
-    // Fills in everything below for the ordering `position`.
-    void structure(std::vector<std::uint32_t> position);
+    struct Unmade {};
+    // Only the active moves: make() or made_by() fills in the rest.
+    FactorPattern(const graph::RoadGraph& graph, const std::vector<char>* active, Unmade);
+    void make(Ordering ordering);
+    // Fills in everything below for the ordering `position`; false (and all of it empty) as
+    // soon as the factors would have more than `most_entries` (as factor_entries() counts).
+    bool structure(std::vector<std::uint32_t> position,
+                   std::size_t most_entries = std::numeric_limits<std::size_t>::max());
     // The arrays structure() fills.
     std::vector<std::vector<std::uint32_t>*> arrays();
 

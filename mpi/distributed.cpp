@@ -155,49 +155,4 @@ maxent::Evaluation DistributedEvaluator::operator()(const maxent::Likelihood& li
     return lik.sum_blocks(whole);
 }
 
-std::vector<maxent::Evaluation> DistributedEvaluator::batch(const maxent::Likelihood& lik,
-                                                            std::span<const Eigen::VectorXd> thetas,
-                                                            int threads) {
-    const std::size_t n = thetas.size(), p = static_cast<std::size_t>(m_size);
-    const auto me = static_cast<std::size_t>(m_rank);
-    const auto k = static_cast<std::size_t>(lik.observed_total().size());
-    // nll, diverged, out of range, extended blocks, trips, factor nonzeros, solve blocks,
-    // gradient
-    const std::size_t stride = k + 7;
-    auto first = [&](std::size_t r) { return n * r / p; };
-    std::vector<double> mine;
-    for (std::size_t i = first(me); i < first(me + 1); ++i) {
-        const auto ev = lik.evaluate(thetas[i], threads);
-        for (const double x :
-             {ev.nll, ev.diverged ? 1.0 : 0.0, static_cast<double>(ev.out_of_range),
-              static_cast<double>(ev.extended_blocks), static_cast<double>(ev.trips),
-              static_cast<double>(ev.factor_nonzeros), static_cast<double>(ev.solve_blocks)})
-            mine.push_back(x);
-        for (std::size_t j = 0; j < k; ++j)
-            mine.push_back(ev.gradient.size() ? ev.gradient[static_cast<Eigen::Index>(j)] : 0.0);
-    }
-    std::vector<double> all(n * stride);
-    std::copy(mine.begin(), mine.end(),
-              all.begin() + static_cast<std::ptrdiff_t>(first(me) * stride));
-    std::vector<std::vector<maxent::Team::Span>> from(p);
-    for (std::size_t r = 0; r < p; ++r)
-        from[r] = {
-            {all.data() + first(r) * stride, (first(r + 1) - first(r)) * stride * sizeof(double)}};
-    m_team.share(from);
-    std::vector<maxent::Evaluation> out(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        const double* at = all.data() + i * stride;
-        auto& ev = out[i];
-        ev.nll = at[0];
-        ev.diverged = at[1] != 0;
-        ev.out_of_range = static_cast<std::size_t>(at[2]);
-        ev.extended_blocks = static_cast<std::size_t>(at[3]);
-        ev.trips = static_cast<std::size_t>(at[4]);
-        ev.factor_nonzeros = static_cast<std::size_t>(at[5]);
-        ev.solve_blocks = static_cast<std::size_t>(at[6]);
-        ev.gradient = Eigen::Map<const Eigen::VectorXd>(at + 7, static_cast<Eigen::Index>(k));
-    }
-    return out;
-}
-
 }  // namespace routepref::mpi

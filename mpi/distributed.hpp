@@ -3,8 +3,8 @@
 //
 // Every process holds the network, the features and the trips. What every process needs
 // whole is made in shares and exchanged (CommTeam::share, one MPI_Alltoallw each, in place):
-// the two candidate factor patterns of each likelihood (COLAMD's on the first process, nested
-// dissection's on the second), the move weights, and the sparse LU of I - M per evaluation
+// the factor patterns (the training and the validation trips' at once, one per process,
+// maxent::FactorPattern::made_by), the move weights, and the sparse LU of I - M per evaluation
 // (one group of independent subtrees of the elimination tree per process,
 // maxent::FactorPattern::split; the columns above them every process makes itself). Every
 // process then holds the factors the one-process run makes, to the bit.
@@ -17,8 +17,7 @@
 // and lane's terms (with their seconds, so that every process computes the same next
 // assignment), which each sums in block order, then lane order: the loss and gradient are
 // the one-process ones to the bit, for any number of processes and threads, and so is
-// everything the optimiser does with them. The standard errors' evaluations are spread whole
-// (batch()).
+// everything the optimiser does with them, the standard errors' evaluations included.
 //
 // The optimiser (L-BFGS-B over a handful of weights) runs on every process alike: it sees
 // the same numbers bit for bit and takes the same steps, so no process waits for another's
@@ -54,10 +53,6 @@ class DistributedEvaluator {
     explicit DistributedEvaluator(MPI_Comm comm);
     maxent::Evaluation operator()(const maxent::Likelihood& likelihood,
                                   const Eigen::VectorXd& theta, int threads);
-    // Evaluations at independent points (maxent::BatchEvaluator): each process evaluates an
-    // equal share of them whole, alone, and one MPI_Allgatherv gives every process all.
-    std::vector<maxent::Evaluation> batch(const maxent::Likelihood& likelihood,
-                                          std::span<const Eigen::VectorXd> thetas, int threads);
     // The blocks this process solves next for `likelihood`: the cost-ordered assignment.
     std::vector<std::size_t> share(const maxent::Likelihood& likelihood) const;
     // by this process, so far: the blocks' terms and the factors' shares

@@ -488,8 +488,10 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
     }
     if (s.learner != "maxent")
         return train_baseline(db, net, s, run, f, train_trips, validation_trips, std::move(report));
-    const maxent::Likelihood train_lik(g, f, train_trips, run.team);
-    const maxent::Likelihood validation_lik(g, f, validation_trips, run.team);
+    const std::vector<const std::vector<maxent::Trip>*> sets{&train_trips, &validation_trips};
+    const auto likelihoods = maxent::Likelihood::several(g, f, sets, run.team);
+    const maxent::Likelihood& train_lik = likelihoods[0];
+    const maxent::Likelihood& validation_lik = likelihoods[1];
 
     maxent::TrainOptions to;
     to.max_iterations = s.max_iterations;
@@ -546,7 +548,7 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
                       << 2 * result.theta.size() << " evaluations) ...\n";
     try {
         const Eigen::VectorXd se = maxent::standard_errors(
-            maxent::observed_information(train_lik, result.theta, s.threads, run.batch), l2);
+            maxent::observed_information(train_lik, result.theta, s.threads, run.evaluator), l2);
         report.standard_errors.assign(se.data(), se.data() + se.size());
     } catch (const std::runtime_error& e) {  // the model is saved all the same, without them
         report.standard_errors.assign(static_cast<std::size_t>(result.theta.size()),

@@ -116,7 +116,6 @@ void write_checkpoint(const std::string& path, const nlohmann::json& key,
 
 struct TrainRun {
     maxent::Evaluator evaluator;
-    maxent::BatchEvaluator batch;        // the standard errors' evaluations
     const maxent::Team* team = nullptr;  // the processes that make the factor patterns together
     bool save = true;
     std::ostream* progress = &std::cerr;

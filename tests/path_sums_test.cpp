@@ -91,7 +91,10 @@ TEST(PathSums, SolvesEqualTheDenseInverseForEveryBlockWidthAndOrdering) {
 
 TEST(FactorPattern, KeepsTheOrderingWithFewerFactorEntries) {
     using O = FactorPattern::Ordering;
-    for (const auto& g : {testing::grid_graph(3, 4, 11), testing::grid_graph(12, 12, 3)}) {
+    // nested dissection has fewer on the first two, COLAMD on the third
+    std::vector<O> kept;
+    for (const auto& g : {testing::grid_graph(3, 4, 11), testing::grid_graph(12, 12, 3),
+                          testing::grid_graph(7, 7, 13)}) {
         const FactorPattern best(g), colamd(g, nullptr, O::colamd),
             nested(g, nullptr, O::nested_dissection);
         EXPECT_EQ(best.factor_entries(),
@@ -99,9 +102,11 @@ TEST(FactorPattern, KeepsTheOrderingWithFewerFactorEntries) {
         EXPECT_EQ(best.ordering(), nested.factor_entries() < colamd.factor_entries()
                                        ? O::nested_dissection
                                        : O::colamd);
+        kept.push_back(best.ordering());
         // every pattern holds at least the matrix: the diagonal and each move
         EXPECT_GE(colamd.factor_entries(), g.num_edges() + g.num_transitions());
     }
+    EXPECT_EQ(kept, (std::vector{O::nested_dissection, O::nested_dissection, O::colamd}));
 }
 
 // Every column once, in a group or the top; a group's columns read (the rows of U) and write
@@ -217,26 +222,46 @@ TEST(PathSums, FactorsInSharesAreTheOneThreadsBits) {
         expect_same(PathSums(pattern, ec, tc, threads), std::to_string(threads) + " threads");
         EXPECT_FALSE(PathSums(pattern, free_ec, free_tc, threads).convergent());
     }
+    // the team makes three patterns at once: all edges (nested dissection's has fewer
+    // entries), the first half (COLAMD's has) and all again
+    std::vector<std::vector<char>> active(3, std::vector<char>(g.num_edges(), 1));
+    std::fill(active[1].begin() + g.num_edges() / 2, active[1].end(), 0);
+    const auto half_pattern = std::make_shared<const FactorPattern>(g, &active[1]);
+    const PathSums half(half_pattern, ec, tc, 1);
+    ASSERT_EQ(pattern->ordering(), FactorPattern::Ordering::nested_dissection);
+    ASSERT_EQ(half_pattern->ordering(), FactorPattern::Ordering::colamd);
     for (const int processes : {2, 3}) {
         const ThreadTeam team(processes);
-        std::vector<std::unique_ptr<const PathSums>> sums(static_cast<std::size_t>(processes));
-        std::vector<char> diverged(sums.size());
+        const auto n = static_cast<std::size_t>(processes);
+        std::vector<std::unique_ptr<const PathSums>> sums(n), halves(n), thirds(n);
+        std::vector<char> diverged(n);
+        std::vector<std::vector<FactorPattern::Ordering>> orderings(n);
         std::vector<std::thread> run;
         for (int r = 0; r < processes; ++r)
             run.emplace_back([&, r] {
                 const auto& member = team.member(r);
-                const auto shared = std::make_shared<const FactorPattern>(
-                    g, nullptr, FactorPattern::Ordering::fewest_entries, &member);
-                sums[static_cast<std::size_t>(r)] =
-                    std::make_unique<const PathSums>(shared, ec, tc, 1, &member);
-                diverged[static_cast<std::size_t>(r)] =
-                    !PathSums(shared, free_ec, free_tc, 1, &member).convergent();
+                const auto shared = FactorPattern::made_by(member, g, active);
+                const auto me = static_cast<std::size_t>(r);
+                orderings[me] = {shared[0]->ordering(), shared[1]->ordering(),
+                                 shared[2]->ordering()};
+                sums[me] = std::make_unique<const PathSums>(shared[0], ec, tc, 1, &member);
+                halves[me] = std::make_unique<const PathSums>(shared[1], ec, tc, 1, &member);
+                thirds[me] = std::make_unique<const PathSums>(shared[2], ec, tc, 1, &member);
+                diverged[me] = !PathSums(shared[0], free_ec, free_tc, 1, &member).convergent();
             });
         for (auto& t : run) t.join();
-        for (std::size_t r = 0; r < sums.size(); ++r) {
+        for (std::size_t r = 0; r < n; ++r) {
             const auto how = "process " + std::to_string(r) + " of " + std::to_string(processes);
             expect_same(*sums[r], how);
+            expect_same(*thirds[r], how + ", the third pattern");
             EXPECT_TRUE(diverged[r]) << how;
+            EXPECT_EQ(orderings[r], (std::vector{pattern->ordering(), half_pattern->ordering(),
+                                                 pattern->ordering()}))
+                << how;
+            const auto a = half.factors<double>(), b = halves[r]->factors<double>();
+            EXPECT_EQ(a.position, b.position) << how << ", half the edges";
+            EXPECT_EQ(a.l, b.l) << how << ", half the edges";
+            EXPECT_EQ(a.u, b.u) << how << ", half the edges";
         }
     }
 }

@@ -43,8 +43,6 @@ int train(const routepref::tools::TrainArgs& a) {
     run.evaluator = [evaluator](const maxent::Likelihood& l, const Eigen::VectorXd& t, int n) {
         return (*evaluator)(l, t, n);
     };
-    run.batch = [evaluator](const maxent::Likelihood& l, std::span<const Eigen::VectorXd> t,
-                            int n) { return evaluator->batch(l, t, n); };
     run.team = &evaluator->team();
     run.save = rank == 0;
     run.progress = rank == 0 ? &std::cerr : nullptr;
