@@ -292,8 +292,9 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
     // solves, shifted by sqrt(shift), keeps its values far from underflow; 823 with the shift,
     // 547 without) are solved jointly, by solves restricted to what their edges reach and one
     // reverse pass of the factorisation per lane (PathSums::add_log_partitions). The lanes
-    // split all joint destinations, in order, into kLanes shares, whichever blocks and lanes
-    // this call computes: the sums are the same for any number of threads or processes.
+    // split all joint destinations into kLanes shares (PathSums::joint_lanes), whichever
+    // blocks and lanes this call computes: the sums are the same for any number of threads
+    // or processes.
     const double joint_cost = std::log(shift) / 2 - std::log(kSafeZ) - 28;
     enum : char { kJoint, kNarrow, kWide };
     std::vector<char> how(nd);
@@ -309,6 +310,13 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
     }
     for (const auto lane : lanes)
         if (lane >= kLanes) throw std::invalid_argument("block_terms: no such lane");
+    std::vector<std::vector<std::size_t>> lane_members(kLanes);  // each in destination order
+    {
+        std::vector<graph::EdgeIndex> edges;
+        for (const auto d : joint) edges.emplace_back(m_destinations[d].edge);
+        const auto lane_of = sums.joint_lanes(edges, kLanes);
+        for (std::size_t j = 0; j < joint.size(); ++j) lane_members[lane_of[j]].push_back(joint[j]);
+    }
 
     std::vector<BlockResult> results(blocks.size() + lanes.size());
     std::vector<char> extended(results.size(), 0);
@@ -366,27 +374,24 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
                 extended[i] = alone(std::move(narrow), std::move(wide_ones), r);
                 return;
             }
-            const std::size_t lane = lanes[i];
-            const std::size_t first = joint.size() * lane / kLanes;
-            const std::size_t last = joint.size() * (lane + 1) / kLanes;
-            if (first == last) return;
+            const auto& members = lane_members[lanes[i]];
+            if (members.empty()) return;
             FactorSeeds seeds = sums.zero_seeds();
             std::vector<std::size_t> unsolved;
             Eigen::VectorXd observed = Eigen::VectorXd::Zero(k);
             std::vector<PathSums::JointDestination> share;
-            for (std::size_t j = first; j < last; ++j) {
-                const auto& dest = m_destinations[joint[j]];
+            for (const auto d : members) {
+                const auto& dest = m_destinations[d];
                 share.push_back({graph::EdgeIndex(dest.edge), dest.origins});
             }
             const auto log_z = sums.add_log_partitions(share, shift, kSafeZ, seeds);
-            for (std::size_t j = first; j < last; ++j) {
-                const auto& dest = m_destinations[joint[j]];
-                if (!log_z[j - first]) {
-                    unsolved.push_back(joint[j]);
+            for (std::size_t j = 0; j < members.size(); ++j) {
+                const auto& dest = m_destinations[members[j]];
+                if (!log_z[j]) {
+                    unsolved.push_back(members[j]);
                     continue;
                 }
-                r.nll += *log_z[j - first] + theta.dot(dest.observed) +
-                         m_features.move_cost * dest.moves;
+                r.nll += *log_z[j] + theta.dot(dest.observed) + m_features.move_cost * dest.moves;
                 observed += dest.observed;
             }
             std::vector<double> moves;
@@ -395,8 +400,7 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
             r.counts = observed - expected_counts(m_graph, m_features, moves, entries);
             if (!r.counts.allFinite()) {  // an overflow next to the edge of the convergent region
                 r = {true, 0, Eigen::VectorXd::Zero(k), {}};
-                unsolved.assign(joint.begin() + static_cast<std::ptrdiff_t>(first),
-                                joint.begin() + static_cast<std::ptrdiff_t>(last));
+                unsolved = members;
             }
             for (std::size_t j = 0; j < unsolved.size() && r.in_range; j += kBlock)
                 extended[i] |= alone({unsolved.begin() + static_cast<std::ptrdiff_t>(j),

@@ -625,6 +625,28 @@ void for_common_rows(const std::vector<std::uint32_t>& slot, const SolveBlock& b
 // blocks find their destinations' v at the positions both reach, where alone G(o, d) and the
 // derivatives need it. Every block's forward values come first, so that a destination one of
 // whose values fails is left out (lambda = 0) before any seed is added.
+std::size_t PathSums::joint_width() const {
+    // Nested dissection puts the edges of one part next to each other, and they share the
+    // separators above them: wide blocks. COLAMD's neighbours in position reach far apart.
+    return m_pattern->m_ordering == FactorPattern::Ordering::nested_dissection ? kWideJoint
+                                                                               : kNarrowJoint;
+}
+
+std::vector<std::uint32_t> PathSums::joint_lanes(std::span<const graph::EdgeIndex> destinations,
+                                                 std::size_t lanes) const {
+    const auto& position = m_pattern->m_position;
+    std::vector<std::uint32_t> by_position(destinations.size());
+    std::iota(by_position.begin(), by_position.end(), 0);
+    std::sort(by_position.begin(), by_position.end(), [&](auto a, auto b) {
+        return position[destinations[a].value()] < position[destinations[b].value()];
+    });
+    std::vector<std::uint32_t> lane(destinations.size());
+    const std::size_t w = joint_width();
+    for (std::size_t i = 0; i < by_position.size(); ++i)
+        lane[by_position[i]] = static_cast<std::uint32_t>(i / w % lanes);
+    return lane;
+}
+
 std::vector<std::optional<double>> PathSums::add_log_partitions(
     std::span<const JointDestination> dests, double shift, double safe, FactorSeeds& seeds) const {
     const auto& p = *m_pattern;
@@ -636,10 +658,7 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
     const auto& inv = m_double.inverse_diag;
     const double half = std::sqrt(shift);
     const std::size_t nd = dests.size();
-    // Nested dissection puts the edges of one part next to each other, and they share the
-    // separators above them: wide blocks. COLAMD's neighbours in position reach far apart.
-    const std::size_t W =
-        p.m_ordering == FactorPattern::Ordering::nested_dissection ? kWideJoint : kNarrowJoint;
+    const std::size_t W = joint_width();
     auto position = [&](std::uint32_t edge) { return p.m_position[edge]; };
     // A block of solves from the given first positions, one column each.
     auto solve_from = [&](std::span<const std::uint32_t> starts, bool lower, SolveBlock& b) {

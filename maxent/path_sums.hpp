@@ -236,6 +236,12 @@ class PathSums {
     std::vector<std::optional<double>> add_log_partitions(std::span<const JointDestination> dests,
                                                           double shift, double safe,
                                                           FactorSeeds& seeds) const;
+    // Which of `lanes` shares each destination goes to, for add_log_partitions to solve each
+    // share in one call: by elimination position in runs of its block width, the runs dealt
+    // out in turn. A run is then one of its blocks (as in one call for all), and the shares,
+    // with runs from everywhere in the network, cost nearly the same.
+    std::vector<std::uint32_t> joint_lanes(std::span<const graph::EdgeIndex> destinations,
+                                           std::size_t lanes) const;
     // Zeros of the sizes add_log_partitions adds to.
     FactorSeeds zero_seeds() const;
     // From the derivatives of a sum of log G entries with respect to the factors, its
@@ -250,6 +256,7 @@ class PathSums {
     Factors<Scalar> factors() const;
 
   private:
+    std::size_t joint_width() const;  // add_log_partitions' block width
     std::shared_ptr<const FactorPattern> m_pattern;
     bool m_convergent = false;
     bool m_double_complete = false;
