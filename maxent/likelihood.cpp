@@ -44,17 +44,18 @@ std::vector<Likelihood> Likelihood::several(const graph::RoadGraph& graph,
                                             std::span<const std::vector<Trip>* const> trip_sets,
                                             const Team* team) {
     std::vector<Likelihood> out;
-    for (const auto* trips : trip_sets) {
-        if (team && team->size() >= 2)
-            out.push_back(Likelihood(graph, features, *trips, Unpatterned{}));
-        else
-            out.emplace_back(graph, features, *trips);
-    }
-    if (!team || team->size() < 2) return out;
     std::vector<std::vector<char>> active;
-    for (const auto& l : out) active.push_back(l.active_edges());
-    const auto patterns = FactorPattern::made_by(*team, graph, active);
-    for (std::size_t i = 0; i < out.size(); ++i) out[i].m_pattern = patterns[i];
+    for (const auto* trips : trip_sets) {
+        out.push_back(Likelihood(graph, features, *trips, Unpatterned{}));
+        active.push_back(out.back().active_edges());
+    }
+    if (team) {
+        const auto patterns = FactorPattern::made_by(*team, graph, active);
+        for (std::size_t i = 0; i < out.size(); ++i) out[i].m_pattern = patterns[i];
+    } else {
+        for (std::size_t i = 0; i < out.size(); ++i)
+            out[i].m_pattern = std::make_shared<const FactorPattern>(graph, &active[i]);
+    }
     return out;
 }
 

@@ -609,22 +609,6 @@ void for_common_rows(const std::vector<std::uint32_t>& slot, const SolveBlock& b
 
 }  // namespace
 
-// With P (I - M) P^T = L U, G(o, d) = e_o^T U^-1 L^-1 e_d = w . v for v = L^-1 e_d (nonzero
-// only where d's position reaches through L's columns) and w = U^-T e_o (where o's reaches
-// through U's rows). The derivatives come from the same solves backwards: for
-// phi = sum of lambda_o log(w_o . v), with v_bar = sum lambda_o w_o / a_o and
-// w_bar_o = lambda_o v / a_o,
-//   d phi / d L(q, k) = -g_q v_k,        g = L^-T v_bar    (on d's reach only),
-//   d phi / d U(j, i) = -w_j h_i,        h = U^-1 w_bar    (on o's reach only),
-// and the same for U's pivots (i = j). Origins carry lambda = c_o, d itself -N_d.
-//
-// The solves run in blocks of W columns (kWideJoint or kNarrowJoint, triangular_solves.hpp):
-// destinations sorted by position (their L columns and their own U columns, for G(d, d),
-// together), and all origins sorted by position apart from them, so that each block's columns
-// reach nearly the same positions (for nested dissection, the same separators). The origins'
-// blocks find their destinations' v at the positions both reach, where alone G(o, d) and the
-// derivatives need it. Every block's forward values come first, so that a destination one of
-// whose values fails is left out (lambda = 0) before any seed is added.
 std::size_t PathSums::joint_width() const {
     // Nested dissection puts the edges of one part next to each other, and they share the
     // separators above them: wide blocks. COLAMD's neighbours in position reach far apart.
@@ -647,6 +631,22 @@ std::vector<std::uint32_t> PathSums::joint_lanes(std::span<const graph::EdgeInde
     return lane;
 }
 
+// With P (I - M) P^T = L U, G(o, d) = e_o^T U^-1 L^-1 e_d = w . v for v = L^-1 e_d (nonzero
+// only where d's position reaches through L's columns) and w = U^-T e_o (where o's reaches
+// through U's rows). The derivatives come from the same solves backwards: for
+// phi = sum of lambda_o log(w_o . v), with v_bar = sum lambda_o w_o / a_o and
+// w_bar_o = lambda_o v / a_o,
+//   d phi / d L(q, k) = -g_q v_k,        g = L^-T v_bar    (on d's reach only),
+//   d phi / d U(j, i) = -w_j h_i,        h = U^-1 w_bar    (on o's reach only),
+// and the same for U's pivots (i = j). Origins carry lambda = c_o, d itself -N_d.
+//
+// The solves run in blocks of W columns (kWideJoint or kNarrowJoint, triangular_solves.hpp):
+// destinations sorted by position (their L columns and their own U columns, for G(d, d),
+// together), and all origins sorted by position apart from them, so that each block's columns
+// reach nearly the same positions (for nested dissection, the same separators). The origins'
+// blocks find their destinations' v at the positions both reach, where alone G(o, d) and the
+// derivatives need it. Every block's forward values come first, so that a destination one of
+// whose values fails is left out (lambda = 0) before any seed is added.
 std::vector<std::optional<double>> PathSums::add_log_partitions(
     std::span<const JointDestination> dests, double shift, double safe, FactorSeeds& seeds) const {
     const auto& p = *m_pattern;
