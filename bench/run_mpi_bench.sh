@@ -3,7 +3,7 @@
 #  - porto-taxi: the Porto model of bench/porto_real.sh (OSM extract, 523 real train trips,
 #    the λ grid), ROUNDS rounds (default 3);
 #  - porto-sampled: 4000 trips sampled on the same extract from the decisive profile, λ = 0,
-#    one round (a run takes minutes);
+#    ROUNDS rounds;
 #  - grid-300k (with the argument 300k): 1000 trips sampled from turn costs on the 274 x 274
 #    netgenerate grid (299,208 edges; bench/run_scaling_bench.sh makes it), λ = 0 and 6 L-BFGS-B
 #    iterations on the features a uniform grid can tell apart, one round;
@@ -81,7 +81,7 @@ if [ ! -f "$sampled" ]; then
     --db "$sampled" >/dev/null 2>&1
 fi
 EXTRA=(--l2 0)
-bench porto-sampled "$sampled" 1
+bench porto-sampled "$sampled" "$rounds"
 [ "$large" = 300k ] || exit 0
 NET=build/bench-data/grid274.net.xml
 [ -f "$NET" ] || netgenerate --grid --grid.number 274 --grid.length 200 --default.lanenumber 1 \

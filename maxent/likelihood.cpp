@@ -8,6 +8,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -267,8 +268,7 @@ struct Likelihood::BlockSolver {
 
 std::size_t Likelihood::num_blocks() const { return (m_destinations.size() + kBlock - 1) / kBlock; }
 
-Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
-                                            std::span<const std::size_t> blocks,
+Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta, const NextBlock& next,
                                             std::span<const std::size_t> lanes, int threads,
                                             const Team* team) const {
     const auto k = static_cast<Eigen::Index>(m_features.size());
@@ -319,9 +319,26 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
         for (std::size_t j = 0; j < joint.size(); ++j) lane_members[lane_of[j]].push_back(joint[j]);
     }
 
-    std::vector<BlockResult> results(blocks.size() + lanes.size());
-    std::vector<char> extended(results.size(), 0);
-    std::vector<double> seconds(results.size(), 0);
+    // units: the lanes, then every block (those `next` gives are solved)
+    const std::size_t units = lanes.size() + num_blocks();
+    std::vector<BlockResult> results(units);
+    std::vector<char> extended(units, 0), solved(units, 0);
+    std::vector<double> seconds(units, 0);
+    std::mutex next_mutex;
+    bool taken_all = false;
+    auto next_unit = [&]() -> std::optional<std::size_t> {
+        const std::lock_guard lock(next_mutex);
+        if (taken_all) return std::nullopt;
+        const auto b = next();
+        if (!b) {
+            taken_all = true;
+            return std::nullopt;
+        }
+        if (*b >= num_blocks() || solved[lanes.size() + *b])
+            throw std::logic_error("block_terms: a block given twice or out of range");
+        solved[lanes.size() + *b] = 1;
+        return lanes.size() + *b;
+    };
 #pragma omp parallel num_threads(n_threads)
     {
         BlockSolver<double> fast(*this, sums, theta);
@@ -368,7 +385,7 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
             auto& r = results[i];
             r = {true, 0, Eigen::VectorXd::Zero(k), {}};
             if (i >= lanes.size()) {
-                const std::size_t first = blocks[i - lanes.size()] * kBlock;
+                const std::size_t first = (i - lanes.size()) * kBlock;
                 std::vector<std::size_t> narrow, wide_ones;
                 for (std::size_t d = first; d < std::min(nd, first + kBlock); ++d)
                     if (how[d] != kJoint) (how[d] == kWide ? wide_ones : narrow).push_back(d);
@@ -409,23 +426,26 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta,
                                                              unsolved.size(), j + kBlock))},
                                      {}, r);
         };
-        // lanes first: the larger tasks
-#pragma omp for schedule(dynamic, 1)
-        for (std::size_t i = 0; i < results.size(); ++i) {
+        auto timed = [&](std::size_t i) {
             const auto start = std::chrono::steady_clock::now();
             unit(i);
             seconds[i] =
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        }
+        };
+        // lanes first: the larger tasks
+#pragma omp for schedule(dynamic, 1) nowait
+        for (std::size_t i = 0; i < lanes.size(); ++i) timed(i);
+        while (const auto i = next_unit()) timed(*i);
     }
     for (std::size_t i = 0; i < lanes.size(); ++i)
         out.lanes.push_back({lanes[i],
                              {results[i].in_range, extended[i] != 0, results[i].nll,
                               std::move(results[i].counts), seconds[i]}});
-    for (std::size_t i = lanes.size(); i < results.size(); ++i)
-        out.blocks.push_back({blocks[i - lanes.size()],
-                              {results[i].in_range, extended[i] != 0, results[i].nll,
-                               std::move(results[i].counts), seconds[i]}});
+    for (std::size_t i = lanes.size(); i < units; ++i)
+        if (solved[i])
+            out.blocks.push_back({i - lanes.size(),
+                                  {results[i].in_range, extended[i] != 0, results[i].nll,
+                                   std::move(results[i].counts), seconds[i]}});
     return out;
 }
 
@@ -465,8 +485,11 @@ Evaluation Likelihood::sum_blocks(const Partial& all) const {
 }
 
 Evaluation Likelihood::evaluate(const Eigen::VectorXd& theta, int threads) const {
-    std::vector<std::size_t> all(num_blocks());
-    for (std::size_t b = 0; b < all.size(); ++b) all[b] = b;
+    std::size_t taken = 0;
+    const NextBlock all = [&, n = num_blocks()]() -> std::optional<std::size_t> {
+        if (taken == n) return std::nullopt;
+        return taken++;
+    };
     std::vector<std::size_t> lanes(kLanes);
     for (std::size_t l = 0; l < kLanes; ++l) lanes[l] = l;
     return sum_blocks(block_terms(theta, all, lanes, threads));

@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -93,10 +94,16 @@ class Likelihood {
     // kLanes fixed shares ("lanes", likelihood.cpp): each lane is one unit of work as a block
     // is, summed after the blocks in lane order.
     static constexpr std::size_t kLanes = 2;
-    // The terms of the given blocks and lanes at theta: one factorisation (with a `team`, made
-    // in shares by its processes, see PathSums), then the lanes and blocks over `threads`
-    // threads (<= 0: all cores).
-    Partial block_terms(const Eigen::VectorXd& theta, std::span<const std::size_t> blocks,
+    // Where block_terms takes its blocks from: the next block to solve, or none once all are
+    // taken. Called by one thread at a time, until it first gives none. The processes of a
+    // distributed evaluation take from one queue (mpi/distributed.hpp), so that a faster
+    // process takes more blocks.
+    using NextBlock = std::function<std::optional<std::size_t>()>;
+    // The terms of the given lanes and of the blocks `next` gives at theta: one factorisation
+    // (with a `team`, made in shares by its processes, see PathSums), then the lanes and the
+    // blocks over `threads` threads (<= 0: all cores), each thread taking its next block as
+    // it finishes one.
+    Partial block_terms(const Eigen::VectorXd& theta, const NextBlock& next,
                         std::span<const std::size_t> lanes, int threads = 0,
                         const Team* team = nullptr) const;
     // evaluate()'s result from the terms of every block and lane (in any order; summed in

@@ -61,44 +61,83 @@ void CommTeam::share(std::span<const std::vector<Span>> from) const {
     for (auto& t : types) MPI_Type_free(&t);
 }
 
-DistributedEvaluator::DistributedEvaluator(MPI_Comm comm) : m_comm(comm), m_team(comm) {
+BlockQueue::BlockQueue(MPI_Comm comm) {
+    int rank = 0;
+    MPI_Comm_rank(comm, &rank);
+    MPI_Comm_size(comm, &m_size);
+    std::int64_t* counter = nullptr;
+    MPI_Win_allocate(rank == 0 ? sizeof(std::int64_t) : 0, sizeof(std::int64_t), MPI_INFO_NULL,
+                     comm, &counter, &m_win);
+    if (rank == 0) *counter = 0;
+    MPI_Barrier(comm);  // the counter is set before anyone takes a ticket
+    MPI_Win_lock_all(0, m_win);
+}
+
+BlockQueue::~BlockQueue() {
+    MPI_Win_unlock_all(m_win);
+    MPI_Win_free(&m_win);
+}
+
+void BlockQueue::start(std::size_t n) {
+    if (!m_done) throw std::logic_error("BlockQueue: a list started before the last was done");
+    m_n = n;
+    m_done = false;
+}
+
+std::optional<std::size_t> BlockQueue::next() {
+    if (m_done) return std::nullopt;
+    const std::int64_t one = 1;
+    std::int64_t ticket = 0;
+    MPI_Fetch_and_op(&one, &ticket, MPI_INT64_T, 0, 0, MPI_SUM, m_win);
+    MPI_Win_flush(0, m_win);
+    const auto at = ticket - m_first;
+    if (at < 0) throw std::logic_error("BlockQueue: a ticket of an earlier list");
+    if (static_cast<std::uint64_t>(at) < m_n) return static_cast<std::size_t>(at);
+    // past the end: every process takes one such ticket, so the next list starts after the
+    // n items and one ticket per process
+    m_done = true;
+    m_first += static_cast<std::int64_t>(m_n) + m_size;
+    return std::nullopt;
+}
+
+DistributedEvaluator::DistributedEvaluator(MPI_Comm comm)
+    : m_comm(comm), m_team(comm), m_queue(comm) {
     MPI_Comm_rank(comm, &m_rank);
     MPI_Comm_size(comm, &m_size);
 }
 
-std::vector<std::size_t> DistributedEvaluator::share(const maxent::Likelihood& lik) const {
-    const std::size_t n = lik.num_blocks();
-    Cost cost{std::vector<double>(n, 1.0), std::vector<double>(maxent::Likelihood::kLanes, 0.0)};
-    if (const auto it = m_cost.find(&lik); it != m_cost.end()) cost = it->second;
-    // each process starts with its lanes' seconds; then longest processing time first, ties by
-    // block and by process, so every process computes the same assignment
-    std::vector<double> load(static_cast<std::size_t>(m_size), 0.0);
-    for (std::size_t l = 0; l < cost.lane.size(); ++l) load[l % load.size()] += cost.lane[l];
-    std::vector<std::size_t> order(n);
+std::vector<std::size_t> DistributedEvaluator::order(const maxent::Likelihood& lik) const {
+    std::vector<std::size_t> order(lik.num_blocks());
     std::iota(order.begin(), order.end(), 0);
+    const auto it = m_seconds.find(&lik);
+    if (it == m_seconds.end()) return order;
+    const auto& seconds = it->second;
+    // ties by block: every process computes the same order
     std::stable_sort(order.begin(), order.end(),
-                     [&](auto a, auto b) { return cost.block[a] > cost.block[b]; });
-    std::vector<std::size_t> mine;
-    for (auto b : order) {
-        const auto to =
-            static_cast<std::size_t>(std::min_element(load.begin(), load.end()) - load.begin());
-        load[to] += cost.block[b];
-        if (to == static_cast<std::size_t>(m_rank)) mine.push_back(b);
-    }
-    std::sort(mine.begin(), mine.end());
-    return mine;
+                     [&](auto a, auto b) { return seconds[a] > seconds[b]; });
+    return order;
 }
 
 maxent::Evaluation DistributedEvaluator::operator()(const maxent::Likelihood& lik,
                                                     const Eigen::VectorXd& theta, int threads) {
-    const auto mine = share(lik);
+    const auto blocks = order(lik);
+    m_queue.start(blocks.size());
+    const maxent::Likelihood::NextBlock next = [&]() -> std::optional<std::size_t> {
+        const auto at = m_queue.next();
+        if (!at) return std::nullopt;
+        return blocks[*at];
+    };
     std::vector<std::size_t> my_lanes;  // the joint destinations' lanes, round robin
     for (std::size_t l = static_cast<std::size_t>(m_rank); l < maxent::Likelihood::kLanes;
          l += static_cast<std::size_t>(m_size))
         my_lanes.push_back(l);
-    auto partial = lik.block_terms(theta, mine, my_lanes, threads, &m_team);
-    // every process factorises the same matrix the same way: all see divergence, or none
-    if (partial.diverged) return lik.sum_blocks(partial);
+    auto partial = lik.block_terms(theta, next, my_lanes, threads, &m_team);
+    // every process factorises the same matrix the same way: all see divergence, or none;
+    // then none has taken a block, and the queue's list is dropped on every process
+    if (partial.diverged) {
+        m_queue.cancel();
+        return lik.sum_blocks(partial);
+    }
     const auto k = static_cast<std::size_t>(theta.size());
     // block (a lane l as -1 - l), in range, extended, seconds, nll, gradient
     const std::size_t stride = k + 5;
@@ -127,10 +166,9 @@ maxent::Evaluation DistributedEvaluator::operator()(const maxent::Likelihood& li
 
     maxent::Likelihood::Partial whole;
     whole.factor_nonzeros = partial.factor_nonzeros;
-    // the next evaluation's work shared out by this one's seconds
-    auto& cost = m_cost[&lik];
-    cost.block.assign(lik.num_blocks(), 0.0);
-    cost.lane.assign(maxent::Likelihood::kLanes, 0.0);
+    // the next evaluation's order by this one's seconds
+    auto& seconds = m_seconds[&lik];
+    seconds.assign(lik.num_blocks(), 0.0);
     for (std::size_t at = 0; at + stride <= all.size(); at += stride) {
         maxent::Likelihood::BlockTerms t;
         t.in_range = all[at + 1] != 0;
@@ -143,13 +181,12 @@ maxent::Evaluation DistributedEvaluator::operator()(const maxent::Likelihood& li
             const auto lane = static_cast<std::size_t>(-1.0 - all[at]);
             if (lane >= maxent::Likelihood::kLanes)
                 throw std::runtime_error("a process sent an unknown lane");
-            cost.lane[lane] = t.seconds;
             whole.lanes.emplace_back(lane, std::move(t));
             continue;
         }
         const auto b = static_cast<std::size_t>(all[at]);
-        if (b >= cost.block.size()) throw std::runtime_error("a process sent an unknown block");
-        cost.block[b] = t.seconds;
+        if (b >= seconds.size()) throw std::runtime_error("a process sent an unknown block");
+        seconds[b] = t.seconds;
         whole.blocks.emplace_back(b, std::move(t));
     }
     return lik.sum_blocks(whole);

@@ -9,14 +9,16 @@
 // maxent::FactorPattern::split; the columns above them every process makes itself). Every
 // process then holds the factors the one-process run makes, to the bit.
 //
-// The destinations' blocks and lanes (maxent::Likelihood::block_terms) are shared out by the
-// seconds each took in the previous evaluation of the same likelihood (at the first, the
-// blocks alike): every process starts with its lanes (lane l on process l mod N), and the
-// costliest blocks go first, each to the process with the least work so far. Each process
-// solves its share, and one MPI_Allgatherv per evaluation gives every process every block's
-// and lane's terms (with their seconds, so that every process computes the same next
-// assignment), which each sums in block order, then lane order: the loss and gradient are
-// the one-process ones to the bit, for any number of processes and threads, and so is
+// The destinations' lanes and blocks (maxent::Likelihood::block_terms): every process starts
+// with its lanes (lane l on process l mod N), then takes blocks from one queue shared by all
+// (BlockQueue: an atomic counter in an MPI window), the costliest first by the seconds each
+// took in the previous evaluation of the same likelihood, until none is left. A process that
+// runs slower (on a shared machine one often runs tens of percent slower for a whole run)
+// simply takes fewer blocks, and no process waits for more than about one block. One
+// MPI_Allgatherv per evaluation gives every process every block's and lane's terms (with
+// their seconds, so that every process computes the same next order), which each sums in
+// block order, then lane order: the loss and gradient are the one-process ones to the bit,
+// for any number of processes and threads and whoever solved which block, and so is
 // everything the optimiser does with them, the standard errors' evaluations included.
 //
 // The optimiser (L-BFGS-B over a handful of weights) runs on every process alike: it sees
@@ -26,7 +28,9 @@
 #include <mpi.h>
 
 #include <cstddef>
+#include <cstdint>
 #include <map>
+#include <optional>
 #include <vector>
 
 #include "maxent/likelihood.hpp"
@@ -48,13 +52,42 @@ class CommTeam : public maxent::Team {
     mutable std::size_t m_bytes = 0;
 };
 
+// Items 0..n-1 of a list that every process holds alike, taken one at a time by whichever
+// process asks first: tickets from one counter on the first process, incremented with
+// MPI_Fetch_and_op (passive target, so no process has to wait for another to hand out work;
+// on one node Open MPI's osc/sm makes that an atomic add in shared memory). The counter is
+// never reset: each list starts where the last one's tickets ended, and every process takes
+// exactly one ticket past its list's end (the one that tells it the list is done), so every
+// process knows where the next list starts without a message.
+class BlockQueue {
+  public:
+    explicit BlockQueue(MPI_Comm comm);
+    ~BlockQueue();
+    BlockQueue(const BlockQueue&) = delete;
+    BlockQueue& operator=(const BlockQueue&) = delete;
+    // A list of n items; every process must take from it until it gives none, before the
+    // next list.
+    void start(std::size_t n);
+    std::optional<std::size_t> next();  // an index into the list, or none once it is done
+    // The list dropped before anyone took from it: every process must drop it alike.
+    void cancel() { m_done = true; }
+
+  private:
+    MPI_Win m_win = MPI_WIN_NULL;
+    int m_size = 1;
+    std::int64_t m_first = 0;  // the current list's first ticket
+    std::size_t m_n = 0;
+    bool m_done = true;
+};
+
 class DistributedEvaluator {
   public:
     explicit DistributedEvaluator(MPI_Comm comm);
     maxent::Evaluation operator()(const maxent::Likelihood& likelihood,
                                   const Eigen::VectorXd& theta, int threads);
-    // The blocks this process solves next for `likelihood`: the cost-ordered assignment.
-    std::vector<std::size_t> share(const maxent::Likelihood& likelihood) const;
+    // The order in which the processes take `likelihood`'s blocks next: the costliest in
+    // the previous evaluation first (at the first, block order). The same on every process.
+    std::vector<std::size_t> order(const maxent::Likelihood& likelihood) const;
     // by this process, so far: the blocks' terms and the factors' shares
     std::size_t bytes_received() const { return m_bytes + m_team.bytes_received(); }
     const CommTeam& team() const { return m_team; }
@@ -63,10 +96,9 @@ class DistributedEvaluator {
     MPI_Comm m_comm;
     int m_rank = 0, m_size = 1;
     CommTeam m_team;
-    struct Cost {
-        std::vector<double> block, lane;  // seconds in the last evaluation
-    };
-    std::map<const maxent::Likelihood*, Cost> m_cost;
+    BlockQueue m_queue;
+    // per likelihood, each block's seconds in its last evaluation
+    std::map<const maxent::Likelihood*, std::vector<double>> m_seconds;
     std::size_t m_bytes = 0;
 };
 

@@ -3,6 +3,8 @@
 #include <Eigen/LU>
 #include <cmath>
 #include <functional>
+#include <numeric>
+#include <optional>
 #include <random>
 
 #include "graph/shortest_path.hpp"
@@ -237,6 +239,65 @@ TEST(Likelihood, SameBitsForAnyThreadCount) {
         EXPECT_EQ(one.gradient[j], two.gradient[j]);
         EXPECT_EQ(one.gradient[j], three.gradient[j]);
     }
+}
+
+// A distributed evaluation's processes each solve their lanes and whichever blocks they take
+// from the shared queue first (mpi/distributed.hpp): two such shares, with the blocks in a
+// shuffled order split between them, sum to the bits of one evaluation.
+TEST(Likelihood, BlocksTakenInAnyOrderBySeveralCallsSumToTheSameBits) {
+    const graph::RoadGraph g = testing::grid_graph(6, 6, 9);
+    const auto f = graph::compute_features(g, kFeatures);
+    std::mt19937 rng(8);
+    std::vector<Trip> trips;
+    for (int i = 0; i < 80; ++i) {
+        std::uint32_t e = rng() % g.num_edges();
+        Trip t{{graph::EdgeIndex(e)}};
+        for (int s = 0, n = 2 + static_cast<int>(rng() % 12); s < n; ++s) {
+            const auto b = g.first_out()[e], end = g.first_out()[e + 1];
+            e = g.transition_targets()[b + rng() % (end - b)];
+            t.edges.push_back(graph::EdgeIndex(e));
+        }
+        t.edges.erase(std::find(t.edges.begin(), t.edges.end(), t.edges.back()) + 1, t.edges.end());
+        if (t.edges.size() > 1) trips.push_back(t);
+    }
+    Likelihood lik(g, f, trips);
+    // dear moves (about 100 each): the long trips cost more than the joint solves allow
+    // (likelihood.cpp) and are solved in their blocks, the short ones jointly in the lanes
+    Eigen::VectorXd theta(static_cast<Eigen::Index>(kFeatures.size()));
+    theta << 10, 0.16, 24, 16, 40, 28, 60, 12;
+    const Evaluation whole = lik.evaluate(theta, 1);
+    ASSERT_FALSE(whole.diverged);
+    std::vector<std::size_t> order(lik.num_blocks());
+    std::iota(order.begin(), order.end(), 0);
+    std::shuffle(order.begin(), order.end(), rng);
+    const std::size_t cut = order.size() / 2;
+    auto taking = [&](std::size_t from, std::size_t to) {
+        return [&order, at = from, to]() mutable -> std::optional<std::size_t> {
+            if (at == to) return std::nullopt;
+            return order[at++];
+        };
+    };
+    const std::size_t lane0[] = {0}, lane1[] = {1};
+    auto first = lik.block_terms(theta, taking(0, cut), lane0, 1);
+    auto second = lik.block_terms(theta, taking(cut, order.size()), lane1, 2);
+    // both kinds of work carry terms: blocks in both shares, and the lanes
+    auto carrying = [](const auto& units) {
+        return std::count_if(units.begin(), units.end(),
+                             [](const auto& u) { return u.second.gradient.norm() > 0; });
+    };
+    EXPECT_GE(carrying(first.blocks), 2);
+    EXPECT_GE(carrying(second.blocks), 2);
+    EXPECT_EQ(carrying(first.lanes) + carrying(second.lanes), 2);
+    EXPECT_EQ(first.blocks.size(), cut);
+    for (auto& b : second.blocks) first.blocks.push_back(std::move(b));
+    for (auto& l : second.lanes) first.lanes.push_back(std::move(l));
+    const Evaluation shared = lik.sum_blocks(first);
+    EXPECT_EQ(shared.nll, whole.nll);
+    for (Eigen::Index j = 0; j < whole.gradient.size(); ++j)
+        EXPECT_EQ(shared.gradient[j], whole.gradient[j]) << j;
+    // a block nobody took is missing from the sum, never silently left out
+    first.blocks.pop_back();
+    EXPECT_THROW(lik.sum_blocks(first), std::invalid_argument);
 }
 
 TEST(Likelihood, DetectsDivergence) {

@@ -59,8 +59,19 @@ int train(const routepref::tools::TrainArgs& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    MPI_Init(&argc, &argv);
+    // with --threads above 1, whichever thread finishes a block takes the next from the
+    // processes' queue (one thread at a time)
+    int provided = MPI_THREAD_SINGLE;
+    MPI_Init_thread(&argc, &argv, MPI_THREAD_SERIALIZED, &provided);
     const int rank = routepref::mpi::world_rank();
+    if (provided < MPI_THREAD_SERIALIZED) {
+        if (rank == 0)
+            std::fprintf(stderr,
+                         "routepref-mpi: this MPI cannot be called from several threads "
+                         "one at a time (MPI_THREAD_SERIALIZED)\n");
+        MPI_Finalize();
+        return 1;
+    }
     NullBuffer null;
     std::streambuf* saved = nullptr;
     if (rank != 0) saved = std::cerr.rdbuf(&null);  // loading messages: once, from the first
