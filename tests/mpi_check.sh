@@ -20,6 +20,8 @@ for run in "${runs[@]}"; do
   "${MPIRUN[@]}" -np "$1" "$RPMPI" train --net "$NET" --db "$db" --model "mpi$1x$2" \
     --threads "$2" > "$WORK/mpi$1x$2.json" 2> "$WORK/mpi$1x$2.err" ||
     { tail -20 "$WORK/mpi$1x$2.err"; exit 1; }
+  # the saved model is in the database itself, not in a write-ahead log left beside it
+  [ ! -e "$db-wal" ] || { echo "mpi$1x$2 left $db-wal beside the store"; exit 1; }
 done
 /usr/bin/python3 - "$WORK" "${runs[@]}" <<'PY'
 import json, sys

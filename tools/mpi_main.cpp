@@ -47,6 +47,12 @@ int train(const routepref::tools::TrainArgs& a) {
     run.save = rank == 0;
     run.progress = rank == 0 ? &std::cerr : nullptr;
     const auto report = pipeline::train_into(*db, net, a.settings, run);
+    // the first process closes the store last, alone: the last connection to close folds the
+    // write-ahead log into the database and removes it, which two closing at once both skip
+    // (each still sees the other), leaving the saved model in the -wal file beside it
+    if (rank != 0) db.reset();
+    MPI_Barrier(MPI_COMM_WORLD);
+    if (rank == 0) db.reset();
     if (rank == 0) {
         auto out = tools::model_json(report.model);
         out["processes"] = mpi::world_size();
