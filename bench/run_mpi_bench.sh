@@ -22,6 +22,10 @@ out=build/bench-out; mkdir -p "$out"
 [ -f "$out/porto_real.db" ] || ./bench/porto_real.sh >/dev/null
 PORTO=../shared/data/porto/porto_drive.osm.pbf
 export OMPI_MCA_btl_vader_single_copy_mechanism=none
+# one machine: shared memory only. Without UCX's and TCP's set-up Open MPI starts and stops in
+# 0.24 s instead of 0.45 s (an empty MPI program, 1 or 2 processes alike); on a cluster these
+# two must be left out
+export OMPI_MCA_pml=ob1 OMPI_MCA_btl=self,vader
 MPIRUN=(mpirun --allow-run-as-root --oversubscribe --bind-to none)
 
 # bench LABEL DB ROUNDS: the train arguments in EXTRA

@@ -135,6 +135,12 @@ M = [
   "COLAMD's pattern stopped too early: nested dissection kept where COLAMD's has fewer entries"),
  ("X14", "maxent/path_sums.cpp", "        made[i]->m_ordering = static_cast<Ordering>(at[0]);\n", "",
   ["path_sums_test"], "", "a pattern made by another process without its ordering"),
+ ("Q1", "mpi/distributed.cpp", "    m_first += static_cast<std::int64_t>(m_n) + m_size;\n",
+  "    m_first += static_cast<std::int64_t>(m_n);\n", [], "cli.mpi",
+  "the blocks' queue: the next list starts a ticket per process too early"),
+ ("Q2", "maxent/likelihood.cpp", "const std::size_t first = (i - lanes.size()) * kBlock;",
+  "const std::size_t first = (i - lanes.size()) * kBlock + 1;", ["maxent_test", "long_trips_test"], "",
+  "a block taken from the queue solves the destinations one further on"),
  ("L1", "pipeline/steps.cpp", '":net=" + net.fingerprint +', '":net=" +',
   ["pipeline_test"], "", "the sample key without its network"),
 ]
@@ -168,7 +174,7 @@ def main():
         original = open(f).read()
         open(f, "w").write(original.replace(old, new))
         t0 = time.time()
-        targets = " ".join(tests + (["routepref"] if cli else []))
+        targets = " ".join(tests + (["routepref", "routepref-mpi"] if cli else []))
         built = run(f"cmake --build {BUILD} -j2 --target {targets}", WORK, 1200) == 0
         failed = []
         if built:
