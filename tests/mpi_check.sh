@@ -81,8 +81,18 @@ import json, sys
 work = sys.argv[1]
 one, resumed = (json.load(open(f"{work}/{n}.json")) for n in ("one", "resumed"))
 assert resumed["l2"] == one["l2"] and resumed["metrics"]["status"] == "converged"
+# A weight the trips do not identify (no standard error) is held only by the L2 penalty,
+# whose per-trip loss curves there by 2 l2 / n: two runs that stopped with projected gradients
+# g1 and g2 (unscaled for a feature no trip uses) can be up to (g1 + g2) n / (2 l2) apart.
+se = dict(zip(one["features"], one["metrics"]["standard_errors"]))
+l2, n = one["l2"], one["metrics"]["train_trips"]
+stopped = one["metrics"]["projected_gradient_norm"] + resumed["metrics"]["projected_gradient_norm"]
 for f, w in one["weights"].items():
-    assert abs(resumed["weights"][f] - w) <= 2e-3 * max(1.0, abs(w)), (f, resumed["weights"][f], w)
+    if se[f] is None and l2 > 0:
+        tolerance = stopped * n / (2 * l2)
+    else:
+        tolerance = 2e-3 * max(1.0, abs(w))
+    assert abs(resumed["weights"][f] - w) <= tolerance, (f, resumed["weights"][f], w, tolerance)
 print("killed process: the job failed, the model was kept, the checkpoint resumed to the optimum")
 print("mpi ok")
 PY
