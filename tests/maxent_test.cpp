@@ -102,6 +102,28 @@ Case make_case(unsigned seed) {
     return c;
 }
 
+// `count` random walks on g from random edges, each of `steps` moves plus up to `more` - 1
+// more (drawn per walk where `more` > 0), cut at the first visit of its last edge; walks left
+// with one edge are dropped.
+std::vector<Trip> random_walks(const graph::RoadGraph& g, std::mt19937& rng, int count, int steps,
+                               int more = 0) {
+    std::vector<Trip> trips;
+    for (int i = 0; i < count; ++i) {
+        std::uint32_t e = rng() % g.num_edges();
+        Trip t{{graph::EdgeIndex(e)}};
+        const int n =
+            steps + (more > 0 ? static_cast<int>(rng() % static_cast<unsigned>(more)) : 0);
+        for (int s = 0; s < n; ++s) {
+            const auto b = g.first_out()[e], end = g.first_out()[e + 1];
+            e = g.transition_targets()[b + rng() % (end - b)];
+            t.edges.push_back(graph::EdgeIndex(e));
+        }
+        t.edges.erase(std::find(t.edges.begin(), t.edges.end(), t.edges.back()) + 1, t.edges.end());
+        if (t.edges.size() > 1) trips.push_back(t);
+    }
+    return trips;
+}
+
 // The features of a trip counted here, not by path_features: every move charges its
 // transition's features and those of the edge it enters.
 Eigen::VectorXd counted_features(const graph::RoadGraph& g, const graph::FeatureMatrices& f,
@@ -217,18 +239,7 @@ TEST(Likelihood, SameBitsForAnyThreadCount) {
     const auto f = graph::compute_features(g, kFeatures);
     Case c = make_case(5);  // reuse its trip-making on a bigger grid below
     std::mt19937 rng(5);
-    std::vector<Trip> trips;
-    for (int i = 0; i < 60; ++i) {
-        std::uint32_t e = rng() % g.num_edges();
-        Trip t{{graph::EdgeIndex(e)}};
-        for (int s = 0; s < 10; ++s) {
-            const auto b = g.first_out()[e], end = g.first_out()[e + 1];
-            e = g.transition_targets()[b + rng() % (end - b)];
-            t.edges.push_back(graph::EdgeIndex(e));
-        }
-        t.edges.erase(std::find(t.edges.begin(), t.edges.end(), t.edges.back()) + 1, t.edges.end());
-        if (t.edges.size() > 1) trips.push_back(t);
-    }
+    const std::vector<Trip> trips = random_walks(g, rng, 60, 10);
     Likelihood lik(g, f, trips);
     const Evaluation one = lik.evaluate(c.theta, 1), two = lik.evaluate(c.theta, 2),
                      three = lik.evaluate(c.theta, 3);
@@ -248,18 +259,7 @@ TEST(Likelihood, BlocksTakenInAnyOrderBySeveralCallsSumToTheSameBits) {
     const graph::RoadGraph g = testing::grid_graph(6, 6, 9);
     const auto f = graph::compute_features(g, kFeatures);
     std::mt19937 rng(8);
-    std::vector<Trip> trips;
-    for (int i = 0; i < 80; ++i) {
-        std::uint32_t e = rng() % g.num_edges();
-        Trip t{{graph::EdgeIndex(e)}};
-        for (int s = 0, n = 2 + static_cast<int>(rng() % 12); s < n; ++s) {
-            const auto b = g.first_out()[e], end = g.first_out()[e + 1];
-            e = g.transition_targets()[b + rng() % (end - b)];
-            t.edges.push_back(graph::EdgeIndex(e));
-        }
-        t.edges.erase(std::find(t.edges.begin(), t.edges.end(), t.edges.back()) + 1, t.edges.end());
-        if (t.edges.size() > 1) trips.push_back(t);
-    }
+    const std::vector<Trip> trips = random_walks(g, rng, 80, 2, 12);
     Likelihood lik(g, f, trips);
     // dear moves (about 100 each): the long trips cost more than the joint solves allow
     // (likelihood.cpp) and are solved in their blocks, the short ones jointly in the lanes
