@@ -76,32 +76,6 @@ struct Case {
     Eigen::VectorXd theta;
 };
 
-Case make_case(unsigned seed) {
-    Case c{testing::grid_graph(2, 3, seed), {}, {}, {}};
-    c.features = graph::compute_features(c.graph, kFeatures);
-    c.theta.resize(static_cast<Eigen::Index>(kFeatures.size()));
-    // every move costs >= 2.5 + ~0.3: cycles (U-turns included) are expensive enough for the
-    // enumeration to converge fast, but cheap enough to carry real mass
-    c.theta << 0.25, 0.004, 0.6, 0.4, 1.0, 0.7, 1.5, 0.3;
-    std::mt19937 rng(seed);
-    const auto n = static_cast<std::uint32_t>(c.graph.num_edges());
-    for (int i = 0; i < 12; ++i) {
-        // a random walk without revisiting the destination
-        std::uint32_t e = rng() % n;
-        Trip trip{{graph::EdgeIndex(e)}};
-        for (int step = 0; step < 6; ++step) {
-            const auto b = c.graph.first_out()[e], end = c.graph.first_out()[e + 1];
-            e = c.graph.transition_targets()[b + rng() % (end - b)];
-            trip.edges.push_back(graph::EdgeIndex(e));
-        }
-        const auto d = trip.edges.back();
-        const auto first = std::find(trip.edges.begin(), trip.edges.end(), d);
-        trip.edges.erase(first + 1, trip.edges.end());
-        if (trip.edges.size() >= 2) c.trips.push_back(trip);
-    }
-    return c;
-}
-
 // `count` random walks on g from random edges, each of `steps` moves plus up to `more` - 1
 // more (drawn per walk where `more` > 0), cut at the first visit of its last edge; walks left
 // with one edge are dropped.
@@ -122,6 +96,18 @@ std::vector<Trip> random_walks(const graph::RoadGraph& g, std::mt19937& rng, int
         if (t.edges.size() > 1) trips.push_back(t);
     }
     return trips;
+}
+
+Case make_case(unsigned seed) {
+    Case c{testing::grid_graph(2, 3, seed), {}, {}, {}};
+    c.features = graph::compute_features(c.graph, kFeatures);
+    c.theta.resize(static_cast<Eigen::Index>(kFeatures.size()));
+    // every move costs >= 2.5 + ~0.3: cycles (U-turns included) are expensive enough for the
+    // enumeration to converge fast, but cheap enough to carry real mass
+    c.theta << 0.25, 0.004, 0.6, 0.4, 1.0, 0.7, 1.5, 0.3;
+    std::mt19937 rng(seed);
+    c.trips = random_walks(c.graph, rng, 12, 6);
+    return c;
 }
 
 // The features of a trip counted here, not by path_features: every move charges its
@@ -237,7 +223,7 @@ TEST(Information, StandardErrorsLeaveOutWhatTheTripsDoNotIdentify) {
 TEST(Likelihood, SameBitsForAnyThreadCount) {
     const graph::RoadGraph g = testing::grid_graph(6, 6, 9);
     const auto f = graph::compute_features(g, kFeatures);
-    Case c = make_case(5);  // reuse its trip-making on a bigger grid below
+    Case c = make_case(5);  // for its weights, on a bigger grid
     std::mt19937 rng(5);
     const std::vector<Trip> trips = random_walks(g, rng, 60, 10);
     Likelihood lik(g, f, trips);
