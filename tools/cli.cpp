@@ -1,8 +1,11 @@
 #include "tools/cli.hpp"
 
+#include <malloc.h>
+
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <stdexcept>
 
 #include "baselines/learner.hpp"
@@ -39,6 +42,13 @@ void print_share(const std::optional<double>& share, int width) {
         std::cout << std::setw(width) << *share;
     else
         std::cout << std::setw(width) << "-";
+}
+
+void keep_freed_memory() {
+    // no allocation from mmap (whose chunks are unmapped when freed), and no trimming of the
+    // heap's top
+    mallopt(M_MMAP_MAX, 0);
+    mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
 }
 
 void write_file(const std::string& path, const std::string& text) {

@@ -55,6 +55,13 @@ void write_file(const std::string& path, const std::string& text);
 // A stored model as JSON: what `train` prints and `model show --json` shows.
 nlohmann::json model_json(const store::ModelRow& m);
 
+// Has malloc keep freed memory for the next allocation instead of handing it back to the
+// kernel, at the start of main. Every likelihood evaluation frees and makes again arrays of
+// the factors' size (72 MB each on the 300k-edge grid); from mmap they came back as fresh
+// pages, each zeroed on its first touch: on that grid 0.35 s of every reverse pass, and with
+// this a one-process training 20 % shorter (docs/scaling.md). The peak stays what it was.
+void keep_freed_memory();
+
 // `train`'s options, shared by routepref and routepref-mpi.
 struct TrainArgs {
     NetworkArgs network;
