@@ -10,7 +10,8 @@
 # each trained by 1 process x 1 thread, 2 processes x 1 thread and, for comparison, 1 process
 # x 2 threads and two runs of 1 process x 1 thread at once ("1+1": what this machine gives two
 # independent jobs; its speed-up counts both, twice the one run's time over the pair's),
-# interleaved; wall seconds, medians, the speed-up of the medians, the L-BFGS-B
+# interleaved; on two cores also 1 process x 1 thread held on each core (taskset), and a second
+# table: 2 x 1 against the faster core alone and the ceiling the two cores' speeds allow; wall seconds, medians, the speed-up of the medians, the L-BFGS-B
 # seconds of the model (its "seconds": the fit of the chosen λ, after the network, the trips and
 # the factor pattern are loaded and made), bytes received per process and whether every run
 # gave the same weights. Usage: bench/run_mpi_bench.sh [ROUNDS] [300k]
@@ -27,13 +28,17 @@ export OMPI_MCA_btl_vader_single_copy_mechanism=none
 # two must be left out
 export OMPI_MCA_pml=ob1 OMPI_MCA_btl=self,vader
 MPIRUN=(mpirun --allow-run-as-root --oversubscribe --bind-to none)
+# On a machine of two cores, also one process held on each (taskset): on this VM the second
+# core's memory is slower (docs/scaling.md), and the table says how much
+pinned=()
+[ "$(nproc)" = 2 ] && pinned=("1@0 1" "1@1 1")
 
 # bench LABEL DB ROUNDS: the train arguments in EXTRA
 bench() {
   local label=$1 db=$2 n=$3
   local log=$out/mpi_bench_$label.txt; : > "$log"
   for round in $(seq "$n"); do
-    for run in "1 1" "2 1" "1 2" "1+1 1"; do
+    for run in "1 1" "${pinned[@]}" "2 1" "1 2" "1+1 1"; do
       local p=${run% *} t=${run#* } start end json=$out/mpi_bench_${label}_${run/ /x}.json
       start=$(date +%s.%N)
       if [ "$p" = 1+1 ]; then  # two one-process runs at once, each on a copy of the store
@@ -44,6 +49,9 @@ bench() {
           "${EXTRA[@]}" > "$json" 2>/dev/null
         wait
         rm -f "$db.copy"
+      elif [[ $p == 1@* ]]; then  # one process held on one core
+        taskset -c "${p#1@}" "${MPIRUN[@]}" -np 1 "$RM" train --net "$NET" --db "$db" --model b \
+          --threads 1 "${EXTRA[@]}" > "$json" 2>/dev/null
       elif [ "$p" = 1 ] && [ "$t" = 2 ]; then
         "$R" train --net "$NET" --db "$db" --model b --threads 2 "${EXTRA[@]}" > "$json" 2>/dev/null
       else
@@ -54,7 +62,7 @@ bench() {
       python3 -c "import json; m=json.load(open('$json')); print('$p $t', $end - $start, m['metrics']['seconds'], json.dumps(m['weights'], sort_keys=True), m.get('bytes_received_per_process', 0))" >> "$log"
     done
   done
-  /usr/bin/python3 - "$log" "$label" <<'PY'
+  /usr/bin/python3 - "$log" "$label" "$ceilings" <<'PY'
 import statistics, sys
 rows = [l.split(" ", 4) for l in open(sys.argv[1]).read().splitlines()]
 runs = {}
@@ -69,11 +77,25 @@ for (p, t), v in runs.items():
     fit = statistics.median(f for _, f, _, _ in v)
     # two runs at once: the work of two in that time (the machine's own ceiling for 2 cores)
     n = 2 if p == "1+1" else 1
-    print(f"| {sys.argv[2]} | {p} x {t} | {', '.join(f'{s:.1f}' for s, _, _, _ in v)} | {med:.1f} | "
+    where = f"1 x {t} on core {p[2:]}" if p.startswith("1@") else f"{p} x {t}"
+    print(f"| {sys.argv[2]} | {where} | {', '.join(f'{s:.1f}' for s, _, _, _ in v)} | {med:.1f} | "
           f"{n * base / med:.2f}x | {fit:.1f} | {n * base_fit / fit:.2f}x | {v[0][3]:,} | "
           f"{'yes' if same else 'NO'} |")
+# Each core alone: where one is slower, two processes cannot be twice the faster one. Their
+# ceiling is the work both cores do at once, each at its own speed: 1 + fast / slow.
+cores = {p: statistics.median(s for s, _, _, _ in v) for (p, _), v in runs.items() if p.startswith("1@")}
+fits = {p: statistics.median(f for _, f, _, _ in v) for (p, _), v in runs.items() if p.startswith("1@")}
+if len(cores) == 2:
+    two = statistics.median(s for s, _, _, _ in runs[("2", "1")])
+    two_fit = statistics.median(f for _, f, _, _ in runs[("2", "1")])
+    for what, alone, pair in (("whole run", cores, two), ("L-BFGS-B", fits, two_fit)):
+        fast, slow = min(alone.values()), max(alone.values())
+        with open(sys.argv[3], "a") as out:
+            print(f"| {sys.argv[2]} | {what} | {slow / fast:.2f}x | {fast / pair:.2f}x | "
+                  f"{1 + fast / slow:.2f}x | {fast / pair / (1 + fast / slow):.0%} |", file=out)
 PY
 }
+ceilings=$out/mpi_bench_ceilings.txt; : > "$ceilings"
 echo "| case | processes x threads | runs (s) | median (s) | speed-up | L-BFGS-B (s) | its speed-up | bytes received per process | same weights |"
 echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
 taxi=$out/mpi_bench_taxi.db; cp "$out/porto_real.db" "$taxi"
@@ -86,16 +108,23 @@ if [ ! -f "$sampled" ]; then
 fi
 EXTRA=(--l2 0)
 bench porto-sampled "$sampled" "$rounds"
-[ "$large" = 300k ] || exit 0
-NET=build/bench-data/grid274.net.xml
-[ -f "$NET" ] || netgenerate --grid --grid.number 274 --grid.length 200 --default.lanenumber 1 \
-  --no-internal-links -o "$NET" >/dev/null
-grid=$out/mpi_bench_grid300k.db
-if [ ! -f "$grid" ]; then
-  echo '{"name": "turns", "weights": {"travel_time": 0.05, "turn_left": 1.0, "turn_right": 0.5, "turn_uturn": 3.0}}' \
-    > "$out/turns.json"
-  "$R" sample --net "$NET" --profile "$out/turns.json" --trips 1000 --seed 3 --min-distance 1000 \
-    --db "$grid" >/dev/null 2>&1
+if [ "$large" = 300k ]; then
+  NET=build/bench-data/grid274.net.xml
+  [ -f "$NET" ] || netgenerate --grid --grid.number 274 --grid.length 200 --default.lanenumber 1 \
+    --no-internal-links -o "$NET" >/dev/null
+  grid=$out/mpi_bench_grid300k.db
+  if [ ! -f "$grid" ]; then
+    echo '{"name": "turns", "weights": {"travel_time": 0.05, "turn_left": 1.0, "turn_right": 0.5, "turn_uturn": 3.0}}' \
+      > "$out/turns.json"
+    "$R" sample --net "$NET" --profile "$out/turns.json" --trips 1000 --seed 3 --min-distance 1000 \
+      --db "$grid" >/dev/null 2>&1
+  fi
+  EXTRA=(--l2 0 --max-iterations 6 --features travel_time,turn_left,turn_right,turn_uturn)
+  bench grid-300k "$grid" 1
 fi
-EXTRA=(--l2 0 --max-iterations 6 --features travel_time,turn_left,turn_right,turn_uturn)
-bench grid-300k "$grid" 1
+if [ -s "$ceilings" ]; then
+  echo
+  echo "| case | what | the slower core alone takes | 2 x 1 against the faster core alone | the two cores' ceiling (1 + fast / slow) | share of the ceiling |"
+  echo "| --- | --- | --- | --- | --- | --- |"
+  cat "$ceilings"
+fi

@@ -291,11 +291,11 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta, const 
     const double double_cost = std::log(shift) - std::log(kSafeZ) - 28;  // 1100 with the shift
     // Cheaper still: destinations whose trips all cost less than joint_cost (each of the two
     // solves, shifted by sqrt(shift), keeps its values far from underflow; 823 with the shift,
-    // 547 without) are solved jointly, by solves restricted to what their edges reach and one
-    // reverse pass of the factorisation per lane (PathSums::add_log_partitions). The lanes
-    // split all joint destinations into kLanes shares (PathSums::joint_lanes), whichever
-    // blocks and lanes this call computes: the sums are the same for any number of threads
-    // or processes.
+    // 547 without) are solved jointly, by solves restricted to what their edges reach
+    // (PathSums::add_log_partitions) and one reverse pass of the factorisation for all of them.
+    // The lanes split all joint destinations into kLanes shares (PathSums::joint_lanes),
+    // whichever blocks and lanes this call computes: the sums are the same for any number of
+    // threads or processes.
     const double joint_cost = std::log(shift) / 2 - std::log(kSafeZ) - 28;
     enum : char { kJoint, kNarrow, kWide };
     std::vector<char> how(nd);
@@ -309,8 +309,22 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta, const 
         how[d] = dearest > double_cost ? kWide : dearest <= joint_cost ? kJoint : kNarrow;
         if (how[d] == kJoint) joint.push_back(d);
     }
-    for (const auto lane : lanes)
-        if (lane >= kLanes) throw std::invalid_argument("block_terms: no such lane");
+    // the lanes' expected counts need every lane's seeds: with a team, each process solves
+    // lane l where l mod its size is its rank; alone, all lanes or none
+    std::vector<std::size_t> want;
+    if (team && team->size() > 1) {
+        for (auto l = static_cast<std::size_t>(team->rank()); l < kLanes;
+             l += static_cast<std::size_t>(team->size()))
+            want.push_back(l);
+    } else if (!lanes.empty()) {
+        for (std::size_t l = 0; l < kLanes; ++l) want.push_back(l);
+    }
+    if (!std::equal(lanes.begin(), lanes.end(), want.begin(), want.end()))
+        throw std::invalid_argument(team && team->size() > 1
+                                        ? "block_terms: a process solves the lanes l mod its "
+                                          "team's size, in order"
+                                        : "block_terms: every lane, in order, or none");
+    if (team && team->size() < 2) team = nullptr;
     std::vector<std::vector<std::size_t>> lane_members(kLanes);  // each in destination order
     {
         std::vector<graph::EdgeIndex> edges;
@@ -339,48 +353,62 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta, const 
         solved[lanes.size() + *b] = 1;
         return lanes.size() + *b;
     };
+    // Destinations one by one (a block's, or what the joint solves could not take), in doubles
+    // where they suffice, else in Extended (`wide`, made on first need); the terms added to r.
+    auto alone = [&](BlockSolver<double>& fast, std::unique_ptr<BlockSolver<Extended>>& wide,
+                     std::vector<std::size_t> narrow, std::vector<std::size_t> wide_ones,
+                     BlockResult& r) {
+        while (!narrow.empty()) {
+            auto a = fast.run(narrow, shift, kSafeZ);
+            if (a.in_range) {
+                r.nll += a.nll;
+                r.counts += a.counts;
+                break;
+            }
+            // Near the edge of the convergent region doubles can overflow: what they name
+            // (or all of them) goes to Extended too.
+            if (a.out_of_range.empty() || a.out_of_range.size() == narrow.size()) {
+                wide_ones.insert(wide_ones.end(), narrow.begin(), narrow.end());
+                narrow.clear();
+                break;
+            }
+            std::vector<std::size_t> kept;
+            for (std::size_t c = 0, m = 0; c < narrow.size(); ++c)
+                if (m < a.out_of_range.size() && a.out_of_range[m] == c)
+                    wide_ones.push_back(narrow[c]), ++m;
+                else
+                    kept.push_back(narrow[c]);
+            narrow = std::move(kept);
+        }
+        if (wide_ones.empty()) return false;
+        std::sort(wide_ones.begin(), wide_ones.end());
+        if (!wide) wide = std::make_unique<BlockSolver<Extended>>(*this, sums, theta);
+        auto b = wide->run(wide_ones, Extended(1), Extended{});
+        if (!b.in_range) {
+            r = std::move(b);
+            return true;
+        }
+        r.nll += b.nll;
+        r.counts += b.counts;
+        return true;
+    };
+    // a lane's members, kBlock at a time, alone
+    auto lane_alone = [&](BlockSolver<double>& fast, std::unique_ptr<BlockSolver<Extended>>& wide,
+                          const std::vector<std::size_t>& members, BlockResult& r) {
+        bool any_extended = false;
+        for (std::size_t j = 0; j < members.size() && r.in_range; j += kBlock)
+            any_extended |= alone(fast, wide,
+                                  {members.begin() + static_cast<std::ptrdiff_t>(j),
+                                   members.begin() + static_cast<std::ptrdiff_t>(
+                                                         std::min(members.size(), j + kBlock))},
+                                  {}, r);
+        return any_extended;
+    };
+    std::vector<FactorSeeds> lane_seeds(kLanes);  // the lanes this call solves
 #pragma omp parallel num_threads(n_threads)
     {
         BlockSolver<double> fast(*this, sums, theta);
         std::unique_ptr<BlockSolver<Extended>> wide;  // made on first need
-        // Destinations one by one (a block's, or what a lane could not solve jointly), in
-        // doubles where they suffice, else in Extended; the terms added to r.
-        auto alone = [&](std::vector<std::size_t> narrow, std::vector<std::size_t> wide_ones,
-                         BlockResult& r) {
-            while (!narrow.empty()) {
-                auto a = fast.run(narrow, shift, kSafeZ);
-                if (a.in_range) {
-                    r.nll += a.nll;
-                    r.counts += a.counts;
-                    break;
-                }
-                // Near the edge of the convergent region doubles can overflow: what they name
-                // (or all of them) goes to Extended too.
-                if (a.out_of_range.empty() || a.out_of_range.size() == narrow.size()) {
-                    wide_ones.insert(wide_ones.end(), narrow.begin(), narrow.end());
-                    narrow.clear();
-                    break;
-                }
-                std::vector<std::size_t> kept;
-                for (std::size_t c = 0, m = 0; c < narrow.size(); ++c)
-                    if (m < a.out_of_range.size() && a.out_of_range[m] == c)
-                        wide_ones.push_back(narrow[c]), ++m;
-                    else
-                        kept.push_back(narrow[c]);
-                narrow = std::move(kept);
-            }
-            if (wide_ones.empty()) return false;
-            std::sort(wide_ones.begin(), wide_ones.end());
-            if (!wide) wide = std::make_unique<BlockSolver<Extended>>(*this, sums, theta);
-            auto b = wide->run(wide_ones, Extended(1), Extended{});
-            if (!b.in_range) {
-                r = std::move(b);
-                return true;
-            }
-            r.nll += b.nll;
-            r.counts += b.counts;
-            return true;
-        };
         auto unit = [&](std::size_t i) {
             auto& r = results[i];
             r = {true, 0, Eigen::VectorXd::Zero(k), {}};
@@ -389,12 +417,12 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta, const 
                 std::vector<std::size_t> narrow, wide_ones;
                 for (std::size_t d = first; d < std::min(nd, first + kBlock); ++d)
                     if (how[d] != kJoint) (how[d] == kWide ? wide_ones : narrow).push_back(d);
-                extended[i] = alone(std::move(narrow), std::move(wide_ones), r);
+                extended[i] = alone(fast, wide, std::move(narrow), std::move(wide_ones), r);
                 return;
             }
             const auto& members = lane_members[lanes[i]];
             if (members.empty()) return;
-            FactorSeeds seeds = sums.zero_seeds();
+            FactorSeeds& seeds = lane_seeds[lanes[i]] = sums.zero_seeds();
             std::vector<std::size_t> unsolved;
             Eigen::VectorXd observed = Eigen::VectorXd::Zero(k);
             std::vector<PathSums::JointDestination> share;
@@ -412,19 +440,9 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta, const 
                 r.nll += *log_z[j] + theta.dot(dest.observed) + m_features.move_cost * dest.moves;
                 observed += dest.observed;
             }
-            std::vector<double> moves;
-            Eigen::VectorXd entries;
-            sums.move_counts(seeds, moves);
-            r.counts = observed - expected_counts(m_graph, m_features, moves, entries);
-            if (!r.counts.allFinite()) {  // an overflow next to the edge of the convergent region
-                r = {true, 0, Eigen::VectorXd::Zero(k), {}};
-                unsolved = members;
-            }
-            for (std::size_t j = 0; j < unsolved.size() && r.in_range; j += kBlock)
-                extended[i] |= alone({unsolved.begin() + static_cast<std::ptrdiff_t>(j),
-                                      unsolved.begin() + static_cast<std::ptrdiff_t>(std::min(
-                                                             unsolved.size(), j + kBlock))},
-                                     {}, r);
+            // the expected counts of every lane come from one reverse pass (below)
+            r.counts = observed;
+            extended[i] = lane_alone(fast, wide, unsolved, r);
         };
         auto timed = [&](std::size_t i) {
             const auto start = std::chrono::steady_clock::now();
@@ -436,6 +454,41 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta, const 
 #pragma omp for schedule(dynamic, 1) nowait
         for (std::size_t i = 0; i < lanes.size(); ++i) timed(i);
         while (const auto i = next_unit()) timed(*i);
+    }
+    // The joint destinations' expected counts: the seeds of every lane, summed in lane order,
+    // in one reverse pass of the factorisation (PathSums::move_counts, in shares as the
+    // factors are made). With a team each process sends its lanes' seeds to all first.
+    const bool any_joint = std::any_of(lane_members.begin(), lane_members.end(),
+                                       [](const auto& m) { return !m.empty(); });
+    if (any_joint && (team || !lanes.empty())) {
+        for (auto& seeds : lane_seeds)
+            if (seeds.l.empty()) seeds = sums.zero_seeds();  // not solved here, or no members
+        if (team) {
+            std::vector<std::vector<Team::Span>> from(static_cast<std::size_t>(team->size()));
+            for (std::size_t l = 0; l < kLanes; ++l) {
+                auto& to = from[l % from.size()];
+                for (auto* values : {&lane_seeds[l].l, &lane_seeds[l].u, &lane_seeds[l].pivot})
+                    to.push_back({values->data(), values->size() * sizeof(double)});
+            }
+            team->share(from);
+        }
+        FactorSeeds total = std::move(lane_seeds[0]);
+        for (std::size_t l = 1; l < kLanes; ++l) total.add(lane_seeds[l]);
+        std::vector<double> moves;
+        Eigen::VectorXd entries;
+        sums.move_counts(total, moves, n_threads, team);
+        out.joint_expected = expected_counts(m_graph, m_features, moves, entries);
+        // an overflow next to the edge of the convergent region, seen alike by every process:
+        // each lane's members alone instead
+        if (!out.joint_expected.allFinite()) {
+            out.joint_expected.resize(0);
+            BlockSolver<double> fast(*this, sums, theta);
+            std::unique_ptr<BlockSolver<Extended>> wide;
+            for (std::size_t i = 0; i < lanes.size(); ++i) {
+                results[i] = {true, 0, Eigen::VectorXd::Zero(k), {}};
+                extended[i] = lane_alone(fast, wide, lane_members[lanes[i]], results[i]);
+            }
+        }
     }
     for (std::size_t i = 0; i < lanes.size(); ++i)
         out.lanes.push_back({lanes[i],
@@ -480,6 +533,7 @@ Evaluation Likelihood::sum_blocks(const Partial& all) const {
     result.solve_blocks = num_blocks();
     add(all.blocks, num_blocks(), "block");
     add(all.lanes, kLanes, "lane");
+    if (all.joint_expected.size() > 0) result.gradient -= all.joint_expected;
     if (result.out_of_range) result.nll = std::numeric_limits<double>::infinity();
     return result;
 }

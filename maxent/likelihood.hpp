@@ -88,11 +88,16 @@ class Likelihood {
         std::size_t factor_nonzeros = 0;
         std::vector<std::pair<std::size_t, BlockTerms>> blocks;  // (block, its terms)
         std::vector<std::pair<std::size_t, BlockTerms>> lanes;   // (lane, its terms)
+        // The lanes' expected feature counts, from one reverse pass of all their seeds (their
+        // terms hold the observed ones): in the call that solved the lanes, or in every
+        // process's; empty where no destination is joint.
+        Eigen::VectorXd joint_expected;
     };
     std::size_t num_blocks() const;
     // Destinations with short enough trips are not solved in their blocks but jointly, in
-    // kLanes fixed shares ("lanes", likelihood.cpp): each lane is one unit of work as a block
-    // is, summed after the blocks in lane order.
+    // kLanes fixed shares ("lanes", likelihood.cpp): each lane's solves are one unit of work as
+    // a block is, summed after the blocks in lane order, and the seeds of all lanes, summed in
+    // lane order, go through one reverse pass of the factorisation (their expected counts).
     static constexpr std::size_t kLanes = 2;
     // Where block_terms takes its blocks from: the next block to solve, or none once all are
     // taken. Called by one thread at a time, until it first gives none. The processes of a
@@ -102,12 +107,14 @@ class Likelihood {
     // The terms of the given lanes and of the blocks `next` gives at theta: one factorisation
     // (with a `team`, made in shares by its processes, see PathSums), then the lanes and the
     // blocks over `threads` threads (<= 0: all cores), each thread taking its next block as
-    // it finishes one.
+    // it finishes one, then the lanes' reverse pass. `lanes`: alone, every lane (0 to
+    // kLanes - 1) or none; with a team of several, each process the lanes l with l mod its
+    // size equal to its rank (the pass needs all lanes' seeds; throws otherwise).
     Partial block_terms(const Eigen::VectorXd& theta, const NextBlock& next,
                         std::span<const std::size_t> lanes, int threads = 0,
                         const Team* team = nullptr) const;
     // evaluate()'s result from the terms of every block and lane (in any order; summed in
-    // block order, then lane order).
+    // block order, then lane order, then the lanes' expected counts).
     Evaluation sum_blocks(const Partial& all) const;
 
     std::size_t num_destinations() const { return m_destinations.size(); }

@@ -831,16 +831,23 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
 
 // The numeric LU (factorise) run backwards, column by column from the last: every quantity of
 // column j's forward pass is known from the factors (x's final rows are L(:, j) U(j, j), the
-// rows read as U(:, j) are U's entries), so nothing of the forward pass is stored.
-void PathSums::move_counts(const FactorSeeds& seeds, std::vector<double>& out) const {
+// rows read as U(:, j) are U's entries), so nothing of the forward pass is stored. Column j
+// adds to the seeds of the columns it read (the rows of U(:, j)), all in its subtree, and only
+// ancestors add to a column's: so the top columns come first, then each group of the split
+// on its own (on threads, or one per process of a team, each making the top itself). Every
+// column's seeds still get the same terms in the same order (its ancestors, the last first),
+// so the counts are one thread's to the bit.
+void PathSums::move_counts(const FactorSeeds& seeds, std::vector<double>& out, int threads,
+                           const Team* team) const {
     const auto& p = *m_pattern;
     const std::size_t n = p.m_position.size();
     const auto& l = m_double.l;
     const auto& u = m_double.u;
-    std::vector<double> l_bar = seeds.l, u_bar(u.size()), x_bar(n, 0.0);
+    std::vector<double> l_bar = seeds.l, u_bar(u.size());
     for (std::size_t at = 0; at < p.m_ur_entry.size(); ++at) u_bar[p.m_ur_entry[at]] = seeds.u[at];
-    out.assign(m_weight_double.size(), 0.0);
-    for (std::size_t j = n; j-- > 0;) {
+    // each entry of A's columns (-m(t) at each move's row): its count, in A's order
+    std::vector<double> by_entry(p.m_a_row.size(), 0.0);
+    auto column = [&](std::size_t j, std::vector<double>& x_bar) {
         const double inv = m_double.inverse_diag[j];
         // L(:, j) = x inv over the rows below j: x_r = L(r, j) pivot
         double pivot_bar = seeds.pivot[j], s = 0;
@@ -863,14 +870,55 @@ void PathSums::move_counts(const FactorSeeds& seeds, std::vector<double>& out) c
             x_bar[kk] += acc;
         }
         // x began as column j of P (I - M) P^T: -m(t) at each move's row
-        for (auto e = p.m_a_start[j]; e < p.m_a_start[j + 1]; ++e) {
-            const auto t = p.m_a_transition[e];
-            out[t] = -m_weight_double[t] * x_bar[p.m_a_row[e]];
-        }
+        for (auto e = p.m_a_start[j]; e < p.m_a_start[j + 1]; ++e)
+            by_entry[e] = -m_weight_double[p.m_a_transition[e]] * x_bar[p.m_a_row[e]];
         for (auto e = p.m_u_start[j]; e < p.m_u_start[j + 1]; ++e) x_bar[p.m_u_row[e]] = 0;
         for (auto q = p.m_l_start[j]; q < p.m_l_start[j + 1]; ++q) x_bar[p.m_l_row[q]] = 0;
         x_bar[j] = 0;
+    };
+    std::vector<double> x_bar(n, 0.0);
+    if (team && team->size() < 2) team = nullptr;
+    const std::size_t groups = team ? static_cast<std::size_t>(team->size())
+                                    : static_cast<std::size_t>(std::max(threads, 1));
+    if (groups < 2 || n < 2) {
+        for (std::size_t j = n; j-- > 0;) column(j, x_bar);
+    } else {
+        const auto& split = p.split(groups);
+        for (auto j = split.top.rbegin(); j != split.top.rend(); ++j) column(*j, x_bar);
+        auto group = [&](std::size_t g, std::vector<double>& y) {
+            const auto& columns = split.groups[g];
+            for (auto j = columns.rbegin(); j != columns.rend(); ++j) column(*j, y);
+        };
+        if (team) {
+            // this process's group, then every group's counts to every process: each run of
+            // consecutive columns is one place
+            group(static_cast<std::size_t>(team->rank()), x_bar);
+            std::vector<std::vector<Team::Span>> from(groups);
+            for (std::size_t g = 0; g < groups; ++g) {
+                const auto& columns = split.groups[g];
+                for (std::size_t i = 0, end; i < columns.size(); i = end) {
+                    for (end = i + 1; end < columns.size() && columns[end] == columns[end - 1] + 1;)
+                        ++end;
+                    const auto first = p.m_a_start[columns[i]],
+                               last = p.m_a_start[columns[end - 1] + 1];
+                    if (last > first)
+                        from[g].push_back(
+                            {by_entry.data() + first, (last - first) * sizeof(double)});
+                }
+            }
+            team->share(from);
+        } else {
+            const int on = static_cast<int>(groups);  // one thread per group
+#pragma omp parallel num_threads(on)
+            {
+                std::vector<double> y(n, 0.0);
+#pragma omp for schedule(static, 1)
+                for (std::size_t g = 0; g < groups; ++g) group(g, y);
+            }
+        }
     }
+    out.assign(m_weight_double.size(), 0.0);
+    for (std::size_t e = 0; e < by_entry.size(); ++e) out[p.m_a_transition[e]] = by_entry[e];
 }
 
 template <typename S>

@@ -248,8 +248,11 @@ class PathSums {
     // derivatives with respect to the move weights times the weights (for the likelihood: the
     // expected count of each move), by reverse-mode differentiation of the numeric LU: one
     // pass back over the factorisation, at about twice its cost, whatever the number of
-    // destinations. From the factors in doubles: exact as add_log_partitions' values are.
-    void move_counts(const FactorSeeds& seeds, std::vector<double>& out) const;
+    // destinations. From the factors in doubles: exact as add_log_partitions' values are. On
+    // `threads` threads, or with a `team` in a share per process (one thread each), as the
+    // factors are made: the same counts for any number.
+    void move_counts(const FactorSeeds& seeds, std::vector<double>& out, int threads = 1,
+                     const Team* team = nullptr) const;
 
     // The factors in Scalar (double, long double or Extended), as the solves take them.
     template <typename Scalar>

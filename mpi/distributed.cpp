@@ -127,7 +127,7 @@ maxent::Evaluation DistributedEvaluator::operator()(const maxent::Likelihood& li
         if (!at) return std::nullopt;
         return blocks[*at];
     };
-    std::vector<std::size_t> my_lanes;  // the joint destinations' lanes, round robin
+    std::vector<std::size_t> my_lanes;  // the joint destinations' lanes: l mod size is the rank
     for (std::size_t l = static_cast<std::size_t>(m_rank); l < maxent::Likelihood::kLanes;
          l += static_cast<std::size_t>(m_size))
         my_lanes.push_back(l);
@@ -166,6 +166,7 @@ maxent::Evaluation DistributedEvaluator::operator()(const maxent::Likelihood& li
 
     maxent::Likelihood::Partial whole;
     whole.factor_nonzeros = partial.factor_nonzeros;
+    whole.joint_expected = partial.joint_expected;  // every process's, the same
     // the next evaluation's order by this one's seconds
     auto& seconds = m_seconds[&lik];
     seconds.assign(lik.num_blocks(), 0.0);

@@ -3,8 +3,13 @@
 # previously saved model of the same name untouched.
 set -euo pipefail
 RP=$1
-NET=/usr/share/sumo/tools/game/DRT/osm.net.xml
 dir=$(mktemp -d); trap 'rm -rf "$dir"' EXIT
+# a 50 x 50 grid (9,800 edges): its training takes about 1 s after the first iteration, long
+# enough to be killed in the middle (on DRT the whole fit now takes 0.04 s, often over before
+# the kill)
+NET=$dir/grid.net.xml
+netgenerate --grid --grid.number 50 --grid.length 100 --default.lanenumber 1 \
+  --no-internal-links -o "$NET" >/dev/null 2>&1
 db=$dir/t.db
 "$RP" sample --net $NET --profile "$2" --trips 600 --seed 3 --db "$db" >/dev/null 2>&1
 "$RP" train --net $NET --model m --l2 0 --max-iterations 2 --db "$db" >/dev/null 2>&1

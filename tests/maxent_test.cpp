@@ -240,7 +240,8 @@ TEST(Likelihood, SameBitsForAnyThreadCount) {
 
 // A distributed evaluation's processes each solve their lanes and whichever blocks they take
 // from the shared queue first (mpi/distributed.hpp): two such shares, with the blocks in a
-// shuffled order split between them, sum to the bits of one evaluation.
+// shuffled order split between them (one with the lanes and their reverse pass, on 2
+// threads), sum to the bits of one evaluation.
 TEST(Likelihood, BlocksTakenInAnyOrderBySeveralCallsSumToTheSameBits) {
     const graph::RoadGraph g = testing::grid_graph(6, 6, 9);
     const auto f = graph::compute_features(g, kFeatures);
@@ -263,9 +264,14 @@ TEST(Likelihood, BlocksTakenInAnyOrderBySeveralCallsSumToTheSameBits) {
             return order[at++];
         };
     };
-    const std::size_t lane0[] = {0}, lane1[] = {1};
-    auto first = lik.block_terms(theta, taking(0, cut), lane0, 1);
-    auto second = lik.block_terms(theta, taking(cut, order.size()), lane1, 2);
+    const std::size_t lanes[] = {0, 1}, lane1[] = {1};
+    auto first = lik.block_terms(theta, taking(0, cut), lanes, 2);
+    auto second = lik.block_terms(theta, taking(cut, order.size()), {}, 1);
+    // the lanes' reverse pass needs all their seeds: one lane alone is refused
+    EXPECT_THROW(lik.block_terms(theta, taking(0, 0), lane1, 1), std::invalid_argument);
+    ASSERT_EQ(first.joint_expected.size(), theta.size());
+    EXPECT_GT(first.joint_expected.norm(), 0);
+    EXPECT_EQ(second.joint_expected.size(), 0);
     // both kinds of work carry terms: blocks in both shares, and the lanes
     auto carrying = [](const auto& units) {
         return std::count_if(units.begin(), units.end(),
@@ -273,10 +279,10 @@ TEST(Likelihood, BlocksTakenInAnyOrderBySeveralCallsSumToTheSameBits) {
     };
     EXPECT_GE(carrying(first.blocks), 2);
     EXPECT_GE(carrying(second.blocks), 2);
-    EXPECT_EQ(carrying(first.lanes) + carrying(second.lanes), 2);
+    EXPECT_EQ(carrying(first.lanes), 2);
+    EXPECT_TRUE(second.lanes.empty());
     EXPECT_EQ(first.blocks.size(), cut);
     for (auto& b : second.blocks) first.blocks.push_back(std::move(b));
-    for (auto& l : second.lanes) first.lanes.push_back(std::move(l));
     const Evaluation shared = lik.sum_blocks(first);
     EXPECT_EQ(shared.nll, whole.nll);
     for (Eigen::Index j = 0; j < whole.gradient.size(); ++j)

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <deque>
 #include <numeric>
+#include <random>
 #include <thread>
 
 #include "maxent/move_cost.hpp"
@@ -262,6 +263,51 @@ TEST(PathSums, FactorsInSharesAreTheOneThreadsBits) {
             EXPECT_EQ(a.position, b.position) << how << ", half the edges";
             EXPECT_EQ(a.l, b.l) << how << ", half the edges";
             EXPECT_EQ(a.u, b.u) << how << ", half the edges";
+        }
+    }
+}
+
+// The reverse pass in shares (the top first, then a group per thread or per process of a
+// team of 2 or 3) gives the one thread's move counts to the bit, from any seeds (it is linear
+// in them), with both orderings.
+TEST(PathSums, MoveCountsInSharesAreTheOneThreadsBits) {
+    using O = FactorPattern::Ordering;
+    const auto g = testing::grid_graph(14, 14, 5);
+    const auto features = graph::compute_features(g, {"travel_time", "turn_left", "turn_uturn"});
+    Eigen::VectorXd ec, tc;
+    graph::costs(features, (Eigen::VectorXd(3) << 0.3, 1.0, 2.0).finished(), ec, tc);
+    for (const auto ordering : {O::colamd, O::nested_dissection}) {
+        const auto pattern = std::make_shared<const FactorPattern>(g, nullptr, ordering);
+        const PathSums one(pattern, ec, tc, 1);
+        ASSERT_TRUE(one.convergent());
+        auto seeds = one.zero_seeds();
+        std::mt19937 rng(3);
+        std::uniform_real_distribution<double> value(-1, 1);
+        for (auto* v : {&seeds.l, &seeds.u, &seeds.pivot})
+            for (auto& x : *v) x = value(rng);
+        std::vector<double> want;
+        one.move_counts(seeds, want);
+        ASSERT_GT(std::count_if(want.begin(), want.end(), [](double c) { return c != 0; }),
+                  static_cast<std::ptrdiff_t>(g.num_transitions() / 2));
+        for (const int threads : {2, 3}) {
+            std::vector<double> got;
+            one.move_counts(seeds, got, threads);
+            EXPECT_EQ(got, want) << threads << " threads";
+        }
+        for (const int processes : {2, 3}) {
+            const ThreadTeam team(processes);
+            std::vector<std::vector<double>> got(static_cast<std::size_t>(processes));
+            std::vector<std::thread> run;
+            for (int r = 0; r < processes; ++r)
+                run.emplace_back([&, r] {
+                    const auto& member = team.member(r);
+                    const PathSums sums(pattern, ec, tc, 1, &member);
+                    sums.move_counts(seeds, got[static_cast<std::size_t>(r)], 1, &member);
+                });
+            for (auto& t : run) t.join();
+            for (int r = 0; r < processes; ++r)
+                EXPECT_EQ(got[static_cast<std::size_t>(r)], want)
+                    << "process " << r << " of " << processes;
         }
     }
 }
