@@ -1,6 +1,8 @@
 #include "mpi/distributed.hpp"
 
 #include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -190,7 +192,27 @@ maxent::Evaluation DistributedEvaluator::operator()(const maxent::Likelihood& li
         seconds[b] = t.seconds;
         whole.blocks.emplace_back(b, std::move(t));
     }
-    return lik.sum_blocks(whole);
+    auto result = lik.sum_blocks(whole);
+    agree(result);
+    return result;
+}
+
+// Every process must reach the same evaluation bit for bit, or their L-BFGS-B runs part and
+// wait for each other in different collectives for ever: one MPI_Allreduce of each value's bits
+// and their complement (the largest of both is the largest and the smallest), 2 (k + 1) words.
+void DistributedEvaluator::agree(const maxent::Evaluation& ev) const {
+    std::vector<std::uint64_t> bits;
+    auto add = [&](double v) { bits.push_back(std::bit_cast<std::uint64_t>(v)); };
+    add(ev.nll);
+    for (Eigen::Index j = 0; j < ev.gradient.size(); ++j) add(ev.gradient[j]);
+    const std::size_t n = bits.size();
+    for (std::size_t i = 0; i < n; ++i) bits.push_back(~bits[i]);
+    std::vector<std::uint64_t> most(bits.size());
+    MPI_Allreduce(bits.data(), most.data(), static_cast<int>(bits.size()), MPI_UINT64_T, MPI_MAX,
+                  m_comm);
+    if (most != bits)
+        throw std::runtime_error(
+            "the processes' evaluations differ (they must compute alike to the bit)");
 }
 
 }  // namespace routepref::mpi

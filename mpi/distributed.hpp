@@ -93,6 +93,8 @@ class DistributedEvaluator {
     const CommTeam& team() const { return m_team; }
 
   private:
+    // Throws unless every process has this evaluation to the bit (a collective).
+    void agree(const maxent::Evaluation& ev) const;
     MPI_Comm m_comm;
     int m_rank = 0, m_size = 1;
     CommTeam m_team;
