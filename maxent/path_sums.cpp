@@ -330,6 +330,16 @@ namespace {
 // Entries at or above this are far from a double's floor (and from its subnormals).
 constexpr double kFloor = 1e-290;
 
+// f(first, last) for each run [first, last) of consecutive columns in `columns` (increasing):
+// one place of a column-ordered array to exchange.
+template <class F>
+void for_each_run(const std::vector<std::uint32_t>& columns, F f) {
+    for (std::size_t i = 0, end; i < columns.size(); i = end) {
+        for (end = i + 1; end < columns.size() && columns[end] == columns[end - 1] + 1;) ++end;
+        f(columns[i], columns[end - 1] + 1);
+    }
+}
+
 }  // namespace
 
 // Left-looking LU without pivoting on the fixed pattern: column j of A scattered into x, then
@@ -408,11 +418,7 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
         std::vector<std::vector<Team::Span>> from(groups);
         for (std::size_t g = 0; g < groups; ++g) {
             from[g].push_back({&verdict[g], sizeof(int)});
-            const auto& columns = split.groups[g];
-            for (std::size_t i = 0, end; i < columns.size(); i = end) {
-                for (end = i + 1; end < columns.size() && columns[end] == columns[end - 1] + 1;)
-                    ++end;
-                const auto first = columns[i], last = columns[end - 1] + 1;
+            for_each_run(split.groups[g], [&](std::uint32_t first, std::uint32_t last) {
                 auto place = [&](std::vector<Real>& values, std::size_t from_entry,
                                  std::size_t to_entry) {
                     if (to_entry > from_entry)
@@ -423,7 +429,7 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
                 place(v.l, pat.m_l_start[first], pat.m_l_start[last]);
                 place(v.pivot, first, last);
                 place(v.inverse_diag, first, last);
-            }
+            });
         }
         team->share(from);
     } else {
@@ -894,18 +900,13 @@ void PathSums::move_counts(const FactorSeeds& seeds, std::vector<double>& out, i
             // consecutive columns is one place
             group(static_cast<std::size_t>(team->rank()), x_bar);
             std::vector<std::vector<Team::Span>> from(groups);
-            for (std::size_t g = 0; g < groups; ++g) {
-                const auto& columns = split.groups[g];
-                for (std::size_t i = 0, end; i < columns.size(); i = end) {
-                    for (end = i + 1; end < columns.size() && columns[end] == columns[end - 1] + 1;)
-                        ++end;
-                    const auto first = p.m_a_start[columns[i]],
-                               last = p.m_a_start[columns[end - 1] + 1];
-                    if (last > first)
-                        from[g].push_back(
-                            {by_entry.data() + first, (last - first) * sizeof(double)});
-                }
-            }
+            for (std::size_t g = 0; g < groups; ++g)
+                for_each_run(split.groups[g], [&](std::uint32_t first, std::uint32_t last) {
+                    const auto from_entry = p.m_a_start[first], to_entry = p.m_a_start[last];
+                    if (to_entry > from_entry)
+                        from[g].push_back({by_entry.data() + from_entry,
+                                           (to_entry - from_entry) * sizeof(double)});
+                });
             team->share(from);
         } else {
             const int on = static_cast<int>(groups);  // one thread per group
