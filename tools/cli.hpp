@@ -59,7 +59,8 @@ nlohmann::json model_json(const store::ModelRow& m);
 // kernel, at the start of main. Every likelihood evaluation frees and makes again arrays of
 // the factors' size (72 MB each on the 300k-edge grid); from mmap they came back as fresh
 // pages, each zeroed on its first touch: on that grid 0.35 s of every reverse pass, and with
-// this a one-process training 20 % shorter (docs/scaling.md). The peak stays what it was.
+// this a one-process training 20 % shorter (docs/scaling.md). The peak grows little (on the
+// grid 1.43 GB against 1.36).
 void keep_freed_memory();
 
 // `train`'s options, shared by routepref and routepref-mpi.
