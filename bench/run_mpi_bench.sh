@@ -11,7 +11,8 @@
 # x 2 threads and two runs of 1 process x 1 thread at once ("1+1": what this machine gives two
 # independent jobs; its speed-up counts both, twice the one run's time over the pair's),
 # interleaved; on two cores also 1 process x 1 thread held on each core (taskset), and a second
-# table: 2 x 1 against the faster core alone and the ceiling the two cores' speeds allow; wall seconds, medians, the speed-up of the medians, the L-BFGS-B
+# table: 2 x 1 against the faster core alone and the ceiling the two cores' speeds allow; wall
+# seconds, medians, the speed-up of the medians, the L-BFGS-B
 # seconds of the model (its "seconds": the fit of the chosen λ, after the network, the trips and
 # the factor pattern are loaded and made), bytes received per process and whether every run
 # gave the same weights. Usage: bench/run_mpi_bench.sh [ROUNDS] [300k]
@@ -28,8 +29,8 @@ export OMPI_MCA_btl_vader_single_copy_mechanism=none
 # two must be left out
 export OMPI_MCA_pml=ob1 OMPI_MCA_btl=self,vader
 MPIRUN=(mpirun --allow-run-as-root --oversubscribe --bind-to none)
-# On a machine of two cores, also one process held on each (taskset): on this VM the second
-# core's memory is slower (docs/scaling.md), and the table says how much
+# On a machine of two cores, also one process held on each (taskset): on this VM either core is
+# at times much slower for memory-bound work (docs/scaling.md), and the tables say how much
 pinned=()
 [ "$(nproc)" = 2 ] && pinned=("1@0 1" "1@1 1")
 

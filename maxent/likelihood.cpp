@@ -476,7 +476,7 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta, const 
         for (std::size_t l = 1; l < kLanes; ++l) total.add(lane_seeds[l]);
         std::vector<double> moves;
         Eigen::VectorXd entries;
-        sums.move_counts(total, moves, n_threads, team);
+        sums.move_counts(std::move(total), moves, n_threads, team);
         out.joint_expected = expected_counts(m_graph, m_features, moves, entries);
         // an overflow next to the edge of the convergent region, seen alike by every process:
         // each lane's members alone instead

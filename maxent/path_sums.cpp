@@ -843,13 +843,13 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
 // on its own (on threads, or one per process of a team, each making the top itself). Every
 // column's seeds still get the same terms in the same order (its ancestors, the last first),
 // so the counts are one thread's to the bit.
-void PathSums::move_counts(const FactorSeeds& seeds, std::vector<double>& out, int threads,
+void PathSums::move_counts(FactorSeeds seeds, std::vector<double>& out, int threads,
                            const Team* team) const {
     const auto& p = *m_pattern;
     const std::size_t n = p.m_position.size();
     const auto& l = m_double.l;
     const auto& u = m_double.u;
-    std::vector<double> l_bar = seeds.l, u_bar(u.size());
+    std::vector<double> l_bar = std::move(seeds.l), u_bar(u.size());
     for (std::size_t at = 0; at < p.m_ur_entry.size(); ++at) u_bar[p.m_ur_entry[at]] = seeds.u[at];
     // each entry of A's columns (-m(t) at each move's row): its count, in A's order
     std::vector<double> by_entry(p.m_a_row.size(), 0.0);

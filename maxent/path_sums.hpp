@@ -251,7 +251,8 @@ class PathSums {
     // destinations. From the factors in doubles: exact as add_log_partitions' values are. On
     // `threads` threads, or with a `team` in a share per process (one thread each), as the
     // factors are made: the same counts for any number.
-    void move_counts(const FactorSeeds& seeds, std::vector<double>& out, int threads = 1,
+    // `seeds` by value: a caller done with them moves them in (on the 300k grid 72 MB of L's).
+    void move_counts(FactorSeeds seeds, std::vector<double>& out, int threads = 1,
                      const Team* team = nullptr) const;
 
     // The factors in Scalar (double, long double or Extended), as the solves take them.
