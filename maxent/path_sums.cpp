@@ -242,13 +242,14 @@ const FactorPattern::Split& FactorPattern::split(std::size_t groups) const {
             while (ancestor[r] != kNone && ancestor[r] != j) r = std::exchange(ancestor[r], j);
             if (ancestor[r] == kNone) ancestor[r] = j, parent[r] = j;
         }
-    // Each column's work (multiply-adds, entries written) and each subtree's.
+    // Each column's work (multiply-adds, entries written) and each subtree's: a column's own,
+    // and its updates of later columns (one per entry of its row of U, each its L column
+    // long), which its group makes whether the later column is the group's or the top's.
     std::vector<double> work(n), subtree(n, 0);
     for (std::uint32_t j = 0; j < n; ++j) {
-        double w = 1 + (m_a_start[j + 1] - m_a_start[j]) + (m_l_start[j + 1] - m_l_start[j]);
-        for (auto p = m_u_start[j]; p < m_u_start[j + 1]; ++p)
-            w += 1 + (m_l_start[m_u_row[p] + 1] - m_l_start[m_u_row[p]]);
-        work[j] = w;
+        const double l_entries = m_l_start[j + 1] - m_l_start[j];
+        work[j] = 1 + (m_a_start[j + 1] - m_a_start[j]) + l_entries +
+                  (m_ur_start[j + 1] - m_ur_start[j]) * (1 + l_entries);
     }
     std::vector<std::uint32_t> child_start(n + 1, 0), child(n);
     for (std::uint32_t j = 0; j < n; ++j) {
@@ -321,6 +322,23 @@ const FactorPattern::Split& FactorPattern::split(std::size_t groups) const {
         }
     std::sort(result->top.begin(), result->top.end());
     for (const auto j : result->top) result->top_work += work[j];
+    result->group_of.assign(n, static_cast<std::uint32_t>(groups));
+    result->l_top_start.assign(n, 0);
+    for (std::uint32_t j = 0; j < n; ++j)
+        if (owner[j] != kNone) {
+            result->group_of[j] = owner[j];
+            auto q = m_l_start[j];
+            while (q < m_l_start[j + 1] && owner[m_l_row[q]] == owner[j]) ++q;
+            result->l_top_start[j] = q;
+        }
+    result->top_u.resize(groups);
+    result->top_a.resize(groups);
+    for (const auto j : result->top) {
+        for (auto p = m_u_start[j]; p < m_u_start[j + 1]; ++p)
+            if (const auto g = owner[m_u_row[p]]; g != kNone) result->top_u[g].push_back(p);
+        for (auto p = m_a_start[j]; p < m_a_start[j + 1]; ++p)
+            if (const auto g = owner[m_a_row[p]]; g != kNone) result->top_a[g].push_back(p);
+    }
     kept = std::move(result);
     return *kept;
 }
@@ -340,6 +358,35 @@ void for_each_run(const std::vector<std::uint32_t>& columns, F f) {
     }
 }
 
+// The entries of `values` that each group makes at scattered places for the others (`at[g]`;
+// this process makes group `me`'s), packed for Team::share: one place per group, put back after.
+template <typename T>
+class Packed {
+  public:
+    Packed(const std::vector<std::vector<std::uint32_t>>& at, const std::vector<T>& values,
+           std::size_t me)
+        : m_at(at), m_me(me), m_packed(at.size()) {
+        for (std::size_t g = 0; g < at.size(); ++g) m_packed[g].resize(at[g].size());
+        for (std::size_t i = 0; i < at[me].size(); ++i) m_packed[me][i] = values[at[me][i]];
+    }
+    void add_to(std::vector<std::vector<Team::Span>>& from) {
+        for (std::size_t g = 0; g < m_packed.size(); ++g)
+            if (!m_packed[g].empty())
+                from[g].push_back({m_packed[g].data(), m_packed[g].size() * sizeof(T)});
+    }
+    void unpack(std::vector<T>& values) const {
+        for (std::size_t g = 0; g < m_packed.size(); ++g)
+            if (g != m_me)
+                for (std::size_t i = 0; i < m_packed[g].size(); ++i)
+                    values[m_at[g][i]] = m_packed[g][i];
+    }
+
+  private:
+    const std::vector<std::vector<std::uint32_t>>& m_at;
+    std::size_t m_me;
+    std::vector<std::vector<T>> m_packed;
+};
+
 }  // namespace
 
 // Left-looking LU without pivoting on the fixed pattern: column j of A scattered into x, then
@@ -347,6 +394,10 @@ void for_each_run(const std::vector<std::uint32_t>& columns, F f) {
 // of x that the updates touch is in the pattern, so x is cleared over it. A column reads only
 // the columns of its subtree (FactorPattern::split), so the groups of a split are made at once
 // (on threads, or one per process of a team and then exchanged), then the top columns.
+// A top column's entries in a group's rows get updates from that group's columns only (the
+// rows below a group column are its ancestors), so the group makes them too, after its own
+// columns; the top then reads them and makes its rows' updates, in the same order as before.
+// Every entry still gets the same operations in the same order: the same bits.
 template <typename Real>
 PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Values<Real>& v,
                                             int threads, const Team* team) const {
@@ -357,21 +408,9 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
     v.inverse_diag.resize(n);
     v.pivot.resize(n);
     auto in_range = [](Real y) { return std::abs(y) >= Real(kFloor) && std::isfinite(y); };
-    // Column j into v, x all zeros before and after; false where its pivot is not positive.
-    auto column = [&](std::uint32_t j, std::vector<Real>& x, bool& complete) {
-        x[j] = 1;
-        for (auto p = pat.m_a_start[j]; p < pat.m_a_start[j + 1]; ++p)
-            x[pat.m_a_row[p]] -= weight[pat.m_a_transition[p]];
-        for (auto p = pat.m_u_start[j]; p < pat.m_u_start[j + 1]; ++p) {
-            const auto k = pat.m_u_row[p];
-            const Real xk = x[k];
-            v.u[p] = xk;
-            x[k] = 0;
-            complete = complete && in_range(xk);
-            if (xk == 0) continue;
-            for (auto q = pat.m_l_start[k]; q < pat.m_l_start[k + 1]; ++q)
-                x[pat.m_l_row[q]] -= v.l[q] * xk;
-        }
+    // Column j's pivot and L column from x, updated by every earlier column; x all zeros
+    // after; false where the pivot is not positive.
+    auto pivot = [&](std::uint32_t j, std::vector<Real>& x, bool& complete) {
         const Real d = x[j];
         x[j] = 0;
         if (!(d > 0) || !std::isfinite(d)) {
@@ -390,6 +429,23 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
         }
         return true;
     };
+    // Column j into v, x all zeros before and after; false where its pivot is not positive.
+    auto column = [&](std::uint32_t j, std::vector<Real>& x, bool& complete) {
+        x[j] = 1;
+        for (auto p = pat.m_a_start[j]; p < pat.m_a_start[j + 1]; ++p)
+            x[pat.m_a_row[p]] -= weight[pat.m_a_transition[p]];
+        for (auto p = pat.m_u_start[j]; p < pat.m_u_start[j + 1]; ++p) {
+            const auto k = pat.m_u_row[p];
+            const Real xk = x[k];
+            v.u[p] = xk;
+            x[k] = 0;
+            complete = complete && in_range(xk);
+            if (xk == 0) continue;
+            for (auto q = pat.m_l_start[k]; q < pat.m_l_start[k + 1]; ++q)
+                x[pat.m_l_row[q]] -= v.l[q] * xk;
+        }
+        return pivot(j, x, complete);
+    };
     std::vector<Real> x(n, Real(0));
     bool complete = true;
     const std::size_t groups = team ? static_cast<std::size_t>(team->size())
@@ -400,6 +456,48 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
         return complete ? Factorisation::complete : Factorisation::incomplete;
     }
     const auto& split = pat.split(groups);
+    const auto top = static_cast<std::uint32_t>(groups);  // split.group_of's mark of the top
+    // Top column j's entries of U in group g's rows, into v.u.
+    auto group_rows = [&](std::uint32_t j, std::uint32_t g, std::vector<Real>& y, bool& c) {
+        for (auto p = pat.m_a_start[j]; p < pat.m_a_start[j + 1]; ++p)
+            if (split.group_of[pat.m_a_row[p]] == g)
+                y[pat.m_a_row[p]] -= weight[pat.m_a_transition[p]];
+        for (auto p = pat.m_u_start[j]; p < pat.m_u_start[j + 1]; ++p) {
+            const auto k = pat.m_u_row[p];
+            if (split.group_of[k] != g) continue;
+            const Real xk = y[k];
+            v.u[p] = xk;
+            y[k] = 0;
+            c = c && in_range(xk);
+            if (xk == 0) continue;
+            for (auto q = pat.m_l_start[k]; q < split.l_top_start[k]; ++q)
+                y[pat.m_l_row[q]] -= v.l[q] * xk;
+        }
+    };
+    // Top column j, its entries in the groups' rows made: as column() for the top's rows.
+    auto top_column = [&](std::uint32_t j, std::vector<Real>& y, bool& c) {
+        y[j] = 1;
+        for (auto p = pat.m_a_start[j]; p < pat.m_a_start[j + 1]; ++p)
+            if (split.group_of[pat.m_a_row[p]] == top)
+                y[pat.m_a_row[p]] -= weight[pat.m_a_transition[p]];
+        for (auto p = pat.m_u_start[j]; p < pat.m_u_start[j + 1]; ++p) {
+            const auto k = pat.m_u_row[p];
+            auto first = pat.m_l_start[k];
+            Real xk;
+            if (split.group_of[k] == top) {
+                xk = y[k];
+                v.u[p] = xk;
+                y[k] = 0;
+                c = c && in_range(xk);
+            } else {
+                xk = v.u[p];
+                first = split.l_top_start[k];
+            }
+            if (xk == 0) continue;
+            for (auto q = first; q < pat.m_l_start[k + 1]; ++q) y[pat.m_l_row[q]] -= v.l[q] * xk;
+        }
+        return pivot(j, y, c);
+    };
     enum : int { kComplete, kIncomplete, kNotConvergent };
     std::vector<int> verdict(groups, kComplete);
     auto make = [&](std::size_t g, std::vector<Real>& y) {
@@ -409,13 +507,18 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
                 verdict[g] = kNotConvergent;
                 return;
             }
+        for (const auto j : split.top) group_rows(j, static_cast<std::uint32_t>(g), y, c);
         verdict[g] = c ? kComplete : kIncomplete;
     };
     if (team) {
-        // this process's group, then every group's columns and verdict to every process: each
-        // run of consecutive columns is one place in each of the four arrays
-        make(static_cast<std::size_t>(team->rank()), x);
+        // this process's group, then every group's columns, its entries of the top's columns
+        // (packed) and its verdict to every process: each run of consecutive columns is one
+        // place in each of the four arrays
+        const auto me = static_cast<std::size_t>(team->rank());
+        make(me, x);
+        Packed top_u(split.top_u, v.u, me);
         std::vector<std::vector<Team::Span>> from(groups);
+        top_u.add_to(from);
         for (std::size_t g = 0; g < groups; ++g) {
             from[g].push_back({&verdict[g], sizeof(int)});
             for_each_run(split.groups[g], [&](std::uint32_t first, std::uint32_t last) {
@@ -432,6 +535,7 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
             });
         }
         team->share(from);
+        top_u.unpack(v.u);
     } else {
         const int on = static_cast<int>(groups);  // one thread per group
 #pragma omp parallel num_threads(on)
@@ -446,7 +550,7 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
         complete = complete && c == kComplete;
     }
     for (const auto j : split.top)
-        if (!column(j, x, complete)) return Factorisation::not_convergent;
+        if (!top_column(j, x, complete)) return Factorisation::not_convergent;
     return complete ? Factorisation::complete : Factorisation::incomplete;
 }
 
@@ -843,6 +947,11 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
 // on its own (on threads, or one per process of a team, each making the top itself). Every
 // column's seeds still get the same terms in the same order (its ancestors, the last first),
 // so the counts are one thread's to the bit.
+// A top column's pass over a group's rows of U reads the top's rows of x_bar but never writes
+// them (a group column's L rows are its group's and the top's, and it adds only to its own
+// row), and the top's rows of x_bar are final before any group row is reached (they are all
+// above it). So the top makes its columns for its own rows only and keeps their x_bar; each
+// group then makes the top columns' passes over its rows from those, before its own columns.
 void PathSums::move_counts(FactorSeeds seeds, std::vector<double>& out, int threads,
                            const Team* team) const {
     const auto& p = *m_pattern;
@@ -853,9 +962,9 @@ void PathSums::move_counts(FactorSeeds seeds, std::vector<double>& out, int thre
     for (std::size_t at = 0; at < p.m_ur_entry.size(); ++at) u_bar[p.m_ur_entry[at]] = seeds.u[at];
     // each entry of A's columns (-m(t) at each move's row): its count, in A's order
     std::vector<double> by_entry(p.m_a_row.size(), 0.0);
-    auto column = [&](std::size_t j, std::vector<double>& x_bar) {
+    // L(:, j) = x inv over the rows below j: x_r = L(r, j) pivot
+    auto seed = [&](std::size_t j, std::vector<double>& x_bar) {
         const double inv = m_double.inverse_diag[j];
-        // L(:, j) = x inv over the rows below j: x_r = L(r, j) pivot
         double pivot_bar = seeds.pivot[j], s = 0;
         for (auto q = p.m_l_start[j]; q < p.m_l_start[j + 1]; ++q) {
             x_bar[p.m_l_row[q]] += l_bar[q] * inv;
@@ -863,21 +972,27 @@ void PathSums::move_counts(FactorSeeds seeds, std::vector<double>& out, int thre
         }
         pivot_bar -= s * inv;
         x_bar[j] += pivot_bar;
-        // each U(k, j) read from x, then k's column of L subtracted, in reverse
-        for (auto e = p.m_u_start[j + 1]; e-- > p.m_u_start[j];) {
-            const auto kk = p.m_u_row[e];
-            const double ukj = u[e];
-            double acc = u_bar[e];
-            for (auto q = p.m_l_start[kk]; q < p.m_l_start[kk + 1]; ++q) {
-                const double xr = x_bar[p.m_l_row[q]];
-                acc -= xr * l[q];
-                l_bar[q] -= xr * ukj;
-            }
-            x_bar[kk] += acc;
+    };
+    // U(k, j) = u[e] read from x, then k's column of L subtracted
+    auto undo = [&](std::uint32_t e, std::vector<double>& x_bar) {
+        const auto kk = p.m_u_row[e];
+        const double ukj = u[e];
+        double acc = u_bar[e];
+        for (auto q = p.m_l_start[kk]; q < p.m_l_start[kk + 1]; ++q) {
+            const double xr = x_bar[p.m_l_row[q]];
+            acc -= xr * l[q];
+            l_bar[q] -= xr * ukj;
         }
-        // x began as column j of P (I - M) P^T: -m(t) at each move's row
-        for (auto e = p.m_a_start[j]; e < p.m_a_start[j + 1]; ++e)
-            by_entry[e] = -m_weight_double[p.m_a_transition[e]] * x_bar[p.m_a_row[e]];
+        x_bar[kk] += acc;
+    };
+    // x began as column j of P (I - M) P^T: -m(t) at each move's row
+    auto count = [&](std::uint32_t e, const std::vector<double>& x_bar) {
+        by_entry[e] = -m_weight_double[p.m_a_transition[e]] * x_bar[p.m_a_row[e]];
+    };
+    auto column = [&](std::size_t j, std::vector<double>& x_bar) {
+        seed(j, x_bar);
+        for (auto e = p.m_u_start[j + 1]; e-- > p.m_u_start[j];) undo(e, x_bar);
+        for (auto e = p.m_a_start[j]; e < p.m_a_start[j + 1]; ++e) count(e, x_bar);
         for (auto e = p.m_u_start[j]; e < p.m_u_start[j + 1]; ++e) x_bar[p.m_u_row[e]] = 0;
         for (auto q = p.m_l_start[j]; q < p.m_l_start[j + 1]; ++q) x_bar[p.m_l_row[q]] = 0;
         x_bar[j] = 0;
@@ -890,16 +1005,56 @@ void PathSums::move_counts(FactorSeeds seeds, std::vector<double>& out, int thre
         for (std::size_t j = n; j-- > 0;) column(j, x_bar);
     } else {
         const auto& split = p.split(groups);
-        for (auto j = split.top.rbegin(); j != split.top.rend(); ++j) column(*j, x_bar);
+        const auto top = static_cast<std::uint32_t>(groups);  // split.group_of's mark of the top
+        // each top column's x_bar over its pattern (the rows of U(:, j), j, the rows of L(:, j)),
+        // made at the top's rows, for the groups
+        std::vector<std::size_t> kept_start(split.top.size() + 1, 0);
+        for (std::size_t i = 0; i < split.top.size(); ++i) {
+            const auto j = split.top[i];
+            kept_start[i + 1] = kept_start[i] + (p.m_u_start[j + 1] - p.m_u_start[j]) + 1 +
+                                (p.m_l_start[j + 1] - p.m_l_start[j]);
+        }
+        std::vector<double> kept(kept_start.back());
+        // f(r) for each row r of column j's pattern, in the order `kept` holds them
+        auto over_pattern = [&](std::uint32_t j, auto f) {
+            for (auto e = p.m_u_start[j]; e < p.m_u_start[j + 1]; ++e) f(p.m_u_row[e]);
+            f(j);
+            for (auto q = p.m_l_start[j]; q < p.m_l_start[j + 1]; ++q) f(p.m_l_row[q]);
+        };
+        for (std::size_t i = split.top.size(); i-- > 0;) {
+            const auto j = split.top[i];
+            seed(j, x_bar);
+            for (auto e = p.m_u_start[j + 1]; e-- > p.m_u_start[j];)
+                if (split.group_of[p.m_u_row[e]] == top) undo(e, x_bar);
+            for (auto e = p.m_a_start[j]; e < p.m_a_start[j + 1]; ++e)
+                if (split.group_of[p.m_a_row[e]] == top) count(e, x_bar);
+            auto* at = kept.data() + kept_start[i];
+            over_pattern(j, [&](std::uint32_t r) { *at++ = std::exchange(x_bar[r], 0.0); });
+        }
         auto group = [&](std::size_t g, std::vector<double>& y) {
+            const auto mine = static_cast<std::uint32_t>(g);
+            for (std::size_t i = split.top.size(); i-- > 0;) {
+                const auto j = split.top[i];
+                const auto* at = kept.data() + kept_start[i];
+                over_pattern(j, [&](std::uint32_t r) { y[r] = *at++; });
+                for (auto e = p.m_u_start[j + 1]; e-- > p.m_u_start[j];)
+                    if (split.group_of[p.m_u_row[e]] == mine) undo(e, y);
+                for (auto e = p.m_a_start[j]; e < p.m_a_start[j + 1]; ++e)
+                    if (split.group_of[p.m_a_row[e]] == mine) count(e, y);
+                over_pattern(j, [&](std::uint32_t r) { y[r] = 0; });
+            }
             const auto& columns = split.groups[g];
             for (auto j = columns.rbegin(); j != columns.rend(); ++j) column(*j, y);
         };
         if (team) {
             // this process's group, then every group's counts to every process: each run of
-            // consecutive columns is one place
-            group(static_cast<std::size_t>(team->rank()), x_bar);
+            // consecutive columns is one place, and the top columns' entries in its rows one
+            // packed place
+            const auto me = static_cast<std::size_t>(team->rank());
+            group(me, x_bar);
+            Packed top_a(split.top_a, by_entry, me);
             std::vector<std::vector<Team::Span>> from(groups);
+            top_a.add_to(from);
             for (std::size_t g = 0; g < groups; ++g)
                 for_each_run(split.groups[g], [&](std::uint32_t first, std::uint32_t last) {
                     const auto from_entry = p.m_a_start[first], to_entry = p.m_a_start[last];
@@ -908,6 +1063,7 @@ void PathSums::move_counts(FactorSeeds seeds, std::vector<double>& out, int thre
                                            (to_entry - from_entry) * sizeof(double)});
                 });
             team->share(from);
+            top_a.unpack(by_entry);
         } else {
             const int on = static_cast<int>(groups);  // one thread per group
 #pragma omp parallel num_threads(on)

@@ -123,11 +123,22 @@ class FactorPattern {
     // at the same time, each needing only columns of its own, and the columns left above them
     // (`top`, made after all groups): whole subtrees of the elimination tree of A + A^T, which
     // holds every column a column of the LU reads, given out by their work (multiply-adds).
+    // A top column's updates from a group's columns are that group's work (PathSums::factorise
+    // and move_counts make them there), so each update counts where its source column is.
     struct Split {
         std::vector<std::vector<std::uint32_t>> groups;  // each in increasing position
         std::vector<std::uint32_t> top;                  // in increasing position
         std::vector<double> group_work;
         double top_work = 0;
+        // per column: its group, or groups.size() for the top
+        std::vector<std::uint32_t> group_of;
+        // per column of a group: where the top's rows of its L column begin. A column's rows
+        // of L are ancestors of it in the elimination tree, on one path up, and the top's
+        // ancestors lie above every group's, so they come last.
+        std::vector<std::uint32_t> l_top_start;
+        // per group: the entries of the top's columns of U and of A in the group's rows, in
+        // column order (what the group makes for the top, and sends with a team)
+        std::vector<std::vector<std::uint32_t>> top_u, top_a;
     };
     // Made on first need for each number of groups (>= 2), then kept.
     const Split& split(std::size_t groups) const;

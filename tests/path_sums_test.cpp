@@ -145,14 +145,28 @@ TEST(FactorPattern, SplitsIntoGroupsThatNeedOnlyTheirOwnColumns) {
                 ASSERT_EQ(owner[j], SIZE_MAX - 1) << "column " << j << " twice";
                 owner[j] = kTop;
             }
+            // the top columns' entries in each group's rows of U and A, in column order
+            std::vector<std::vector<std::uint32_t>> top_u(groups);
+            for (const auto j : split.top)
+                for (auto p = f.u_start[j]; p < f.u_start[j + 1]; ++p)
+                    if (owner[f.u_row[p]] != kTop) top_u[owner[f.u_row[p]]].push_back(p);
+            EXPECT_EQ(split.top_u, top_u);
+            ASSERT_EQ(split.top_a.size(), groups);
+            std::size_t top_a = 0;
+            for (const auto& entries : split.top_a) top_a += entries.size();
+            EXPECT_GT(top_a, 0u);
+            ASSERT_EQ(split.group_of.size(), n);
+            ASSERT_EQ(split.l_top_start.size(), n);
             for (std::size_t j = 0; j < n; ++j) {
                 ASSERT_NE(owner[j], SIZE_MAX - 1) << "column " << j << " in no group";
+                EXPECT_EQ(split.group_of[j], owner[j] == kTop ? groups : owner[j]);
                 if (owner[j] == kTop) continue;
                 for (auto p = f.u_start[j]; p < f.u_start[j + 1]; ++p)
                     ASSERT_EQ(owner[f.u_row[p]], owner[j])
                         << "column " << j << " reads " << f.u_row[p];
+                // its own group's rows first, then the top's, from l_top_start on
                 for (auto p = f.l_start[j]; p < f.l_start[j + 1]; ++p)
-                    ASSERT_TRUE(owner[f.l_row[p]] == owner[j] || owner[f.l_row[p]] == kTop)
+                    ASSERT_EQ(owner[f.l_row[p]], p < split.l_top_start[j] ? owner[j] : kTop)
                         << "column " << j << " writes " << f.l_row[p];
             }
         }
