@@ -475,7 +475,8 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
         }
     };
     // Top column j, its entries in the groups' rows made: as column() for the top's rows.
-    auto top_column = [&](std::uint32_t j, std::vector<Real>& y, bool& c) {
+    // `arrived(k)` before a top column k is read.
+    auto top_column = [&](std::uint32_t j, std::vector<Real>& y, bool& c, auto arrived) {
         y[j] = 1;
         for (auto p = pat.m_a_start[j]; p < pat.m_a_start[j + 1]; ++p)
             if (split.group_of[pat.m_a_row[p]] == top)
@@ -485,6 +486,7 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
             auto first = pat.m_l_start[k];
             Real xk;
             if (split.group_of[k] == top) {
+                arrived(k);
                 xk = y[k];
                 v.u[p] = xk;
                 y[k] = 0;
@@ -549,8 +551,83 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
         if (c == kNotConvergent) return Factorisation::not_convergent;
         complete = complete && c == kComplete;
     }
-    for (const auto j : split.top)
-        if (!top_column(j, x, complete)) return Factorisation::not_convergent;
+    if (!team) {
+        for (const auto j : split.top)
+            if (!top_column(j, x, complete, [](std::uint32_t) {}))
+                return Factorisation::not_convergent;
+        return complete ? Factorisation::complete : Factorisation::incomplete;
+    }
+    // With a team, the top in turns: top column i on process i mod N, sent to all as soon as
+    // it is made (its U and L columns, pivot and inverse, after a flag: made and complete,
+    // made, or not made). A column waits for an earlier top column only where it reads it,
+    // and the one just before it is mostly its last update, so the processes make their
+    // columns at the same time. Once a pivot is not positive, the processes send the rest of
+    // their columns unmade, and every process takes every column before it ends.
+    const auto& cols = split.top;
+    const std::size_t processes = groups, me = static_cast<std::size_t>(team->rank());
+    auto size_of = [&](std::size_t i) {  // in Reals
+        const auto j = cols[i];
+        return 3 + (pat.m_u_start[j + 1] - pat.m_u_start[j]) +
+               (pat.m_l_start[j + 1] - pat.m_l_start[j]);
+    };
+    auto as_bytes = [](Real* at, std::size_t reals) {
+        return std::span<std::byte>(reinterpret_cast<std::byte*>(at), reals * sizeof(Real));
+    };
+    constexpr Real kUnmade = 0, kMade = 1, kMadeComplete = 2;
+    bool failed = false;
+    std::vector<Real> message;
+    auto receive = [&](std::size_t i) {
+        const auto j = cols[i];
+        message.resize(size_of(i));
+        team->take(static_cast<int>(i % processes), as_bytes(message.data(), message.size()));
+        const Real* at = message.data();
+        failed = failed || at[0] == kUnmade;
+        complete = complete && at[0] == kMadeComplete;
+        std::copy(at + 1, at + 1 + (pat.m_u_start[j + 1] - pat.m_u_start[j]),
+                  v.u.begin() + pat.m_u_start[j]);
+        at += 1 + (pat.m_u_start[j + 1] - pat.m_u_start[j]);
+        std::copy(at, at + (pat.m_l_start[j + 1] - pat.m_l_start[j]),
+                  v.l.begin() + pat.m_l_start[j]);
+        at += pat.m_l_start[j + 1] - pat.m_l_start[j];
+        v.pivot[j] = at[0];
+        v.inverse_diag[j] = at[1];
+    };
+    // the next top column each process sends; for process r, i = r, r + N, ...
+    std::vector<std::size_t> next(processes);
+    std::iota(next.begin(), next.end(), std::size_t{0});
+    auto until = [&](std::size_t i) {  // every column up to i of i's process taken
+        auto& at = next[i % processes];
+        for (; at <= i; at += processes) receive(at);
+    };
+    std::size_t mine = 0;
+    for (std::size_t i = me; i < cols.size(); i += processes) mine += size_of(i);
+    std::vector<Real> sent(mine);  // kept until settle()
+    Real* out = sent.data();
+    for (std::size_t i = me; i < cols.size(); i += processes) {
+        const auto j = cols[i];
+        bool c = true;
+        // a column made from an unmade one (found while making it) is unmade too
+        if (!failed && !top_column(j, x, c, [&](std::uint32_t k) {
+                const auto at = static_cast<std::size_t>(
+                    std::lower_bound(cols.begin(), cols.end(), k) - cols.begin());
+                if (at % processes != me) until(at);
+            }))
+            failed = true;
+        complete = complete && c;
+        Real* at = out;
+        at[0] = failed ? kUnmade : c ? kMadeComplete : kMade;
+        at = std::copy(v.u.begin() + pat.m_u_start[j], v.u.begin() + pat.m_u_start[j + 1], at + 1);
+        at = std::copy(v.l.begin() + pat.m_l_start[j], v.l.begin() + pat.m_l_start[j + 1], at);
+        at[0] = v.pivot[j];
+        at[1] = v.inverse_diag[j];
+        team->post(as_bytes(out, size_of(i)));
+        out += size_of(i);
+    }
+    for (std::size_t r = 0; r < processes; ++r)
+        if (r != me)
+            for (auto& at = next[r]; at < cols.size(); at += processes) receive(at);
+    team->settle();
+    if (failed) return Factorisation::not_convergent;
     return complete ? Factorisation::complete : Factorisation::incomplete;
 }
 

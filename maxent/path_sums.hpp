@@ -33,6 +33,7 @@
 // 6 factor entries per edge, see docs/model.md for the measurements). The factors are plain
 // compressed columns, which the triangular solves below use directly and transposed.
 #include <Eigen/Core>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <map>
@@ -94,6 +95,13 @@ class Team {
     // same arrays on every process; afterwards every process holds every process's (one
     // MPI_Alltoallw, each place sent where it is, without packing).
     virtual void share(std::span<const std::vector<Span>> from) const = 0;
+    // Bytes from one process to every other, in order, for work in turns that waits on each
+    // other's results one at a time (the top of the factorisation). `post` returns at once
+    // and its bytes must stay until `settle`; `take` waits for the next bytes that process
+    // `from` posted (exactly as many); `settle` waits until this process's posts are taken.
+    virtual void post(std::span<const std::byte> bytes) const = 0;
+    virtual void take(int from, std::span<std::byte> bytes) const = 0;
+    virtual void settle() const = 0;
 };
 
 // The elimination structure of I - M: the fill-reducing symmetric ordering and the patterns of

@@ -24,6 +24,42 @@ int world_size() {
 CommTeam::CommTeam(MPI_Comm comm) : m_comm(comm) {
     MPI_Comm_rank(comm, &m_rank);
     MPI_Comm_size(comm, &m_size);
+    MPI_Comm_dup(comm, &m_turns);
+}
+
+// Every factorisation settles its posts: none is left here but after an error, and then waiting
+// for them could wait for a process that has ended.
+CommTeam::~CommTeam() { MPI_Comm_free(&m_turns); }
+
+namespace {
+constexpr std::size_t kPiece = 4000;  // bytes, with the header below Open MPI vader's 4096
+}  // namespace
+
+void CommTeam::post(std::span<const std::byte> bytes) const {
+    for (std::size_t at = 0; at < bytes.size(); at += kPiece)
+        for (int r = 0; r < m_size; ++r) {
+            if (r == m_rank) continue;
+            m_posted.emplace_back();
+            MPI_Isend(bytes.data() + at, static_cast<int>(std::min(kPiece, bytes.size() - at)),
+                      MPI_BYTE, r, 0, m_turns, &m_posted.back());
+        }
+}
+
+void CommTeam::take(int from, std::span<std::byte> bytes) const {
+    for (std::size_t at = 0; at < bytes.size(); at += kPiece) {
+        const int want = static_cast<int>(std::min(kPiece, bytes.size() - at));
+        MPI_Status status;
+        MPI_Recv(bytes.data() + at, want, MPI_BYTE, from, 0, m_turns, &status);
+        int got = 0;
+        MPI_Get_count(&status, MPI_BYTE, &got);
+        if (got != want) throw std::runtime_error("take: a process sent a piece of another size");
+    }
+    m_bytes += bytes.size();
+}
+
+void CommTeam::settle() const {
+    MPI_Waitall(static_cast<int>(m_posted.size()), m_posted.data(), MPI_STATUSES_IGNORE);
+    m_posted.clear();
 }
 
 void CommTeam::share(std::span<const std::vector<Span>> from) const {

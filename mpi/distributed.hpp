@@ -42,15 +42,25 @@ namespace routepref::mpi {
 class CommTeam : public maxent::Team {
   public:
     explicit CommTeam(MPI_Comm comm);
+    ~CommTeam() override;
+    CommTeam(const CommTeam&) = delete;
+    CommTeam& operator=(const CommTeam&) = delete;
     int rank() const override { return m_rank; }
     int size() const override { return m_size; }
     void share(std::span<const std::vector<Span>> from) const override;
+    // Point to point on a communicator of their own, in pieces that Open MPI's shared-memory
+    // transport sends eagerly (below its 4 kB eager limit): a piece is then delivered while the
+    // sender computes on, without waiting for the sender's next MPI call.
+    void post(std::span<const std::byte> bytes) const override;
+    void take(int from, std::span<std::byte> bytes) const override;
+    void settle() const override;
     std::size_t bytes_received() const { return m_bytes; }  // by this process, so far
 
   private:
-    MPI_Comm m_comm;
+    MPI_Comm m_comm, m_turns = MPI_COMM_NULL;
     int m_rank = 0, m_size = 1;
     mutable std::size_t m_bytes = 0;
+    mutable std::vector<MPI_Request> m_posted;
 };
 
 // Items 0..n-1 of a list that every process holds alike, taken one at a time by whichever

@@ -9,8 +9,11 @@
 #include <Eigen/Eigenvalues>
 #include <barrier>
 #include <cmath>
+#include <condition_variable>
 #include <cstring>
 #include <deque>
+#include <map>
+#include <mutex>
 #include <numeric>
 #include <random>
 #include <thread>
@@ -204,10 +207,30 @@ class ThreadTeam {
             }
             team.m_sync.arrive_and_wait();
         }
+        void post(std::span<const std::byte> bytes) const override {
+            const std::lock_guard lock(team.m_mutex);
+            for (std::size_t q = 0; q < team.m_members.size(); ++q)
+                if (q != static_cast<std::size_t>(r))
+                    team.m_mail[{r, q}].emplace_back(bytes.begin(), bytes.end());
+            team.m_arrived.notify_all();
+        }
+        void take(int from, std::span<std::byte> bytes) const override {
+            std::unique_lock lock(team.m_mutex);
+            auto& mail = team.m_mail[{from, static_cast<std::size_t>(r)}];
+            team.m_arrived.wait(lock, [&] { return !mail.empty(); });
+            ASSERT_EQ(mail.front().size(), bytes.size());
+            std::copy(mail.front().begin(), mail.front().end(), bytes.begin());
+            mail.pop_front();
+        }
+        void settle() const override {}
     };
     std::barrier<> m_sync;
     std::vector<std::span<const std::vector<Team::Span>>> m_posted;
     std::deque<Member> m_members;
+    // what process `from` posted for process `to`, in order
+    std::mutex m_mutex;
+    std::condition_variable m_arrived;
+    std::map<std::pair<int, std::size_t>, std::deque<std::vector<std::byte>>> m_mail;
 };
 
 // The factors made on several threads, or in shares by a team of 2 or 3 processes (with the
@@ -284,6 +307,50 @@ TEST(PathSums, FactorsInSharesAreTheOneThreadsBits) {
 // The reverse pass in shares (the top first, then a group per thread or per process of a
 // team of 2 or 3) gives the one thread's move counts to the bit, from any seeds (it is linear
 // in them), with both orderings.
+// At the edge of the convergent region the first pivot that is not positive is one of the
+// last, which a team makes in turns (the top): every process finds the one thread's verdict
+// on both sides of the edge, and the one thread's factors where it converges.
+TEST(PathSums, TeamsFindTheEdgeOfTheConvergentRegionAsOneThreadDoes) {
+    const auto g = testing::grid_graph(14, 14, 5);
+    const auto features = graph::compute_features(g, {"travel_time", "turn_left", "turn_uturn"});
+    const Eigen::VectorXd theta = (Eigen::VectorXd(3) << 0.3, 1.0, 2.0).finished();
+    const auto pattern = std::make_shared<const FactorPattern>(g);
+    auto sums = [&](double scale, const Team* team) {
+        Eigen::VectorXd ec, tc;
+        graph::costs(features, scale * theta, ec, tc);
+        return std::make_unique<const PathSums>(pattern, ec, tc, 1, team);
+    };
+    // the edge, by bisection on the scale of the weights (0: every move weighs 1)
+    double out = 0, in = 1;
+    ASSERT_FALSE(sums(out, nullptr)->convergent());
+    ASSERT_TRUE(sums(in, nullptr)->convergent());
+    for (int i = 0; i < 60; ++i)
+        (sums((out + in) / 2, nullptr)->convergent() ? in : out) = (out + in) / 2;
+    const auto one = sums(in, nullptr);
+    for (const int processes : {2, 3}) {
+        const ThreadTeam team(processes);
+        const auto n = static_cast<std::size_t>(processes);
+        std::vector<char> outside(n);
+        std::vector<std::unique_ptr<const PathSums>> inside(n);
+        std::vector<std::thread> run;
+        for (int r = 0; r < processes; ++r)
+            run.emplace_back([&, r] {
+                const auto me = static_cast<std::size_t>(r);
+                outside[me] = !sums(out, &team.member(r))->convergent();
+                inside[me] = sums(in, &team.member(r));
+            });
+        for (auto& t : run) t.join();
+        for (std::size_t r = 0; r < n; ++r) {
+            const auto how = "process " + std::to_string(r) + " of " + std::to_string(processes);
+            EXPECT_TRUE(outside[r]) << how;
+            ASSERT_TRUE(inside[r]->convergent()) << how;
+            EXPECT_EQ(inside[r]->factors<double>().l, one->factors<double>().l) << how;
+            EXPECT_EQ(inside[r]->factors<double>().u, one->factors<double>().u) << how;
+            EXPECT_EQ(inside[r]->factors<long double>().l, one->factors<long double>().l) << how;
+        }
+    }
+}
+
 TEST(PathSums, MoveCountsInSharesAreTheOneThreadsBits) {
     using O = FactorPattern::Ordering;
     const auto g = testing::grid_graph(14, 14, 5);
