@@ -6,9 +6,10 @@
 // the factor patterns (the training and the validation trips' at once, one per process,
 // maxent::FactorPattern::made_by), the move weights, and the sparse LU of I - M per evaluation
 // (one group of independent subtrees of the elimination tree per process,
-// maxent::FactorPattern::split; the columns above them every process makes itself, but for
-// their entries in a group's rows, which that group makes). Every process then holds the
-// factors the one-process run makes, to the bit.
+// maxent::FactorPattern::split, each group with the entries of the columns above them in its
+// rows; those top columns then in turns, column i on process i mod N, sent to all point to
+// point as it is made). Every process then holds the factors the one-process run makes, to
+// the bit.
 //
 // The destinations' lanes and blocks (maxent::Likelihood::block_terms): every process starts
 // with its lanes (lane l on process l mod N), then takes blocks from one queue shared by all
