@@ -565,10 +565,17 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
     // their columns unmade, and every process takes every column before it ends.
     const auto& cols = split.top;
     const std::size_t processes = groups, me = static_cast<std::size_t>(team->rank());
+    // f(values, first, count) for each part of top column j's message after its flag
+    auto parts = [&](std::uint32_t j, auto f) {
+        f(v.u, pat.m_u_start[j], pat.m_u_start[j + 1] - pat.m_u_start[j]);
+        f(v.l, pat.m_l_start[j], pat.m_l_start[j + 1] - pat.m_l_start[j]);
+        f(v.pivot, j, 1);
+        f(v.inverse_diag, j, 1);
+    };
     auto size_of = [&](std::size_t i) {  // in Reals
-        const auto j = cols[i];
-        return 3 + (pat.m_u_start[j + 1] - pat.m_u_start[j]) +
-               (pat.m_l_start[j + 1] - pat.m_l_start[j]);
+        std::size_t reals = 1;
+        parts(cols[i], [&](const auto&, std::size_t, std::size_t count) { reals += count; });
+        return reals;
     };
     auto as_bytes = [](Real* at, std::size_t reals) {
         return std::span<std::byte>(reinterpret_cast<std::byte*>(at), reals * sizeof(Real));
@@ -580,17 +587,13 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
         const auto j = cols[i];
         message.resize(size_of(i));
         team->take(static_cast<int>(i % processes), as_bytes(message.data(), message.size()));
-        const Real* at = message.data();
-        failed = failed || at[0] == kUnmade;
-        complete = complete && at[0] == kMadeComplete;
-        std::copy(at + 1, at + 1 + (pat.m_u_start[j + 1] - pat.m_u_start[j]),
-                  v.u.begin() + pat.m_u_start[j]);
-        at += 1 + (pat.m_u_start[j + 1] - pat.m_u_start[j]);
-        std::copy(at, at + (pat.m_l_start[j + 1] - pat.m_l_start[j]),
-                  v.l.begin() + pat.m_l_start[j]);
-        at += pat.m_l_start[j + 1] - pat.m_l_start[j];
-        v.pivot[j] = at[0];
-        v.inverse_diag[j] = at[1];
+        failed = failed || message[0] == kUnmade;
+        complete = complete && message[0] == kMadeComplete;
+        const Real* at = message.data() + 1;
+        parts(j, [&](std::vector<Real>& values, std::size_t first, std::size_t count) {
+            std::copy(at, at + count, values.begin() + static_cast<std::ptrdiff_t>(first));
+            at += count;
+        });
     };
     // the next top column each process sends; for process r, i = r, r + N, ...
     std::vector<std::size_t> next(processes);
@@ -614,12 +617,12 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
             }))
             failed = true;
         complete = complete && c;
-        Real* at = out;
-        at[0] = failed ? kUnmade : c ? kMadeComplete : kMade;
-        at = std::copy(v.u.begin() + pat.m_u_start[j], v.u.begin() + pat.m_u_start[j + 1], at + 1);
-        at = std::copy(v.l.begin() + pat.m_l_start[j], v.l.begin() + pat.m_l_start[j + 1], at);
-        at[0] = v.pivot[j];
-        at[1] = v.inverse_diag[j];
+        out[0] = failed ? kUnmade : c ? kMadeComplete : kMade;
+        Real* at = out + 1;
+        parts(j, [&](const std::vector<Real>& values, std::size_t first, std::size_t count) {
+            const auto from = values.begin() + static_cast<std::ptrdiff_t>(first);
+            at = std::copy(from, from + static_cast<std::ptrdiff_t>(count), at);
+        });
         team->post(as_bytes(out, size_of(i)));
         out += size_of(i);
     }
