@@ -339,6 +339,24 @@ const FactorPattern::Split& FactorPattern::split(std::size_t groups) const {
         for (auto p = m_a_start[j]; p < m_a_start[j + 1]; ++p)
             if (const auto g = owner[m_a_row[p]]; g != kNone) result->top_a[g].push_back(p);
     }
+    result->lead.assign(result->top.size(), static_cast<std::uint32_t>(groups));
+    result->lead_end.resize(result->top.size());
+    result->lead_u.resize(groups);
+    result->lead_l.resize(groups);
+    result->lead_pivot.resize(groups);
+    for (std::size_t i = 0; i < result->top.size(); ++i) {
+        const auto j = result->top[i];
+        auto p = m_u_start[j];
+        const auto g = p < m_u_start[j + 1] ? owner[m_u_row[p]] : kNone;
+        while (g != kNone && p < m_u_start[j + 1] && owner[m_u_row[p]] == g) ++p;
+        result->lead_end[i] = p;
+        if (g == kNone) continue;
+        result->lead[i] = g;
+        for (auto q = m_u_start[j]; q < m_u_start[j + 1]; ++q)
+            if (owner[m_u_row[q]] == kNone) result->lead_u[g].push_back(q);
+        for (auto q = m_l_start[j]; q < m_l_start[j + 1]; ++q) result->lead_l[g].push_back(q);
+        result->lead_pivot[g].push_back(j);
+    }
     kept = std::move(result);
     return *kept;
 }
@@ -397,7 +415,11 @@ class Packed {
 // A top column's entries in a group's rows get updates from that group's columns only (the
 // rows below a group column are its ancestors), so the group makes them too, after its own
 // columns; the top then reads them and makes its rows' updates, in the same order as before.
-// Every entry still gets the same operations in the same order: the same bits.
+// Most top columns' first updates (the first rows of their U column, before any top row) all
+// come from one group, their lead (on the 274 x 274 grid, 208 of the 454 million multiply-adds
+// of the top's rows): the lead makes those updates of the top's rows as well, and the top goes
+// on from its sums. Every entry still gets the same operations in the same order: the same
+// bits.
 template <typename Real>
 PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Values<Real>& v,
                                             int threads, const Team* team) const {
@@ -457,10 +479,14 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
     }
     const auto& split = pat.split(groups);
     const auto top = static_cast<std::uint32_t>(groups);  // split.group_of's mark of the top
-    // Top column j's entries of U in group g's rows, into v.u.
-    auto group_rows = [&](std::uint32_t j, std::uint32_t g, std::vector<Real>& y, bool& c) {
+    // Top column i's entries of U in group g's rows, into v.u; where g leads the column, its
+    // lead's updates of the top's rows as well, their sums left in the column's places.
+    auto group_rows = [&](std::size_t i, std::uint32_t g, std::vector<Real>& y, bool& c) {
+        const auto j = split.top[i];
+        const bool leads = split.lead[i] == g;
+        if (leads) y[j] = 1;
         for (auto p = pat.m_a_start[j]; p < pat.m_a_start[j + 1]; ++p)
-            if (split.group_of[pat.m_a_row[p]] == g)
+            if (const auto h = split.group_of[pat.m_a_row[p]]; h == g || (leads && h == top))
                 y[pat.m_a_row[p]] -= weight[pat.m_a_transition[p]];
         for (auto p = pat.m_u_start[j]; p < pat.m_u_start[j + 1]; ++p) {
             const auto k = pat.m_u_row[p];
@@ -470,18 +496,34 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
             y[k] = 0;
             c = c && in_range(xk);
             if (xk == 0) continue;
-            for (auto q = pat.m_l_start[k]; q < split.l_top_start[k]; ++q)
-                y[pat.m_l_row[q]] -= v.l[q] * xk;
+            const auto end = leads && p < split.lead_end[i] ? pat.m_l_start[k + 1]  // and the top's
+                                                            : split.l_top_start[k];
+            for (auto q = pat.m_l_start[k]; q < end; ++q) y[pat.m_l_row[q]] -= v.l[q] * xk;
         }
+        if (!leads) return;
+        for (auto p = pat.m_u_start[j]; p < pat.m_u_start[j + 1]; ++p)
+            if (const auto k = pat.m_u_row[p]; split.group_of[k] == top) v.u[p] = y[k], y[k] = 0;
+        for (auto q = pat.m_l_start[j]; q < pat.m_l_start[j + 1]; ++q)
+            v.l[q] = y[pat.m_l_row[q]], y[pat.m_l_row[q]] = 0;
+        v.pivot[j] = y[j], y[j] = 0;
     };
-    // Top column j, its entries in the groups' rows made: as column() for the top's rows.
-    // `arrived(k)` before a top column k is read.
-    auto top_column = [&](std::uint32_t j, std::vector<Real>& y, bool& c, auto arrived) {
-        y[j] = 1;
-        for (auto p = pat.m_a_start[j]; p < pat.m_a_start[j + 1]; ++p)
-            if (split.group_of[pat.m_a_row[p]] == top)
-                y[pat.m_a_row[p]] -= weight[pat.m_a_transition[p]];
-        for (auto p = pat.m_u_start[j]; p < pat.m_u_start[j + 1]; ++p) {
+    // Top column i, its entries in the groups' rows made and its lead's updates of its top
+    // rows: as column() for the top's rows. `arrived(k)` before a top column k is read.
+    auto top_column = [&](std::size_t i, std::vector<Real>& y, bool& c, auto arrived) {
+        const auto j = split.top[i];
+        if (split.lead[i] == top) {
+            y[j] = 1;
+            for (auto p = pat.m_a_start[j]; p < pat.m_a_start[j + 1]; ++p)
+                if (split.group_of[pat.m_a_row[p]] == top)
+                    y[pat.m_a_row[p]] -= weight[pat.m_a_transition[p]];
+        } else {  // from where its lead left it
+            y[j] = v.pivot[j];
+            for (auto p = pat.m_u_start[j]; p < pat.m_u_start[j + 1]; ++p)
+                if (const auto k = pat.m_u_row[p]; split.group_of[k] == top) y[k] = v.u[p];
+            for (auto q = pat.m_l_start[j]; q < pat.m_l_start[j + 1]; ++q)
+                y[pat.m_l_row[q]] = v.l[q];
+        }
+        for (auto p = split.lead_end[i]; p < pat.m_u_start[j + 1]; ++p) {
             const auto k = pat.m_u_row[p];
             auto first = pat.m_l_start[k];
             Real xk;
@@ -509,7 +551,8 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
                 verdict[g] = kNotConvergent;
                 return;
             }
-        for (const auto j : split.top) group_rows(j, static_cast<std::uint32_t>(g), y, c);
+        for (std::size_t i = 0; i < split.top.size(); ++i)
+            group_rows(i, static_cast<std::uint32_t>(g), y, c);
         verdict[g] = c ? kComplete : kIncomplete;
     };
     if (team) {
@@ -518,9 +561,10 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
         // place in each of the four arrays
         const auto me = static_cast<std::size_t>(team->rank());
         make(me, x);
-        Packed top_u(split.top_u, v.u, me);
+        Packed top_u(split.top_u, v.u, me), lead_u(split.lead_u, v.u, me),
+            lead_l(split.lead_l, v.l, me), lead_pivot(split.lead_pivot, v.pivot, me);
         std::vector<std::vector<Team::Span>> from(groups);
-        top_u.add_to(from);
+        for (auto* packed : {&top_u, &lead_u, &lead_l, &lead_pivot}) packed->add_to(from);
         for (std::size_t g = 0; g < groups; ++g) {
             from[g].push_back({&verdict[g], sizeof(int)});
             for_each_run(split.groups[g], [&](std::uint32_t first, std::uint32_t last) {
@@ -538,6 +582,9 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
         }
         team->share(from);
         top_u.unpack(v.u);
+        lead_u.unpack(v.u);
+        lead_l.unpack(v.l);
+        lead_pivot.unpack(v.pivot);
     } else {
         const int on = static_cast<int>(groups);  // one thread per group
 #pragma omp parallel num_threads(on)
@@ -552,8 +599,8 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
         complete = complete && c == kComplete;
     }
     if (!team) {
-        for (const auto j : split.top)
-            if (!top_column(j, x, complete, [](std::uint32_t) {}))
+        for (std::size_t i = 0; i < split.top.size(); ++i)
+            if (!top_column(i, x, complete, [](std::uint32_t) {}))
                 return Factorisation::not_convergent;
         return complete ? Factorisation::complete : Factorisation::incomplete;
     }
@@ -610,7 +657,7 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
         const auto j = cols[i];
         bool c = true;
         // a column made from an unmade one (found while making it) is unmade too
-        if (!failed && !top_column(j, x, c, [&](std::uint32_t k) {
+        if (!failed && !top_column(i, x, c, [&](std::uint32_t k) {
                 const auto at = static_cast<std::size_t>(
                     std::lower_bound(cols.begin(), cols.end(), k) - cols.begin());
                 if (at % processes != me) until(at);

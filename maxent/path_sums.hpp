@@ -147,6 +147,14 @@ class FactorPattern {
         // per group: the entries of the top's columns of U and of A in the group's rows, in
         // column order (what the group makes for the top, and sends with a team)
         std::vector<std::vector<std::uint32_t>> top_u, top_a;
+        // per top column (in top's order): the group that leads it, i.e. whose columns are
+        // the first rows of its U column (or groups.size() where a top row is first), and the
+        // entry of U where that run ends. The lead makes those updates of the column's top
+        // rows too, in its own run and in the same order, and leaves the sums in the column's
+        // places (of U in the top's rows, of L, its pivot); the top goes on from there.
+        std::vector<std::uint32_t> lead, lead_end;
+        // per group: those places in the columns it leads, in column order (sent with a team)
+        std::vector<std::vector<std::uint32_t>> lead_u, lead_l, lead_pivot;
     };
     // Made on first need for each number of groups (>= 2), then kept.
     const Split& split(std::size_t groups) const;

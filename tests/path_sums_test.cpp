@@ -158,6 +158,37 @@ TEST(FactorPattern, SplitsIntoGroupsThatNeedOnlyTheirOwnColumns) {
             std::size_t top_a = 0;
             for (const auto& entries : split.top_a) top_a += entries.size();
             EXPECT_GT(top_a, 0u);
+            // each top column's lead: the group of the first rows of its U column, as long as
+            // they are that group's (none where a top row is first), and its places
+            ASSERT_EQ(split.lead.size(), split.top.size());
+            ASSERT_EQ(split.lead_end.size(), split.top.size());
+            std::vector<std::vector<std::uint32_t>> lead_u(groups), lead_l(groups),
+                lead_pivot(groups);
+            std::size_t led = 0;
+            for (std::size_t i = 0; i < split.top.size(); ++i) {
+                const auto j = split.top[i];
+                const auto first = f.u_start[j], last = f.u_start[j + 1], end = split.lead_end[i];
+                const auto by = first < last ? owner[f.u_row[first]] : kTop;
+                if (by == kTop) {
+                    EXPECT_EQ(split.lead[i], groups);
+                    EXPECT_EQ(end, first);
+                    continue;
+                }
+                ++led;
+                EXPECT_EQ(split.lead[i], by);
+                ASSERT_GT(end, first);
+                ASSERT_LE(end, last);
+                for (auto p = first; p < end; ++p) EXPECT_EQ(owner[f.u_row[p]], by);
+                if (end < last) EXPECT_NE(owner[f.u_row[end]], by);
+                for (auto p = first; p < last; ++p)
+                    if (owner[f.u_row[p]] == kTop) lead_u[by].push_back(p);
+                for (auto p = f.l_start[j]; p < f.l_start[j + 1]; ++p) lead_l[by].push_back(p);
+                lead_pivot[by].push_back(j);
+            }
+            EXPECT_GT(led, 0u);
+            EXPECT_EQ(split.lead_u, lead_u);
+            EXPECT_EQ(split.lead_l, lead_l);
+            EXPECT_EQ(split.lead_pivot, lead_pivot);
             ASSERT_EQ(split.group_of.size(), n);
             ASSERT_EQ(split.l_top_start.size(), n);
             for (std::size_t j = 0; j < n; ++j) {
