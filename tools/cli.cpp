@@ -1,7 +1,11 @@
 #include "tools/cli.hpp"
 
 #include <malloc.h>
+#include <sys/auxv.h>
+#include <unistd.h>
 
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -44,7 +48,16 @@ void print_share(const std::optional<double>& share, int width) {
         std::cout << std::setw(width) << "-";
 }
 
-void keep_freed_memory() {
+void tune_malloc(char** argv) {
+    const char* tunables = std::getenv("GLIBC_TUNABLES");
+    // (a set-user-ID start would drop GLIBC_TUNABLES, and this would start again for ever)
+    if (getauxval(AT_SECURE) == 0 &&
+        (tunables == nullptr || std::strstr(tunables, "glibc.malloc.hugetlb") == nullptr)) {
+        const std::string with =
+            (tunables && *tunables ? std::string(tunables) + ":" : "") + "glibc.malloc.hugetlb=1";
+        setenv("GLIBC_TUNABLES", with.c_str(), 1);
+        execv("/proc/self/exe", argv);  // returns only where it cannot: then on without
+    }
     // no allocation from mmap (whose chunks are unmapped when freed), and no trimming of the
     // heap's top
     mallopt(M_MMAP_MAX, 0);

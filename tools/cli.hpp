@@ -55,13 +55,17 @@ void write_file(const std::string& path, const std::string& text);
 // A stored model as JSON: what `train` prints and `model show --json` shows.
 nlohmann::json model_json(const store::ModelRow& m);
 
-// Has malloc keep freed memory for the next allocation instead of handing it back to the
-// kernel, at the start of main. Every likelihood evaluation frees and makes again arrays of
-// the factors' size (72 MB each on the 300k-edge grid); from mmap they came back as fresh
-// pages, each zeroed on its first touch: on that grid 0.35 s of every reverse pass, and with
-// this a one-process training 20 % shorter (docs/scaling.md). The peak grows little (on the
-// grid 1.43 GB against 1.36).
-void keep_freed_memory();
+// At the start of main: has malloc keep freed memory for the next allocation instead of
+// handing it back to the kernel, and take its memory from the kernel in 2 MB pages. Every
+// likelihood evaluation frees and makes again arrays of the factors' size (72 MB each on the
+// 300k-edge grid); from mmap they came back as fresh pages, each zeroed on its first touch: on
+// that grid 0.35 s of every reverse pass, and with this a one-process training 20 % shorter
+// (docs/scaling.md). The peak grows little (on the grid 1.43 GB against 1.36). The 2 MB pages
+// (transparent huge pages, which glibc asks for with its tunable glibc.malloc.hugetlb=1, read
+// only when a program starts: so the program starts itself again once with it set, unless
+// GLIBC_TUNABLES already sets it) cut the page faults: on the grid loading the network takes
+// 30 % less time and a training 15-20 % less.
+void tune_malloc(char** argv);
 
 // `train`'s options, shared by routepref and routepref-mpi.
 struct TrainArgs {

@@ -41,7 +41,7 @@ int run_simulation_binary(char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    keep_freed_memory();
+    tune_malloc(argv);
 #ifndef ROUTEPREF_SIMULATION
     for (const char* c : kSimulationCommands)
         if (argc > 1 && std::strcmp(argv[1], c) == 0) return run_simulation_binary(argv);

@@ -65,7 +65,7 @@ int train(const routepref::tools::TrainArgs& a) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    routepref::tools::keep_freed_memory();
+    routepref::tools::tune_malloc(argv);
     // with --threads above 1, whichever thread finishes a block takes the next from the
     // processes' queue (one thread at a time)
     int provided = MPI_THREAD_SINGLE;
