@@ -64,7 +64,7 @@ nlohmann::json model_json(const store::ModelRow& m);
 // (transparent huge pages, which glibc asks for with its tunable glibc.malloc.hugetlb=1, read
 // only when a program starts: so the program starts itself again once with it set, unless
 // GLIBC_TUNABLES already sets it) cut the page faults: on the grid loading the network takes
-// 30 % less time and a training 15-20 % less.
+// half the time, and a two-process training a quarter less (docs/scaling.md).
 void tune_malloc(char** argv);
 
 // `train`'s options, shared by routepref and routepref-mpi.
