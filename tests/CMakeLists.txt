@@ -176,6 +176,12 @@ add_test(NAME cli.serve COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/ser
   ${DRT} ${PROFILE} $<TARGET_FILE_DIR:routepref>/serve_check)
 set_tests_properties(cli.serve PROPERTIES PASS_REGULAR_EXPRESSION "serve ok" TIMEOUT 300)
 
+# malloc's 2 MB pages: the program starts itself again once with glibc's tunable, read from
+# the running server's environment (tools::tune_malloc)
+add_test(NAME cli.malloc_tuning COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/malloc_tuning_check.py
+  ${RP} ${DRT} ${PROFILE} $<TARGET_FILE_DIR:routepref>/malloc_tuning_check)
+set_tests_properties(cli.malloc_tuning PROPERTIES PASS_REGULAR_EXPRESSION "malloc tuning ok" TIMEOUT 120)
+
 # the server's map page in headless Chromium: no route drawn before, the learned one after
 add_test(NAME cli.browser COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/browser_check.py
   ${RP} ${DRT} ${PROFILE} $<TARGET_FILE_DIR:routepref>/browser_check)
