@@ -12,6 +12,19 @@ export SUMO_HOME=/usr/share/sumo
 export OMPI_MCA_btl_vader_single_copy_mechanism=none
 MPIRUN=(mpirun --allow-run-as-root --oversubscribe --bind-to none)
 rm -rf "$WORK"; mkdir -p "$WORK"; db=$WORK/mpi.db
+
+# --version and a wrong option over two processes: the first says it once, every process exits
+# cleanly (none crashes at exit) and the job's status is the option's error
+version=$("${MPIRUN[@]}" -np 2 "$RPMPI" --version 2>&1)
+[ "$version" = "routepref-mpi $("$RP" --version | sed 's/^routepref //')" ] ||
+  { echo "routepref-mpi --version over 2 processes printed: $version"; exit 1; }
+rc=0; "${MPIRUN[@]}" -np 2 "$RPMPI" train --net "$NET" --db "$db" --model m --no-such-option \
+  > "$WORK/usage.out" 2> "$WORK/usage.err" || rc=$?
+[ "$rc" -ne 0 ] && [ ! -e "$db" ] || { echo "a wrong option exited 0 or made the store"; exit 1; }
+[ "$(grep -c -- "--no-such-option" "$WORK/usage.err")" = 1 ] ||
+  { echo "the wrong option was not reported once:"; cat "$WORK/usage.err"; exit 1; }
+! grep -qiE "signal|segmentation" "$WORK/usage.err" ||
+  { echo "a process crashed after a wrong option:"; cat "$WORK/usage.err"; exit 1; }
 "$RP" sample --net "$NET" --profile "$PROFILE" --trips 1500 --seed 5 --db "$db" >/dev/null 2>&1
 "$RP" train --net "$NET" --db "$db" --model one --threads 1 > "$WORK/one.json" 2>/dev/null
 runs=("1 1" "2 1" "4 1" "2 2")

@@ -9,6 +9,8 @@ add_library(routepref_commands OBJECT
   serve_commands.cpp
   trip_commands.cpp)
 target_link_libraries(routepref_commands PUBLIC routepref::pipeline routepref::serve CLI11::CLI11)
+# --version of every binary: the project's version in CMakeLists.txt
+target_compile_definitions(routepref_commands PUBLIC ROUTEPREF_VERSION="${PROJECT_VERSION}")
 
 # routepref: everything that does not run SUMO; hands simulate/validate/demo to routepref-sim.
 add_executable(routepref main.cpp)

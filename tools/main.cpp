@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
         if (argc > 1 && std::strcmp(argv[1], c) == 0) return run_simulation_binary(argv);
 #endif
     CLI::App app{"routepref: learn drivers' route preferences from the routes they drove"};
-    app.set_version_flag("--version", "routepref 0.1.0");
+    app.set_version_flag("--version", "routepref " ROUTEPREF_VERSION);
     app.require_subcommand(1);
     Runner run;
     for (const auto add : kCommands) add(app, run);

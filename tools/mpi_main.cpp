@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <ostream>
 #include <stdexcept>
 #include <streambuf>
 
@@ -20,9 +21,23 @@
 
 namespace {
 
-// Where the other processes' progress goes: nowhere.
-struct NullBuffer : std::streambuf {
+// Where the other processes' progress goes: nowhere. It puts std::cerr's buffer back when it
+// goes, on every way out of main: std::cerr outlives main, and flushing a buffer gone with
+// main's frame at exit crashed every process but the first after a wrong option.
+class SilencedCerr : std::streambuf {
+  public:
+    explicit SilencedCerr(bool silence) : saved_(silence ? std::cerr.rdbuf(this) : nullptr) {}
+    ~SilencedCerr() override { restore(); }
+    SilencedCerr(const SilencedCerr&) = delete;
+    SilencedCerr& operator=(const SilencedCerr&) = delete;
+    void restore() {
+        if (saved_) std::cerr.rdbuf(saved_);
+        saved_ = nullptr;
+    }
+
+  private:
     int overflow(int c) override { return c; }
+    std::streambuf* saved_;
 };
 
 int train(const routepref::tools::TrainArgs& a) {
@@ -79,10 +94,9 @@ int main(int argc, char** argv) {
         MPI_Finalize();
         return 1;
     }
-    NullBuffer null;
-    std::streambuf* saved = nullptr;
-    if (rank != 0) saved = std::cerr.rdbuf(&null);  // loading messages: once, from the first
+    SilencedCerr silenced(rank != 0);  // loading messages: once, from the first
     CLI::App app{"routepref-mpi: routepref train over MPI processes (mpirun -np N ...)"};
+    app.set_version_flag("--version", "routepref-mpi " ROUTEPREF_VERSION);
     app.require_subcommand(1);
     routepref::tools::TrainArgs args;
     auto* c = app.add_subcommand("train", "Learn feature weights from the stored trips, over MPI");
@@ -91,19 +105,19 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        rc = app.exit(e);
+        std::ostream quiet(nullptr);  // --help, --version and usage errors: once, from the first
+        rc = rank == 0 ? app.exit(e) : app.exit(e, quiet, quiet);
         MPI_Finalize();
         return rc;
     }
     try {
         rc = train(args);
     } catch (const std::exception& e) {
-        if (saved) std::cerr.rdbuf(saved);
+        silenced.restore();
         std::fprintf(stderr, "routepref-mpi: process %d of %d: %s\n", rank,
                      routepref::mpi::world_size(), e.what());
         MPI_Abort(MPI_COMM_WORLD, 1);
     }
-    if (saved) std::cerr.rdbuf(saved);
     MPI_Finalize();
     return rc;
 }
