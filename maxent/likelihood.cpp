@@ -45,18 +45,26 @@ std::vector<Likelihood> Likelihood::several(const graph::RoadGraph& graph,
                                             std::span<const std::vector<Trip>* const> trip_sets,
                                             const Team* team) {
     std::vector<Likelihood> out;
-    std::vector<std::vector<char>> active;
+    // Sets on the same active edges share one pattern: on a strongly connected network (the
+    // 274 x 274 grid, the Porto trips sampled from a profile) the training and the validation
+    // trips have the same, and making it twice cost one process 5.5 of its 97 s.
+    std::vector<std::vector<char>> active;  // each distinct set once
+    std::vector<std::size_t> pattern_of;    // per trip set: its entry in `active`
     for (const auto* trips : trip_sets) {
         out.push_back(Likelihood(graph, features, *trips, Unpatterned{}));
-        active.push_back(out.back().active_edges());
+        auto edges = out.back().active_edges();
+        const auto same = std::find(active.begin(), active.end(), edges);
+        pattern_of.push_back(static_cast<std::size_t>(same - active.begin()));
+        if (same == active.end()) active.push_back(std::move(edges));
     }
+    std::vector<std::shared_ptr<const FactorPattern>> patterns;
     if (team) {
-        const auto patterns = FactorPattern::made_by(*team, graph, active);
-        for (std::size_t i = 0; i < out.size(); ++i) out[i].m_pattern = patterns[i];
+        patterns = FactorPattern::made_by(*team, graph, active);
     } else {
-        for (std::size_t i = 0; i < out.size(); ++i)
-            out[i].m_pattern = std::make_shared<const FactorPattern>(graph, &active[i]);
+        for (const auto& edges : active)
+            patterns.push_back(std::make_shared<const FactorPattern>(graph, &edges));
     }
+    for (std::size_t i = 0; i < out.size(); ++i) out[i].m_pattern = patterns[pattern_of[i]];
     return out;
 }
 

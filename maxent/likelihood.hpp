@@ -62,8 +62,9 @@ class Likelihood {
     // The graph and the features are kept by reference: temporaries would dangle.
     Likelihood(const graph::RoadGraph& graph, graph::FeatureMatrices&& features,
                const std::vector<Trip>& trips) = delete;
-    // One likelihood per trip set, in order; with a `team`, its processes make the factor
-    // patterns at once, one each (FactorPattern::made_by): the same likelihoods.
+    // One likelihood per trip set, in order; sets on the same active edges share one factor
+    // pattern. With a `team`, its processes make the patterns at once, one each
+    // (FactorPattern::made_by): the same likelihoods.
     static std::vector<Likelihood> several(const graph::RoadGraph& graph,
                                            const graph::FeatureMatrices& features,
                                            std::span<const std::vector<Trip>* const> trip_sets,
@@ -118,6 +119,8 @@ class Likelihood {
     Evaluation sum_blocks(const Partial& all) const;
 
     std::size_t num_destinations() const { return m_destinations.size(); }
+    // The ordering and fill pattern its evaluations factorise with (see m_pattern).
+    const FactorPattern& factor_pattern() const { return *m_pattern; }
     std::size_t num_trips() const { return m_num_trips; }
     // Observed feature counts summed over all trips (ordered as features.names).
     const Eigen::VectorXd& observed_total() const { return m_observed_total; }

@@ -69,8 +69,15 @@ bool FactorPattern::structure(std::vector<std::uint32_t> position, std::size_t m
 
     // The fill pattern, column by column: with diagonal pivots, the rows of column j of L and
     // U are the rows reachable from A(:, j)'s through the columns of L already made (each row
-    // i < j of the column leads on to L(:, i)'s rows).
+    // i < j of the column leads on to L(:, i)'s rows). The search follows each L column only
+    // up to its prune point (Eisenstat and Liu 1992): once U(i, j) and L(j, i) are both
+    // entries, every row r > j of L(:, i) is a row of L(:, j) too (the fill of U(i, j) times
+    // L(r, i)), so any later column reaches r through j, and L(:, i)'s rows past j can be left
+    // out of the search. The rows found are the same; on the 274 x 274 grid the search goes
+    // over a fraction of the entries.
     std::vector<std::uint32_t> mark(n, UINT32_MAX), stack, rows;
+    std::vector<std::uint32_t> search_end;  // per column of L: where its search stops
+    search_end.reserve(n);
     m_l_start.assign(1, 0), m_l_row.clear();
     m_u_start.assign(1, 0), m_u_row.clear();
     for (std::uint32_t j = 0; j < n; ++j) {
@@ -83,7 +90,7 @@ bool FactorPattern::structure(std::vector<std::uint32_t> position, std::size_t m
             stack.pop_back();
             rows.push_back(i);
             if (i > j) continue;
-            for (auto p = m_l_start[i]; p < m_l_start[i + 1]; ++p)
+            for (auto p = m_l_start[i]; p < search_end[i]; ++p)
                 if (const auto r = m_l_row[p]; mark[r] != j) mark[r] = j, stack.push_back(r);
         }
         std::sort(rows.begin(), rows.end());
@@ -92,6 +99,18 @@ bool FactorPattern::structure(std::vector<std::uint32_t> position, std::size_t m
         m_l_row.insert(m_l_row.end(), split, rows.end());
         m_l_start.push_back(static_cast<std::uint32_t>(m_l_row.size()));
         m_u_start.push_back(static_cast<std::uint32_t>(m_u_row.size()));
+        search_end.push_back(m_l_start[j + 1]);
+        // columns i with U(i, j): pruned after row j where L(j, i) is an entry, once (a later
+        // pair would prune less)
+        for (auto p = m_u_start[j]; p < m_u_start[j + 1]; ++p) {
+            const auto i = m_u_row[p];
+            if (search_end[i] != m_l_start[i + 1]) continue;
+            const auto* first = m_l_row.data() + m_l_start[i];
+            const auto* last = m_l_row.data() + m_l_start[i + 1];
+            const auto* at = std::lower_bound(first, last, j);
+            if (at != last && *at == j)
+                search_end[i] = static_cast<std::uint32_t>(at + 1 - m_l_row.data());
+        }
         if (m_l_row.size() + m_u_row.size() + n > most_entries) {
             for (auto* a : arrays()) *a = {};
             return false;

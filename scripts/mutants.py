@@ -175,6 +175,14 @@ M = [
   ["maxent_test", "long_trips_test"], "", "the second lane's seeds left out of the reverse pass"),
  ("L1", "pipeline/steps.cpp", '":net=" + net.fingerprint +', '":net=" +',
   ["pipeline_test"], "", "the sample key without its network"),
+ ("Y1", "maxent/path_sums.cpp", "static_cast<std::uint32_t>(at + 1 - m_l_row.data());",
+  "static_cast<std::uint32_t>(at - m_l_row.data());", ["path_sums_test"], "",
+  "the pattern's search: an L column pruned before the row it is pruned at"),
+ ("Y2", "maxent/path_sums.cpp", "if (at != last && *at == j)", "if (at != last)", ["path_sums_test"], "",
+  "the pattern's search: an L column pruned without the pair of entries that allows it"),
+ ("Y3", "maxent/likelihood.cpp", "const auto same = std::find(active.begin(), active.end(), edges);",
+  "const auto same = active.end();", ["maxent_test"], "",
+  "Likelihood::several: a pattern made again for the same active edges"),
 ]
 
 def run(cmd, cwd, timeout):

@@ -238,6 +238,31 @@ TEST(Likelihood, SameBitsForAnyThreadCount) {
     }
 }
 
+// Trip sets on the same active edges (any two on a strongly connected grid) share one factor
+// pattern, made once; a set on other edges (none: no trips) gets its own. Each evaluates to the
+// bits of its likelihood made alone.
+TEST(Likelihood, SeveralShareThePatternOfTheSameActiveEdges) {
+    const graph::RoadGraph g = testing::grid_graph(6, 6, 9);
+    const auto f = graph::compute_features(g, kFeatures);
+    const Eigen::VectorXd theta = make_case(5).theta;
+    std::mt19937 rng(7);
+    const std::vector<Trip> train = random_walks(g, rng, 40, 10),
+                            validation = random_walks(g, rng, 9, 6), none;
+    const std::vector<const std::vector<Trip>*> sets{&train, &validation, &none};
+    const auto liks = Likelihood::several(g, f, sets);
+    ASSERT_EQ(liks.size(), 3u);
+    EXPECT_EQ(&liks[0].factor_pattern(), &liks[1].factor_pattern());
+    EXPECT_NE(&liks[0].factor_pattern(), &liks[2].factor_pattern());
+    for (std::size_t i = 0; i < 2; ++i) {
+        const Likelihood alone(g, f, *sets[i]);
+        const auto a = alone.evaluate(theta, 1), b = liks[i].evaluate(theta, 1);
+        EXPECT_GT(b.trips, 0u);
+        EXPECT_EQ(a.nll, b.nll) << i;
+        for (Eigen::Index j = 0; j < a.gradient.size(); ++j)
+            EXPECT_EQ(a.gradient[j], b.gradient[j]);
+    }
+}
+
 // A distributed evaluation's processes each solve their lanes and whichever blocks they take
 // from the shared queue first (mpi/distributed.hpp): two such shares, with the blocks in a
 // shuffled order split between them (one with the lanes and their reverse pass, on 2

@@ -113,6 +113,50 @@ TEST(FactorPattern, KeepsTheOrderingWithFewerFactorEntries) {
     EXPECT_EQ(kept, (std::vector{O::nested_dissection, O::nested_dissection, O::colamd}));
 }
 
+// The factors' patterns against elimination on a dense matrix of flags: eliminating column k
+// of P (I - M) P^T puts an entry at (i, j) for every i, j > k with entries at (i, k) and
+// (k, j). Both orderings, on grids where the searches' pruning leaves out most of L.
+TEST(FactorPattern, EqualsTheDenseSymbolicElimination) {
+    using O = FactorPattern::Ordering;
+    for (const auto& g : {testing::grid_graph(3, 4, 11), testing::grid_graph(7, 7, 13)})
+        for (const auto ordering : {O::colamd, O::nested_dissection}) {
+            const auto pattern = std::make_shared<const FactorPattern>(g, nullptr, ordering);
+            const Eigen::VectorXd ec =
+                Eigen::VectorXd::Constant(static_cast<Eigen::Index>(g.num_edges()), 1.0);
+            const Eigen::VectorXd tc =
+                Eigen::VectorXd::Zero(static_cast<Eigen::Index>(g.num_transitions()));
+            const PathSums sums(pattern, ec, tc);
+            const auto f = sums.factors<double>();
+            const std::size_t n = g.num_edges();
+            std::vector<std::vector<char>> entry(n, std::vector<char>(n, 0));
+            for (std::size_t e = 0; e < n; ++e) entry[f.position[e]][f.position[e]] = 1;
+            for (std::uint32_t k = 0; k < n; ++k)
+                for (auto t = g.first_out()[k]; t < g.first_out()[k + 1]; ++t)
+                    entry[f.position[k]][f.position[g.transition_targets()[t]]] = 1;
+            for (std::size_t k = 0; k < n; ++k)
+                for (std::size_t i = k + 1; i < n; ++i)
+                    if (entry[i][k])
+                        for (std::size_t j = k + 1; j < n; ++j)
+                            if (entry[k][j]) entry[i][j] = 1;
+            std::size_t entries = 0;
+            for (std::size_t j = 0; j < n; ++j) {
+                std::vector<std::uint32_t> u, l;
+                for (std::uint32_t i = 0; i < n; ++i)
+                    if (entry[i][j] && i != j) (i < j ? u : l).push_back(i);
+                entries += u.size() + l.size() + 1;
+                ASSERT_EQ(std::vector<std::uint32_t>(f.u_row.begin() + f.u_start[j],
+                                                     f.u_row.begin() + f.u_start[j + 1]),
+                          u)
+                    << "U column " << j;
+                ASSERT_EQ(std::vector<std::uint32_t>(f.l_row.begin() + f.l_start[j],
+                                                     f.l_row.begin() + f.l_start[j + 1]),
+                          l)
+                    << "L column " << j;
+            }
+            EXPECT_EQ(pattern->factor_entries(), entries);
+        }
+}
+
 // Every column once, in a group or the top; a group's columns read (the rows of U) and write
 // (the rows of L) only its own columns and the top's: the elimination tree's promise, checked
 // on the factors' patterns themselves.
