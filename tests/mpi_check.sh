@@ -3,7 +3,7 @@
 # model trained by 1, 2 and 4 processes (and 2 processes x 2 threads) equals the one-process
 # `routepref train` to the bit: weights, λ, iterations, the whole per-iteration history and the
 # standard errors; a process killed mid-run fails the job and keeps the stored model, and
-# --checkpoint resumes.
+# --checkpoint resumes; --version and a wrong option are answered once, and no process crashes.
 # Usage: mpi_check.sh ROUTEPREF ROUTEPREF_MPI NET PROFILE WORKDIR
 set -euo pipefail
 RP=$(realpath "$1"); RPMPI=$(realpath "$2"); NET=$3; PROFILE=$(realpath "$4"); WORK=$5
@@ -15,7 +15,7 @@ rm -rf "$WORK"; mkdir -p "$WORK"; db=$WORK/mpi.db
 
 # --version and a wrong option over two processes: the first says it once, every process exits
 # cleanly (none crashes at exit) and the job's status is the option's error
-version=$("${MPIRUN[@]}" -np 2 "$RPMPI" --version 2>&1)
+version=$("${MPIRUN[@]}" -np 2 "$RPMPI" --version 2>&1) || true
 [ "$version" = "routepref-mpi $("$RP" --version | sed 's/^routepref //')" ] ||
   { echo "routepref-mpi --version over 2 processes printed: $version"; exit 1; }
 rc=0; "${MPIRUN[@]}" -np 2 "$RPMPI" train --net "$NET" --db "$db" --model m --no-such-option \

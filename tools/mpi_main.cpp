@@ -26,18 +26,18 @@ namespace {
 // main's frame at exit crashed every process but the first after a wrong option.
 class SilencedCerr : std::streambuf {
   public:
-    explicit SilencedCerr(bool silence) : saved_(silence ? std::cerr.rdbuf(this) : nullptr) {}
+    explicit SilencedCerr(bool silence) : m_saved(silence ? std::cerr.rdbuf(this) : nullptr) {}
     ~SilencedCerr() override { restore(); }
     SilencedCerr(const SilencedCerr&) = delete;
     SilencedCerr& operator=(const SilencedCerr&) = delete;
     void restore() {
-        if (saved_) std::cerr.rdbuf(saved_);
-        saved_ = nullptr;
+        if (m_saved) std::cerr.rdbuf(m_saved);
+        m_saved = nullptr;
     }
 
   private:
     int overflow(int c) override { return c; }
-    std::streambuf* saved_;
+    std::streambuf* m_saved;
 };
 
 int train(const routepref::tools::TrainArgs& a) {
