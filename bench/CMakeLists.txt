@@ -6,7 +6,8 @@ target_link_libraries(gradient_bench PRIVATE routepref::maxent routepref::import
 find_package(benchmark REQUIRED)  # Google Benchmark, where a benchmark times functions
 
 add_executable(import_bench import_bench.cpp)
-target_link_libraries(import_bench PRIVATE routepref::importers pugixml::pugixml benchmark::benchmark)
+target_link_libraries(import_bench PRIVATE routepref::importers pugixml::pugixml EXPAT::EXPAT
+  benchmark::benchmark)
 add_executable(query_bench query_bench.cpp)
 target_link_libraries(query_bench PRIVATE routepref::predict routepref::importers benchmark::benchmark)
 

@@ -1,14 +1,18 @@
-// Import benchmark: time to read a SUMO network into RoadGraph next to pugixml merely parsing
-// the same file (pugixml load_file: read + parse, no walk; plain files only), side by side.
+// Import benchmark: time to read a SUMO network into RoadGraph next to pugixml (the DOM parser
+// the reader used before it streamed) and expat (the streaming parser it uses) merely parsing
+// the same file (pugixml load_file: read + parse, no walk; expat: read + parse, no handlers;
+// plain files only), side by side.
 // Usage: import_bench NET.net.xml [runs]  -> Google Benchmark JSON (warm: repeated runs in one
 //                                            process, memory already mapped; median aggregates)
-//        import_bench --once parse|import NET -> seconds, peak MB, edges of one cold run
+//        import_bench --once parse|expat|import NET -> seconds, peak MB, edges of one cold run
 //        import_bench MAP.osm.pbf            -> time and peak memory of one OSM import
 #include <benchmark/benchmark.h>
+#include <expat.h>
 #include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <iostream>
 #include <pugixml.hpp>
 #include <vector>
@@ -16,16 +20,40 @@
 #include "importers/network.hpp"
 #include "importers/sumo_net.hpp"
 
+namespace {
+
+// expat through the whole file, no handlers: false where it is not well-formed XML
+bool expat_parse(const char* path) {
+    std::FILE* f = std::fopen(path, "rb");
+    if (!f) return false;
+    XML_Parser parser = XML_ParserCreate(nullptr);
+    bool ok = true;
+    for (bool last = false; ok && !last;) {
+        constexpr int kChunk = 1 << 20;
+        void* buffer = XML_GetBuffer(parser, kChunk);
+        const auto got = static_cast<int>(std::fread(buffer, 1, kChunk, f));
+        last = got == 0;
+        ok = XML_ParseBuffer(parser, got, last) == XML_STATUS_OK;
+    }
+    XML_ParserFree(parser);
+    std::fclose(f);
+    return ok;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
     using clock = std::chrono::steady_clock;
-    // --once parse|import NET: one cold run in this fresh process (what a CLI call pays:
-    // file read, page faults and all); the script alternates both kinds and takes medians.
+    // --once parse|expat|import NET: one cold run in this fresh process (what a CLI call pays:
+    // file read, page faults and all); the script alternates the kinds and takes medians.
     if (argc == 4 && std::string(argv[1]) == "--once") {
         const auto t0 = clock::now();
         std::size_t edges = 0;
         if (std::string(argv[2]) == "parse") {
             pugi::xml_document doc;
             if (!doc.load_file(argv[3])) return 1;
+        } else if (std::string(argv[2]) == "expat") {
+            if (!expat_parse(argv[3])) return 1;
         } else {
             routepref::importers::Diagnostics diag;
             edges = routepref::importers::load_network(argv[3], {}, diag).num_edges();
@@ -63,6 +91,15 @@ int main(int argc, char** argv) {
                                          if (!doc.load_file(path.c_str()))
                                              st.SkipWithError("pugixml cannot parse the file");
                                      }
+                                 })
+        ->Iterations(1)
+        ->Repetitions(runs)
+        ->ReportAggregatesOnly(true);
+    benchmark::RegisterBenchmark("expat_parse",
+                                 [path](benchmark::State& st) {
+                                     for (auto _ : st)
+                                         if (!expat_parse(path.c_str()))
+                                             st.SkipWithError("expat cannot parse the file");
                                  })
         ->Iterations(1)
         ->Repetitions(runs)

@@ -165,10 +165,15 @@ TEST(HostileTraces, PortoPolylinePointsStayOnEarth) {
                  "POLYLINE point 1: longitude 4294967296.000000 is beyond");
 }
 
-// A gzip file of `mib` MiB of zeros: one gzip member of 1 MiB (about 1 kB), repeated; zlib
-// reads the members as one stream.
-std::string zeros_gz(const std::string& name, std::size_t mib) {
-    const std::string block(1 << 20, '\0');
+// A gzip file of `mib` MiB of `fill` after `head`: `head`'s own gzip member, then one of
+// 1 MiB (about 1 kB), repeated; zlib reads the members as one stream.
+std::string filled_gz(const std::string& name, std::size_t mib, char fill,
+                      const std::string& head = "") {
+    const auto path = temp(name);
+    gzFile h = gzopen(path.c_str(), "wb9");  // (an empty member where `head` is empty)
+    gzwrite(h, head.data(), static_cast<unsigned>(head.size()));
+    gzclose(h);
+    const std::string block(1 << 20, fill);
     const auto one = temp(name + ".member");
     gzFile f = gzopen(one.c_str(), "wb9");
     gzwrite(f, block.data(), static_cast<unsigned>(block.size()));
@@ -176,15 +181,16 @@ std::string zeros_gz(const std::string& name, std::size_t mib) {
     std::ifstream in(one, std::ios::binary);
     const std::string member((std::istreambuf_iterator<char>(in)),
                              std::istreambuf_iterator<char>());
-    const auto path = temp(name);
-    std::ofstream out(path, std::ios::binary);
+    std::ofstream out(path, std::ios::binary | std::ios::app);
     for (std::size_t i = 0; i < mib; ++i) out << member;
     return path;
 }
 
 TEST(HostileFiles, AGzipBombStopsAtTheCapWithAClearError) {
-    // 300 MiB of zeros in about 300 kB: past the 256 MiB floor of the cap
-    const auto bomb = zeros_gz("bomb.net.xml.gz", 300);
+    // 300 MiB of XML in about 300 kB: past the 256 MiB floor of the cap. The network reader
+    // streams it, so without the cap it would read on to the end; zeros it refuses at once
+    // as malformed XML.
+    const auto bomb = filled_gz("bomb.net.xml.gz", 300, ' ', "<net>");
     const auto compressed = std::filesystem::file_size(bomb);
     ASSERT_LT(compressed, std::size_t{1} << 20);
     EXPECT_EQ(importers::inflate_limit(compressed), importers::kInflateFloor);
@@ -192,7 +198,7 @@ TEST(HostileFiles, AGzipBombStopsAtTheCapWithAClearError) {
     expect_error([&] { importers::load_network(bomb, {}, d); }, bomb, 0,
                  "inflates past " + std::to_string(importers::kInflateFloor) + " bytes");
     // a file under the cap inflates in full
-    const auto small = zeros_gz("small.gz", 2);
+    const auto small = filled_gz("small.gz", 2, '\0');
     EXPECT_EQ(importers::read_maybe_gzipped(small).size(), std::size_t{2} << 20);
 }
 

@@ -10,6 +10,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <sstream>
 
 #include "graph/features.hpp"
 #include "graph/shortest_path.hpp"
@@ -221,6 +222,81 @@ TEST(SumoNet, MalformedTruncatedXml) {
     const std::size_t last_line =
         static_cast<std::size_t>(std::count(bad.begin(), bad.end(), '\n')) + 1;
     expect_error_at(bad, last_line, "malformed XML");
+}
+
+// Every attribute of every edge and transition, to the bit.
+void expect_same_graph(const graph::RoadGraph& a, const graph::RoadGraph& b) {
+    ASSERT_EQ(a.num_edges(), b.num_edges());
+    ASSERT_EQ(a.num_transitions(), b.num_transitions());
+    EXPECT_EQ(a.geo_referenced(), b.geo_referenced());
+    for (std::uint32_t i = 0; i < a.num_edges(); ++i) {
+        const graph::EdgeIndex e(i);
+        EXPECT_EQ(a.edge_id(e), b.edge_id(e));
+        EXPECT_EQ(a.name(e), b.name(e));
+        EXPECT_EQ(a.junction_id(a.from_junction(e)), b.junction_id(b.from_junction(e)));
+        EXPECT_EQ(a.junction_id(a.to_junction(e)), b.junction_id(b.to_junction(e)));
+        EXPECT_EQ(a.length_m(e), b.length_m(e)) << a.edge_id(e);
+        EXPECT_EQ(a.speed_mps(e), b.speed_mps(e));
+        EXPECT_EQ(a.lanes(e), b.lanes(e));
+        EXPECT_EQ(a.road_class(e), b.road_class(e));
+        EXPECT_EQ(a.priority(e), b.priority(e));
+        EXPECT_EQ(a.traffic_light(e), b.traffic_light(e)) << a.edge_id(e);
+        const auto xa = a.shape_xy(e), xb = b.shape_xy(e);
+        ASSERT_EQ(xa.size(), xb.size()) << a.edge_id(e);
+        for (std::size_t k = 0; k < xa.size(); ++k) {
+            EXPECT_EQ(xa[k].x, xb[k].x);
+            EXPECT_EQ(xa[k].y, xb[k].y);
+        }
+        const auto la = a.shape_lonlat(e), lb = b.shape_lonlat(e);
+        ASSERT_EQ(la.size(), lb.size()) << a.edge_id(e);
+        for (std::size_t k = 0; k < la.size(); ++k) {
+            EXPECT_EQ(la[k].lon, lb[k].lon);
+            EXPECT_EQ(la[k].lat, lb[k].lat);
+        }
+    }
+    for (std::uint32_t i = 0; i < a.num_transitions(); ++i) {
+        const graph::TransitionIndex t(i);
+        EXPECT_EQ(a.transition_source(t), b.transition_source(t));
+        EXPECT_EQ(a.transition_target(t), b.transition_target(t));
+        EXPECT_EQ(a.turn(t), b.turn(t));
+        EXPECT_EQ(a.turn_angle_deg(t), b.turn_angle_deg(t));
+    }
+}
+
+// The reader streams the file, and SUMO writes the location, the edges, the junctions, then
+// the connections; the edges need the junctions and the location, and the connections the
+// edges. In any other order the network is the same: here the connections first, the
+// junctions next, the edges (in their order) and the location last.
+TEST(SumoNet, TheElementsInAnyOrderGiveTheSameNetwork) {
+    const std::string good = slurp(kData + "/cross.net.xml");
+    std::istringstream lines(good);
+    std::string head, location, edges, junctions, connections, line, *to = &head;
+    while (std::getline(lines, line)) {
+        if (line.find("<location") != std::string::npos) {
+            location = line + "\n";
+            to = &edges;
+            continue;
+        }
+        if (line.find("<junction") != std::string::npos) to = &junctions;
+        if (line.find("<connection") != std::string::npos) to = &connections;
+        if (line.find("</net>") != std::string::npos) break;
+        *to += line + "\n";
+    }
+    ASSERT_FALSE(location.empty() || edges.empty() || junctions.empty() || connections.empty());
+    Diagnostics good_diag, mixed_diag;
+    const auto want = read(kData + "/cross.net.xml", &good_diag);
+    const auto mixed =
+        write_temp("mixed.net.xml", head + connections + junctions + edges + location + "</net>\n");
+    expect_same_graph(read(mixed, &mixed_diag), want);
+    EXPECT_EQ(mixed_diag.warning_count(), good_diag.warning_count());
+    EXPECT_TRUE(want.traffic_light(*want.find_edge("WC")));  // the oracle has what is checked
+    EXPECT_TRUE(want.geo_referenced());
+    // a connection to an edge the file never defines still names its own line
+    const std::string bad_connection =
+        R"(    <connection from="NC" to="XX" fromLane="0" toLane="0" dir="s"/>)";
+    const std::string bad =
+        head + connections + bad_connection + "\n" + junctions + edges + location + "</net>\n";
+    expect_error_at(bad, line_of(bad, "to=\"XX\""), "connection to unknown edge 'XX'");
 }
 
 TEST(SumoNet, MissingFileIsAnError) { EXPECT_THROW(read("/nonexistent/net.net.xml"), ParseError); }
