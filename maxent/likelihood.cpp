@@ -43,7 +43,8 @@ Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatric
 std::vector<Likelihood> Likelihood::several(const graph::RoadGraph& graph,
                                             const graph::FeatureMatrices& features,
                                             std::span<const std::vector<Trip>* const> trip_sets,
-                                            const Team* team) {
+                                            const Team* team, int threads) {
+    if (threads <= 0) threads = omp_get_max_threads();
     std::vector<Likelihood> out;
     // Sets on the same active edges share one pattern: on a strongly connected network (the
     // 274 x 274 grid, the Porto trips sampled from a profile) the training and the validation
@@ -59,10 +60,12 @@ std::vector<Likelihood> Likelihood::several(const graph::RoadGraph& graph,
     }
     std::vector<std::shared_ptr<const FactorPattern>> patterns;
     if (team) {
-        patterns = FactorPattern::made_by(*team, graph, active);
+        patterns = FactorPattern::made_by(*team, graph, active,
+                                          FactorPattern::Ordering::fewest_entries, threads);
     } else {
         for (const auto& edges : active)
-            patterns.push_back(std::make_shared<const FactorPattern>(graph, &edges));
+            patterns.push_back(std::make_shared<const FactorPattern>(
+                graph, &edges, FactorPattern::Ordering::fewest_entries, threads));
     }
     for (std::size_t i = 0; i < out.size(); ++i) out[i].m_pattern = patterns[pattern_of[i]];
     return out;

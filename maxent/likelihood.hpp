@@ -64,11 +64,12 @@ class Likelihood {
                const std::vector<Trip>& trips) = delete;
     // One likelihood per trip set, in order; sets on the same active edges share one factor
     // pattern. With a `team`, its processes make the patterns at once, one each
-    // (FactorPattern::made_by): the same likelihoods.
+    // (FactorPattern::made_by); on `threads` (<= 0: all cores) each pattern's two orderings
+    // at once: the same likelihoods.
     static std::vector<Likelihood> several(const graph::RoadGraph& graph,
                                            const graph::FeatureMatrices& features,
                                            std::span<const std::vector<Trip>* const> trip_sets,
-                                           const Team* team = nullptr);
+                                           const Team* team = nullptr, int threads = 1);
 
     // Negative log-likelihood and gradient at theta; threads <= 0 means all cores. The result
     // is bit-for-bit the same for any thread count.

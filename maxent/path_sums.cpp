@@ -3,6 +3,7 @@
 #include <Eigen/OrderingMethods>
 #include <Eigen/Sparse>
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <iostream>
@@ -10,6 +11,7 @@
 #include <numeric>
 #include <queue>
 #include <stdexcept>
+#include <thread>
 
 // After <iostream>: Eigen's METIS header uses std::cerr without including it.
 #include <Eigen/MetisSupport>
@@ -20,6 +22,22 @@ namespace {
 
 using Pattern = Eigen::SparseMatrix<double>;
 using Permutation = Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int>;
+
+// The pattern of I - M over the active moves, for the orderings: column a holds the moves
+// into a.
+Pattern matrix_of(const graph::RoadGraph& graph, const std::vector<char>& active_moves) {
+    const std::size_t n = graph.num_edges(), nt = graph.num_transitions();
+    const auto sources = graph.transition_sources(), targets = graph.transition_targets();
+    std::vector<Eigen::Triplet<double>> entries;
+    entries.reserve(n + nt);
+    for (std::size_t e = 0; e < n; ++e) entries.emplace_back(e, e, 1.0);
+    for (std::size_t t = 0; t < nt; ++t)
+        if (active_moves[t]) entries.emplace_back(sources[t], targets[t], 1.0);
+    Pattern a(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+    a.setFromTriplets(entries.begin(), entries.end());
+    a.makeCompressed();
+    return a;
+}
 
 // COLAMD orders the columns for an LU of A (Eigen's wrapper gives each column's position).
 std::vector<std::uint32_t> colamd(const Pattern& a) {
@@ -47,7 +65,8 @@ std::vector<std::uint32_t> nested_dissection(const Pattern& a) {
 
 }  // namespace
 
-bool FactorPattern::structure(std::vector<std::uint32_t> position, std::size_t most_entries) {
+bool FactorPattern::structure(std::vector<std::uint32_t> position,
+                              const std::function<std::size_t()>& most_entries) {
     const std::size_t n = m_graph.num_edges();
     const auto sources = m_graph.transition_sources();
     m_position = std::move(position);
@@ -80,7 +99,9 @@ bool FactorPattern::structure(std::vector<std::uint32_t> position, std::size_t m
     search_end.reserve(n);
     m_l_start.assign(1, 0), m_l_row.clear();
     m_u_start.assign(1, 0), m_u_row.clear();
+    std::size_t most = 0;
     for (std::uint32_t j = 0; j < n; ++j) {
+        if (j % 256 == 0) most = most_entries();
         rows.clear();
         mark[j] = j;
         for (auto p = m_a_start[j]; p < m_a_start[j + 1]; ++p)
@@ -111,7 +132,7 @@ bool FactorPattern::structure(std::vector<std::uint32_t> position, std::size_t m
             if (at != last && *at == j)
                 search_end[i] = static_cast<std::uint32_t>(at + 1 - m_l_row.data());
         }
-        if (m_l_row.size() + m_u_row.size() + n > most_entries) {
+        if (m_l_row.size() + m_u_row.size() + n > most) {
             for (auto* a : arrays()) *a = {};
             return false;
         }
@@ -140,9 +161,9 @@ std::vector<std::vector<std::uint32_t>*> FactorPattern::arrays() {
 }
 
 FactorPattern::FactorPattern(const graph::RoadGraph& graph, const std::vector<char>* active,
-                             Ordering ordering)
+                             Ordering ordering, int threads)
     : FactorPattern(graph, active, Unmade{}) {
-    make(ordering);
+    make(ordering, threads);
 }
 
 FactorPattern::FactorPattern(const graph::RoadGraph& graph, const std::vector<char>* active, Unmade)
@@ -155,66 +176,132 @@ FactorPattern::FactorPattern(const graph::RoadGraph& graph, const std::vector<ch
             m_active_moves[t] = (*active)[sources[t]] && (*active)[targets[t]];
 }
 
-void FactorPattern::make(Ordering ordering) {
-    const std::size_t n = m_graph.num_edges(), nt = m_graph.num_transitions();
-    const auto sources = m_graph.transition_sources(), targets = m_graph.transition_targets();
-    // The pattern of I - M: column a holds the moves into a.
-    std::vector<Eigen::Triplet<double>> entries;
-    entries.reserve(n + nt);
-    for (std::size_t e = 0; e < n; ++e) entries.emplace_back(e, e, 1.0);
-    for (std::size_t t = 0; t < nt; ++t)
-        if (m_active_moves[t]) entries.emplace_back(sources[t], targets[t], 1.0);
-    Pattern a(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
-    a.setFromTriplets(entries.begin(), entries.end());
-    a.makeCompressed();
+void FactorPattern::keep_fewer(FactorPattern& colamd, bool colamd_made) {
+    m_ordering = Ordering::nested_dissection;
+    if (!colamd_made || colamd.factor_entries() > factor_entries()) return;
+    const auto mine = arrays(), theirs = colamd.arrays();
+    for (std::size_t i = 0; i < mine.size(); ++i) std::swap(*mine[i], *theirs[i]);
+    m_ordering = Ordering::colamd;
+}
 
+void FactorPattern::make(Ordering ordering, int threads) {
+    const auto a = matrix_of(m_graph, m_active_moves);
     // Neither ordering wins everywhere (docs/model.md): COLAMD on street networks (Porto: 6.0
     // factor entries per edge against 6.5), nested dissection on grids (100 x 100: 46 against
     // 85). With `fewest_entries` both are worked out and the sparser kept: the patterns cost
-    // far less than the evaluations that reuse them. Nested dissection's first, so that
-    // COLAMD's can stop as soon as it has more entries (on the 274 x 274 grid it would have
-    // 41 million, three times as many, and take 6.5 s of the two orderings' 9.7 s).
-    if (ordering == Ordering::colamd || n < 2) {  // METIS wants two vertices at least
+    // far less than the evaluations that reuse them. COLAMD's stops as soon as it has more
+    // entries than nested dissection's (on the 274 x 274 grid it would have 41 million,
+    // three times as many, and take 6.5 s of the two orderings' 9.7 s): made after it on one
+    // thread, at the same time on two (ties go to COLAMD either way).
+    if (ordering == Ordering::colamd || m_graph.num_edges() < 2) {  // METIS wants 2 vertices
         structure(colamd(a));
         m_ordering = Ordering::colamd;
         return;
     }
-    structure(nested_dissection(a));
-    m_ordering = Ordering::nested_dissection;
-    if (ordering == Ordering::nested_dissection) return;
-    // COLAMD's kept where it has no more entries: nested dissection only where it has fewer
+    if (ordering == Ordering::nested_dissection) {
+        structure(nested_dissection(a));
+        m_ordering = Ordering::nested_dissection;
+        return;
+    }
     FactorPattern other(m_graph, nullptr, Unmade{});
     other.m_active_moves = m_active_moves;
-    if (other.structure(colamd(a), factor_entries())) {
-        const auto mine = arrays(), theirs = other.arrays();
-        for (std::size_t i = 0; i < mine.size(); ++i) std::swap(*mine[i], *theirs[i]);
-        m_ordering = Ordering::colamd;
+    std::atomic<std::size_t> most{std::numeric_limits<std::size_t>::max()};
+    auto make_colamd = [&] { return other.structure(colamd(a), [&] { return most.load(); }); };
+    bool colamd_made = false;
+    if (threads < 2) {
+        structure(nested_dissection(a));
+        most = factor_entries();
+        colamd_made = make_colamd();
+    } else {
+        std::exception_ptr failed;
+        std::thread beside([&] {
+            try {
+                colamd_made = make_colamd();
+            } catch (...) {
+                failed = std::current_exception();
+            }
+        });
+        try {
+            structure(nested_dissection(a));
+        } catch (...) {
+            most = 0;  // stops the other at its next look
+            beside.join();
+            throw;
+        }
+        most = factor_entries();
+        beside.join();
+        if (failed) std::rethrow_exception(failed);
     }
+    keep_fewer(other, colamd_made);
 }
 
 std::vector<std::shared_ptr<const FactorPattern>> FactorPattern::made_by(
     const Team& team, const graph::RoadGraph& graph, std::span<const std::vector<char>> active,
-    Ordering ordering) {
+    Ordering ordering, int threads) {
     const std::size_t processes = static_cast<std::size_t>(team.size()), count = active.size();
     const auto me = static_cast<std::size_t>(team.rank());
+    // set i on its owner; its COLAMD pattern on a helper where a process is left for it
     auto owner = [&](std::size_t i) { return i % processes; };
+    auto helper = [&](std::size_t i) -> std::optional<std::size_t> {
+        if (ordering != Ordering::fewest_entries || graph.num_edges() < 2 || count + i >= processes)
+            return std::nullopt;
+        return count + i;
+    };
     std::vector<std::shared_ptr<FactorPattern>> made(count);
+    std::vector<std::size_t> maker(count);  // whose pattern is kept, once known
+    // what the owner and the helper post: nested dissection's entries; COLAMD's kept or not
+    std::vector<std::uint64_t> entries(count), kept(count);
     for (std::size_t i = 0; i < count; ++i) {
         made[i] = std::shared_ptr<FactorPattern>(new FactorPattern(graph, &active[i], Unmade{}));
-        if (owner(i) == me) made[i]->make(ordering);
+        maker[i] = owner(i);
+        if (owner(i) == me && !helper(i)) made[i]->make(ordering, threads);
     }
-    // each pattern's ordering and array sizes from its owner, then the arrays themselves
+    auto as_bytes = [](std::uint64_t& v) {
+        return std::span<std::byte>(reinterpret_cast<std::byte*>(&v), sizeof v);
+    };
+    // An owner with a helper owns no other set, and a helper is no owner (i < count <= i +
+    // count): each makes its part first, then everyone takes what it has not.
+    std::vector<char> taken(count, 0);  // the owner's count, by everyone but the owner
+    auto take_count = [&](std::size_t i) {
+        if (!taken[i]) team.take(static_cast<int>(owner(i)), as_bytes(entries[i]));
+        taken[i] = 1;
+    };
+    for (std::size_t i = 0; i < count; ++i) {
+        if (const auto h = helper(i); h && me == owner(i)) {
+            made[i]->structure(nested_dissection(matrix_of(graph, made[i]->m_active_moves)));
+            entries[i] = made[i]->factor_entries();
+            team.post(as_bytes(entries[i]));
+        } else if (h && me == *h) {
+            const bool colamd_made =
+                made[i]->structure(colamd(matrix_of(graph, made[i]->m_active_moves)), [&] {
+                    if (!taken[i] && team.posted(static_cast<int>(owner(i)))) take_count(i);
+                    return taken[i] ? entries[i] : std::numeric_limits<std::size_t>::max();
+                });
+            take_count(i);
+            kept[i] = colamd_made && made[i]->factor_entries() <= entries[i];
+            team.post(as_bytes(kept[i]));
+        }
+    }
+    for (std::size_t i = 0; i < count; ++i) {
+        const auto h = helper(i);
+        if (!h) continue;
+        if (me != owner(i)) take_count(i);
+        if (me != *h) team.take(static_cast<int>(*h), as_bytes(kept[i]));
+        maker[i] = kept[i] ? *h : owner(i);
+        made[i]->m_ordering = kept[i] ? Ordering::colamd : Ordering::nested_dissection;
+    }
+    // each pattern's ordering and array sizes from its maker, then the arrays themselves
     const std::size_t per_pattern = count ? made[0]->arrays().size() : 0;
     std::vector<std::uint64_t> sizes(count * (per_pattern + 1), 0);
     std::vector<std::vector<Team::Span>> from(processes);
     for (std::size_t i = 0; i < count; ++i) {
         auto* at = sizes.data() + i * (per_pattern + 1);
-        if (owner(i) == me) {
+        if (maker[i] == me) {
             at[0] = static_cast<std::uint64_t>(made[i]->m_ordering);
             const auto arrays = made[i]->arrays();
             for (std::size_t a = 0; a < per_pattern; ++a) at[a + 1] = arrays[a]->size();
         }
-        from[owner(i)].push_back({at, (per_pattern + 1) * sizeof(std::uint64_t)});
+        from[maker[i]].push_back({at, (per_pattern + 1) * sizeof(std::uint64_t)});
     }
     team.share(from);
     for (auto& f : from) f.clear();
@@ -225,11 +312,12 @@ std::vector<std::shared_ptr<const FactorPattern>> FactorPattern::made_by(
         for (std::size_t a = 0; a < per_pattern; ++a) {
             arrays[a]->resize(at[a + 1]);
             if (at[a + 1])
-                from[owner(i)].push_back(
+                from[maker[i]].push_back(
                     {arrays[a]->data(), arrays[a]->size() * sizeof(std::uint32_t)});
         }
     }
     team.share(from);
+    team.settle();
     return {made.begin(), made.end()};
 }
 

@@ -35,6 +35,7 @@
 #include <Eigen/Core>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -102,6 +103,8 @@ class Team {
     virtual void post(std::span<const std::byte> bytes) const = 0;
     virtual void take(int from, std::span<std::byte> bytes) const = 0;
     virtual void settle() const = 0;
+    // Whether process `from` has posted bytes this process has not taken yet; never waits.
+    virtual bool posted(int from) const = 0;
 };
 
 // The elimination structure of I - M: the fill-reducing symmetric ordering and the patterns of
@@ -113,15 +116,19 @@ class FactorPattern {
         colamd,             // COLAMD (Eigen's), for an LU of A
         nested_dissection,  // METIS's nested dissection of A + A^T
     };
-    // `active` as in PathSums; copied.
+    // `active` as in PathSums; copied. With `fewest_entries` and two threads or more, the two
+    // orderings' patterns are made at once (nested dissection's here, COLAMD's on a thread of
+    // its own, stopped once it has more entries than nested dissection's): the same pattern.
     explicit FactorPattern(const graph::RoadGraph& graph, const std::vector<char>* active = nullptr,
-                           Ordering ordering = Ordering::fewest_entries);
+                           Ordering ordering = Ordering::fewest_entries, int threads = 1);
     // The patterns of several active sets on one graph, made by a team at once: set i's on
-    // process i mod the team's size, then sent to all. Each is the pattern one process makes
-    // alone.
+    // process i mod the team's size, then sent to all. Where the team has more processes than
+    // sets, set i's COLAMD pattern is made on process i + the number of sets at the same time
+    // as its nested dissection's (`fewest_entries`), stopped once it has more entries. Each is
+    // the pattern one process makes alone.
     static std::vector<std::shared_ptr<const FactorPattern>> made_by(
         const Team& team, const graph::RoadGraph& graph, std::span<const std::vector<char>> active,
-        Ordering ordering = Ordering::fewest_entries);
+        Ordering ordering = Ordering::fewest_entries, int threads = 1);
     const graph::RoadGraph& graph() const { return m_graph; }
     Ordering ordering() const { return m_ordering; }  // the one used
     std::size_t factor_entries() const {
@@ -164,11 +171,17 @@ class FactorPattern {
     struct Unmade {};
     // Only the active moves: make() or made_by() fills in the rest.
     FactorPattern(const graph::RoadGraph& graph, const std::vector<char>* active, Unmade);
-    void make(Ordering ordering);
+    void make(Ordering ordering, int threads);
+    // COLAMD's pattern where `colamd_made` and it has no more entries than this one (nested
+    // dissection's) into this one.
+    void keep_fewer(FactorPattern& colamd, bool colamd_made);
     // Fills in everything below for the ordering `position`; false (and all of it empty) as
-    // soon as the factors would have more than `most_entries` (as factor_entries() counts).
-    bool structure(std::vector<std::uint32_t> position,
-                   std::size_t most_entries = std::numeric_limits<std::size_t>::max());
+    // soon as the factors would have more than `most_entries()` (as factor_entries() counts;
+    // asked at the first column and every 256th after).
+    bool structure(
+        std::vector<std::uint32_t> position, const std::function<std::size_t()>& most_entries = [] {
+            return std::numeric_limits<std::size_t>::max();
+        });
     // The arrays structure() fills.
     std::vector<std::vector<std::uint32_t>*> arrays();
 

@@ -57,6 +57,12 @@ void CommTeam::take(int from, std::span<std::byte> bytes) const {
     m_bytes += bytes.size();
 }
 
+bool CommTeam::posted(int from) const {
+    int flag = 0;
+    MPI_Iprobe(from, 0, m_turns, &flag, MPI_STATUS_IGNORE);
+    return flag != 0;
+}
+
 void CommTeam::settle() const {
     MPI_Waitall(static_cast<int>(m_posted.size()), m_posted.data(), MPI_STATUSES_IGNORE);
     m_posted.clear();

@@ -55,6 +55,7 @@ class CommTeam : public maxent::Team {
     void post(std::span<const std::byte> bytes) const override;
     void take(int from, std::span<std::byte> bytes) const override;
     void settle() const override;
+    bool posted(int from) const override;
     std::size_t bytes_received() const { return m_bytes; }  // by this process, so far
 
   private:

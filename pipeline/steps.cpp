@@ -489,7 +489,7 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
     if (s.learner != "maxent")
         return train_baseline(db, net, s, run, f, train_trips, validation_trips, std::move(report));
     const std::vector<const std::vector<maxent::Trip>*> sets{&train_trips, &validation_trips};
-    const auto likelihoods = maxent::Likelihood::several(g, f, sets, run.team);
+    const auto likelihoods = maxent::Likelihood::several(g, f, sets, run.team, s.threads);
     const maxent::Likelihood& train_lik = likelihoods[0];
     const maxent::Likelihood& validation_lik = likelihoods[1];
 

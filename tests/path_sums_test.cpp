@@ -298,6 +298,10 @@ class ThreadTeam {
             mail.pop_front();
         }
         void settle() const override {}
+        bool posted(int from) const override {
+            const std::lock_guard lock(team.m_mutex);
+            return !team.m_mail[{from, static_cast<std::size_t>(r)}].empty();
+        }
     };
     std::barrier<> m_sync;
     std::vector<std::span<const std::vector<Team::Span>>> m_posted;
@@ -376,6 +380,62 @@ TEST(PathSums, FactorsInSharesAreTheOneThreadsBits) {
             EXPECT_EQ(a.l, b.l) << how << ", half the edges";
             EXPECT_EQ(a.u, b.u) << how << ", half the edges";
         }
+    }
+}
+
+// The two orderings made at once (on two threads, or nested dissection's on a set's owner
+// and COLAMD's on a process the sets leave free) keep the pattern one thread makes, both
+// where nested dissection's has fewer entries (all edges of the grid) and where COLAMD's has
+// (half of them): the same ordering and factors to the bit.
+TEST(FactorPattern, BothOrderingsAtOnceKeepTheOneThreadsPattern) {
+    const auto g = testing::grid_graph(14, 14, 5);
+    const auto features = graph::compute_features(g, {"travel_time", "turn_left", "turn_uturn"});
+    Eigen::VectorXd ec, tc;
+    graph::costs(features, (Eigen::VectorXd(3) << 0.3, 1.0, 2.0).finished(), ec, tc);
+    std::vector<std::vector<char>> active(2, std::vector<char>(g.num_edges(), 1));
+    std::fill(active[1].begin() + g.num_edges() / 2, active[1].end(), 0);
+    std::vector<std::shared_ptr<const FactorPattern>> alone;
+    for (const auto& edges : active)
+        alone.push_back(std::make_shared<const FactorPattern>(g, &edges));
+    ASSERT_EQ(alone[0]->ordering(), FactorPattern::Ordering::nested_dissection);
+    ASSERT_EQ(alone[1]->ordering(), FactorPattern::Ordering::colamd);
+    auto expect_same = [&](std::size_t i, const FactorPattern& other, const std::string& how) {
+        EXPECT_EQ(other.ordering(), alone[i]->ordering()) << how;
+        EXPECT_EQ(other.factor_entries(), alone[i]->factor_entries()) << how;
+        const PathSums mine(alone[i], ec, tc, 1);
+        const PathSums theirs(std::shared_ptr<const FactorPattern>(&other, [](auto*) {}), ec, tc,
+                              1);
+        const auto a = mine.factors<double>(), b = theirs.factors<double>();
+        EXPECT_EQ(a.position, b.position) << how;
+        EXPECT_EQ(a.l_start, b.l_start) << how;
+        EXPECT_EQ(a.u_row, b.u_row) << how;
+        EXPECT_EQ(a.l, b.l) << how;
+        EXPECT_EQ(a.u, b.u) << how;
+    };
+    for (std::size_t i = 0; i < active.size(); ++i)
+        expect_same(i, FactorPattern(g, &active[i], FactorPattern::Ordering::fewest_entries, 2),
+                    "two threads, set " + std::to_string(i));
+    // one set on 2 and 3 processes (a helper each), both sets on 3 (the first one helped) and
+    // on 4 (both)
+    for (const auto& [processes, sets] :
+         std::vector<std::pair<int, std::size_t>>{{2, 1}, {3, 1}, {2, 2}, {3, 2}, {4, 2}}) {
+        const ThreadTeam team(processes);
+        const std::span<const std::vector<char>> these(active.data(), sets);
+        std::vector<std::vector<std::shared_ptr<const FactorPattern>>> made(
+            static_cast<std::size_t>(processes));
+        std::vector<std::thread> run;
+        for (int r = 0; r < processes; ++r)
+            run.emplace_back([&, r] {
+                made[static_cast<std::size_t>(r)] =
+                    FactorPattern::made_by(team.member(r), g, these);
+            });
+        for (auto& t : run) t.join();
+        for (int r = 0; r < processes; ++r)
+            for (std::size_t i = 0; i < sets; ++i)
+                expect_same(i, *made[static_cast<std::size_t>(r)][i],
+                            std::to_string(sets) + " sets on " + std::to_string(processes) +
+                                " processes, process " + std::to_string(r) + ", set " +
+                                std::to_string(i));
     }
 }
 
