@@ -8,6 +8,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstring>
 #include <exception>
 #include <filesystem>
 #include <memory>
@@ -119,12 +120,12 @@ class NetProjection {
 class Attributes {
   public:
     explicit Attributes(const XML_Char** pairs) : m_pairs(pairs) {}
-    const char* find(std::string_view name) const {
+    const char* find(const char* name) const {
         for (auto p = m_pairs; *p; p += 2)
-            if (name == p[0]) return p[1];
+            if (std::strcmp(name, p[0]) == 0) return p[1];
         return nullptr;
     }
-    std::string_view operator[](std::string_view name) const {  // "" when absent
+    std::string_view operator[](const char* name) const {  // "" when absent
         const char* v = find(name);
         return v ? v : "";
     }
