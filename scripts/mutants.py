@@ -190,6 +190,8 @@ M = [
   ["sumo_net_test"], "", "the SUMO reader: a waiting connection's error at the end of the file"),
  ("Z4", "importers/sumo_net.cpp", "    lane.line = line();\n", "    lane.line = m_edge->line;\n",
   ["sumo_net_test"], "", "the SUMO reader: a lane's errors at its edge's line"),
+ ("Z5", "maxent/path_sums.cpp", "maker[i] = kept[i] ? *h : owner(i);", "maker[i] = owner(i);",
+  ["path_sums_test"], "", "the orderings at once: the owner's pattern sent whichever was kept"),
  ("Y3", "maxent/likelihood.cpp", "const auto same = std::find(active.begin(), active.end(), edges);",
   "const auto same = active.end();", ["maxent_test"], "",
   "Likelihood::several: a pattern made again for the same active edges"),
