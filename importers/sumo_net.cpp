@@ -25,6 +25,17 @@ std::size_t inflate_limit(std::size_t compressed_bytes) {
     return std::max<std::size_t>(kInflateFloor, kInflateRatio * compressed_bytes);
 }
 
+namespace {
+// The error for a gzipped file that inflates past `limit` bytes (inflate_limit).
+ParseError inflated_past(const std::string& path, std::size_t limit) {
+    return ParseError(path, 0,
+                      "inflates past " + std::to_string(limit) + " bytes (" +
+                          std::to_string(kInflateRatio) +
+                          " times its size, or 256 MiB for small files): refused as a "
+                          "decompression bomb");
+}
+}  // namespace
+
 std::string read_maybe_gzipped(const std::string& path) {
     std::FILE* raw = std::fopen(path.c_str(), "rb");
     if (!raw) throw ParseError(path, 0, "cannot open file");
@@ -52,11 +63,7 @@ std::string read_maybe_gzipped(const std::string& path) {
     while ((n = gzread(f, buffer, sizeof buffer)) > 0) {
         if (data.size() + static_cast<std::size_t>(n) > limit) {
             gzclose(f);
-            throw ParseError(path, 0,
-                             "inflates past " + std::to_string(limit) + " bytes (" +
-                                 std::to_string(kInflateRatio) +
-                                 " times its size, or 256 MiB for small files): refused as a "
-                                 "decompression bomb");
+            throw inflated_past(path, limit);
         }
         data.append(buffer, static_cast<std::size_t>(n));
     }
@@ -252,12 +259,7 @@ class Reader {
                 throw ParseError(m_path, 0, std::string("cannot read file: ") + gzerror(f, &err));
             }
             total += static_cast<std::size_t>(got);
-            if (!gzdirect(f) && total > limit)
-                throw ParseError(m_path, 0,
-                                 "inflates past " + std::to_string(limit) + " bytes (" +
-                                     std::to_string(kInflateRatio) +
-                                     " times its size, or 256 MiB for small files): refused as "
-                                     "a decompression bomb");
+            if (!gzdirect(f) && total > limit) throw inflated_past(m_path, limit);
             last = got == 0;
             const auto status = XML_ParseBuffer(m_parser, got, last);
             if (m_failure) std::rethrow_exception(m_failure);
@@ -433,8 +435,7 @@ class Reader {
         if (lane.allowed) {
             keep("speed", lane.speed, lane.has_speed);
             keep("length", lane.length, lane.has_length);
-            bool has_shape = false;
-            keep("shape", lane.shape, has_shape);
+            if (const char* v = a.find("shape")) lane.shape = v;
         }
         m_edge->lanes.push_back(std::move(lane));
     }
