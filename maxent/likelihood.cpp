@@ -468,20 +468,24 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta, const 
     }
     // The joint destinations' expected counts: the seeds of every lane, summed in lane order,
     // in one reverse pass of the factorisation (PathSums::move_counts, in shares as the
-    // factors are made). With a team each process sends its lanes' seeds to all first.
+    // factors are made). With a team each lane's seeds go first from its process to each
+    // other, where that one's share of the pass reads them (PathSums::seed_places).
     const bool any_joint = std::any_of(lane_members.begin(), lane_members.end(),
                                        [](const auto& m) { return !m.empty(); });
     if (any_joint && (team || !lanes.empty())) {
         for (auto& seeds : lane_seeds)
             if (seeds.l.empty()) seeds = sums.zero_seeds();  // not solved here, or no members
         if (team) {
-            std::vector<std::vector<Team::Span>> from(static_cast<std::size_t>(team->size()));
-            for (std::size_t l = 0; l < kLanes; ++l) {
-                auto& to = from[l % from.size()];
-                for (auto* values : {&lane_seeds[l].l, &lane_seeds[l].u, &lane_seeds[l].pivot})
-                    to.push_back({values->data(), values->size() * sizeof(double)});
-            }
-            team->share(from);
+            const auto n = static_cast<std::size_t>(team->size());
+            std::vector<std::vector<std::vector<Team::Span>>> from(
+                n, std::vector<std::vector<Team::Span>>(n));
+            for (std::size_t l = 0; l < kLanes; ++l)
+                for (std::size_t q = 0; q < n; ++q)
+                    if (q != l % n) {
+                        auto& to = from[l % n][q];
+                        for (const auto& s : sums.seed_places(lane_seeds[l], q, n)) to.push_back(s);
+                    }
+            team->exchange(from);
         }
         FactorSeeds total = std::move(lane_seeds[0]);
         for (std::size_t l = 1; l < kLanes; ++l) total.add(lane_seeds[l]);

@@ -7,6 +7,7 @@
 #include <bit>
 #include <cmath>
 #include <iostream>
+#include <iterator>
 #include <mutex>
 #include <numeric>
 #include <queue>
@@ -871,6 +872,15 @@ void FactorSeeds::add(const FactorSeeds& other) {
     sum(l, other.l), sum(u, other.u), sum(pivot, other.pivot);
 }
 
+void Team::share(std::span<const std::vector<Span>> from) const {
+    std::vector<std::vector<std::vector<Span>>> each(from.size());
+    for (std::size_t r = 0; r < from.size(); ++r) {
+        each[r].resize(from.size(), from[r]);
+        each[r][r].clear();
+    }
+    exchange(each);
+}
+
 FactorSeeds PathSums::zero_seeds() const {
     return {std::vector<double>(m_double.l.size(), 0.0),
             std::vector<double>(m_u_by_rows.size(), 0.0),
@@ -1170,6 +1180,28 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
         k.unmap(blk.v);
         blk = {};
     }
+    return out;
+}
+
+// A group column's L rows are its ancestors, so its group's and the top's, and a top column's
+// the top's; a row's U entries are in its ancestors' columns, so the same. Past these, the
+// reverse pass of a group's process reads no seeds (move_counts).
+std::vector<Team::Span> PathSums::seed_places(FactorSeeds& seeds, std::size_t process,
+                                              std::size_t processes) const {
+    const auto& p = *m_pattern;
+    const auto& split = p.split(processes);
+    std::vector<std::uint32_t> columns;
+    std::merge(split.groups[process].begin(), split.groups[process].end(), split.top.begin(),
+               split.top.end(), std::back_inserter(columns));
+    std::vector<Team::Span> out;
+    auto place = [&](std::vector<double>& values, std::size_t from, std::size_t to) {
+        if (to > from) out.push_back({values.data() + from, (to - from) * sizeof(double)});
+    };
+    for_each_run(columns, [&](std::uint32_t first, std::uint32_t last) {
+        place(seeds.l, p.m_l_start[first], p.m_l_start[last]);
+        place(seeds.u, p.m_ur_start[first], p.m_ur_start[last]);
+        place(seeds.pivot, first, last);
+    });
     return out;
 }
 

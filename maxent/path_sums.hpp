@@ -92,10 +92,12 @@ class Team {
     virtual ~Team() = default;
     virtual int rank() const = 0;
     virtual int size() const = 0;
-    // `from[r]`: the places that process r has filled and every other process wants, in the
-    // same arrays on every process; afterwards every process holds every process's (one
-    // MPI_Alltoallw, each place sent where it is, without packing).
-    virtual void share(std::span<const std::vector<Span>> from) const = 0;
+    // `from[r][q]`: the places that process r has filled and process q wants (none where q is
+    // r), in the same arrays on every process; afterwards every process holds what it wants
+    // (one MPI_Alltoallw, each place sent where it is, without packing).
+    virtual void exchange(std::span<const std::vector<std::vector<Span>>> from) const = 0;
+    // `from[r]`: the places that process r has filled and every other process wants.
+    void share(std::span<const std::vector<Span>> from) const;
     // Bytes from one process to every other, in order, for work in turns that waits on each
     // other's results one at a time (the top of the factorisation). `post` returns at once
     // and its bytes must stay until `settle`; `take` waits for the next bytes that process
@@ -284,6 +286,10 @@ class PathSums {
                                            std::size_t lanes) const;
     // Zeros of the sizes add_log_partitions adds to.
     FactorSeeds zero_seeds() const;
+    // The places of `seeds` that process `process` of `processes` reads in move_counts with a
+    // team: its group's and the top's columns of L and pivots, and their rows of U.
+    std::vector<Team::Span> seed_places(FactorSeeds& seeds, std::size_t process,
+                                        std::size_t processes) const;
     // From the derivatives of a sum of log G entries with respect to the factors, its
     // derivatives with respect to the move weights times the weights (for the likelihood: the
     // expected count of each move), by reverse-mode differentiation of the numeric LU: one

@@ -68,9 +68,11 @@ void CommTeam::settle() const {
     m_posted.clear();
 }
 
-void CommTeam::share(std::span<const std::vector<Span>> from) const {
-    if (from.size() != static_cast<std::size_t>(m_size))
-        throw std::invalid_argument("share: one list of places per process");
+void CommTeam::exchange(std::span<const std::vector<std::vector<Span>>> from) const {
+    if (from.size() != static_cast<std::size_t>(m_size) ||
+        std::any_of(from.begin(), from.end(),
+                    [&](const auto& f) { return f.size() != from.size(); }))
+        throw std::invalid_argument("exchange: one list of places per pair of processes");
     // process r's places as one datatype of absolute addresses (used with MPI_BOTTOM); a
     // place larger than an int's bytes in several blocks
     auto places = [&](const std::vector<Span>& spans) {
@@ -91,18 +93,19 @@ void CommTeam::share(std::span<const std::vector<Span>> from) const {
         return type;
     };
     const auto n = static_cast<std::size_t>(m_size), me = static_cast<std::size_t>(m_rank);
-    std::vector<MPI_Datatype> types(n);
+    std::vector<MPI_Datatype> send_types(n, MPI_BYTE), receive_types(n, MPI_BYTE);
     std::vector<int> sends(n, 0), receives(n, 0), displacements(n, 0);
     for (std::size_t r = 0; r < n; ++r) {
-        types[r] = places(from[r]);
         if (r == me) continue;
+        send_types[r] = places(from[me][r]);
+        receive_types[r] = places(from[r][me]);
         sends[r] = receives[r] = 1;
-        for (const auto& s : from[r]) m_bytes += s.bytes;
+        for (const auto& s : from[r][me]) m_bytes += s.bytes;
     }
-    std::vector<MPI_Datatype> send_types(n, types[me]);
     MPI_Alltoallw(MPI_BOTTOM, sends.data(), displacements.data(), send_types.data(), MPI_BOTTOM,
-                  receives.data(), displacements.data(), types.data(), m_comm);
-    for (auto& t : types) MPI_Type_free(&t);
+                  receives.data(), displacements.data(), receive_types.data(), m_comm);
+    for (std::size_t r = 0; r < n; ++r)
+        if (r != me) MPI_Type_free(&send_types[r]), MPI_Type_free(&receive_types[r]);
 }
 
 BlockQueue::BlockQueue(MPI_Comm comm) {

@@ -48,7 +48,7 @@ class CommTeam : public maxent::Team {
     CommTeam& operator=(const CommTeam&) = delete;
     int rank() const override { return m_rank; }
     int size() const override { return m_size; }
-    void share(std::span<const std::vector<Span>> from) const override;
+    void exchange(std::span<const std::vector<std::vector<Span>>> from) const override;
     // Point to point on a communicator of their own, in pieces that Open MPI's shared-memory
     // transport sends eagerly (below its 4 kB eager limit): a piece is then delivered while the
     // sender computes on, without waiting for the sender's next MPI call.

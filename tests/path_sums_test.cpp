@@ -251,8 +251,8 @@ TEST(FactorPattern, SplitsIntoGroupsThatNeedOnlyTheirOwnColumns) {
     }
 }
 
-// Processes as threads of this one (for the test): share() waits for all, then copies each
-// process's places from its own arrays into everyone else's, the sizes checked.
+// Processes as threads of this one (for the test): exchange() waits for all, then copies into
+// each process's arrays the places that the others filled for it, the sizes checked.
 class ThreadTeam {
   public:
     explicit ThreadTeam(int size) : m_sync(size), m_posted(static_cast<std::size_t>(size)) {
@@ -267,17 +267,17 @@ class ThreadTeam {
         int r;
         int rank() const override { return r; }
         int size() const override { return static_cast<int>(team.m_members.size()); }
-        void share(std::span<const std::vector<Span>> from) const override {
+        void exchange(std::span<const std::vector<std::vector<Span>>> from) const override {
             const auto me = static_cast<std::size_t>(r);
             team.m_posted[me] = from;
             team.m_sync.arrive_and_wait();
             for (std::size_t q = 0; q < from.size(); ++q) {
                 if (q == me) continue;
-                const auto& theirs = team.m_posted[q][q];
-                ASSERT_EQ(theirs.size(), from[q].size());
+                const auto& theirs = team.m_posted[q][q][me];
+                ASSERT_EQ(theirs.size(), from[q][me].size());
                 for (std::size_t i = 0; i < theirs.size(); ++i) {
-                    ASSERT_EQ(theirs[i].bytes, from[q][i].bytes);
-                    std::memcpy(from[q][i].data, theirs[i].data, theirs[i].bytes);
+                    ASSERT_EQ(theirs[i].bytes, from[q][me][i].bytes);
+                    std::memcpy(from[q][me][i].data, theirs[i].data, theirs[i].bytes);
                 }
             }
             team.m_sync.arrive_and_wait();
@@ -304,7 +304,7 @@ class ThreadTeam {
         }
     };
     std::barrier<> m_sync;
-    std::vector<std::span<const std::vector<Team::Span>>> m_posted;
+    std::vector<std::span<const std::vector<std::vector<Team::Span>>>> m_posted;
     std::deque<Member> m_members;
     // what process `from` posted for process `to`, in order
     std::mutex m_mutex;
