@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -277,6 +278,77 @@ struct Likelihood::BlockSolver {
     }
 };
 
+namespace {
+
+// With a team: every lane's seeds summed in lane order, as alone (FactorSeeds::add from lane 0,
+// zeros for a lane without members), where this process's share of the reverse pass reads
+// them (PathSums::seed_runs) and nowhere else. Each lane's seeds go from its process (lane l
+// on process l mod N) to every other, there into one buffer per lane.
+FactorSeeds lane_sum(const PathSums& sums, const std::vector<std::vector<std::size_t>>& members,
+                     std::vector<FactorSeeds>& lane_seeds, const Team& team) {
+    const auto n = static_cast<std::size_t>(team.size()),
+               me = static_cast<std::size_t>(team.rank());
+    constexpr std::size_t lanes = Likelihood::kLanes;
+    auto here = [&](std::size_t l) { return l % n == me && !members[l].empty(); };
+    auto spans = [](FactorSeeds& seeds, const std::vector<PathSums::SeedRun>& runs) {
+        std::vector<Team::Span> out;
+        for (const auto& r : runs)
+            out.push_back({(seeds.*r.array).data() + r.first, r.count * sizeof(double)});
+        return out;
+    };
+    const auto mine = sums.seed_runs(me, n);
+    std::size_t reals = 0, longest = 0;
+    for (const auto& r : mine) reals += r.count, longest = std::max(longest, r.count);
+    std::vector<std::unique_ptr<double[]>> received(lanes);
+    std::vector<std::vector<std::vector<Team::Span>>> from(n,
+                                                           std::vector<std::vector<Team::Span>>(n));
+    for (std::size_t l = 0; l < lanes; ++l) {
+        if (members[l].empty()) continue;
+        if (here(l)) {
+            for (std::size_t q = 0; q < n; ++q)
+                if (q != me) from[me][q] = spans(lane_seeds[l], sums.seed_runs(q, n));
+            continue;
+        }
+        received[l] = std::make_unique_for_overwrite<double[]>(reals);
+        auto& to = from[l % n][me];
+        std::size_t at = 0;
+        for (const auto& r : mine) {
+            to.push_back({received[l].get() + at, r.count * sizeof(double)});
+            at += r.count;
+        }
+    }
+    team.exchange(from);
+    // the sum goes into one of this process's lanes (each entry read before it is written)
+    std::size_t into = lanes;
+    for (std::size_t l = 0; l < lanes && into == lanes; ++l)
+        if (here(l)) into = l;
+    FactorSeeds total = into < lanes ? std::move(lane_seeds[into]) : sums.zero_seeds();
+    const std::vector<double> zeros(
+        std::any_of(members.begin(), members.end(), [](const auto& m) { return m.empty(); })
+            ? longest
+            : 0,
+        0.0);
+    std::array<const double*, lanes> lane{};
+    std::size_t at = 0;
+    for (const auto& r : mine) {
+        double* out = (total.*r.array).data() + r.first;
+        for (std::size_t l = 0; l < lanes; ++l)
+            lane[l] = l == into            ? out
+                      : here(l)            ? (lane_seeds[l].*r.array).data() + r.first
+                      : members[l].empty() ? zeros.data()
+                                           : received[l].get() + at;
+        for (std::size_t i = 0; i < r.count; ++i) {
+            double sum = lane[0][i];
+            for (std::size_t l = 1; l < lanes; ++l) sum += lane[l][i];
+            out[i] = sum;
+        }
+        at += r.count;
+    }
+    return total;
+}
+
+}  // namespace
+
 std::size_t Likelihood::num_blocks() const { return (m_destinations.size() + kBlock - 1) / kBlock; }
 
 Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta, const NextBlock& next,
@@ -468,27 +540,19 @@ Likelihood::Partial Likelihood::block_terms(const Eigen::VectorXd& theta, const 
     }
     // The joint destinations' expected counts: the seeds of every lane, summed in lane order,
     // in one reverse pass of the factorisation (PathSums::move_counts, in shares as the
-    // factors are made). With a team each lane's seeds go first from its process to each
-    // other, where that one's share of the pass reads them (PathSums::seed_places).
+    // factors are made). A lane without members adds zeros.
     const bool any_joint = std::any_of(lane_members.begin(), lane_members.end(),
                                        [](const auto& m) { return !m.empty(); });
     if (any_joint && (team || !lanes.empty())) {
-        for (auto& seeds : lane_seeds)
-            if (seeds.l.empty()) seeds = sums.zero_seeds();  // not solved here, or no members
+        FactorSeeds total;
         if (team) {
-            const auto n = static_cast<std::size_t>(team->size());
-            std::vector<std::vector<std::vector<Team::Span>>> from(
-                n, std::vector<std::vector<Team::Span>>(n));
-            for (std::size_t l = 0; l < kLanes; ++l)
-                for (std::size_t q = 0; q < n; ++q)
-                    if (q != l % n) {
-                        auto& to = from[l % n][q];
-                        for (const auto& s : sums.seed_places(lane_seeds[l], q, n)) to.push_back(s);
-                    }
-            team->exchange(from);
+            total = lane_sum(sums, lane_members, lane_seeds, *team);
+        } else {
+            for (auto& seeds : lane_seeds)
+                if (seeds.l.empty()) seeds = sums.zero_seeds();
+            total = std::move(lane_seeds[0]);
+            for (std::size_t l = 1; l < kLanes; ++l) total.add(lane_seeds[l]);
         }
-        FactorSeeds total = std::move(lane_seeds[0]);
-        for (std::size_t l = 1; l < kLanes; ++l) total.add(lane_seeds[l]);
         std::vector<double> moves;
         Eigen::VectorXd entries;
         sums.move_counts(std::move(total), moves, n_threads, team);

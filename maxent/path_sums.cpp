@@ -1186,21 +1186,21 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
 // A group column's L rows are its ancestors, so its group's and the top's, and a top column's
 // the top's; a row's U entries are in its ancestors' columns, so the same. Past these, the
 // reverse pass of a group's process reads no seeds (move_counts).
-std::vector<Team::Span> PathSums::seed_places(FactorSeeds& seeds, std::size_t process,
-                                              std::size_t processes) const {
+std::vector<PathSums::SeedRun> PathSums::seed_runs(std::size_t process,
+                                                   std::size_t processes) const {
     const auto& p = *m_pattern;
     const auto& split = p.split(processes);
     std::vector<std::uint32_t> columns;
     std::merge(split.groups[process].begin(), split.groups[process].end(), split.top.begin(),
                split.top.end(), std::back_inserter(columns));
-    std::vector<Team::Span> out;
-    auto place = [&](std::vector<double>& values, std::size_t from, std::size_t to) {
-        if (to > from) out.push_back({values.data() + from, (to - from) * sizeof(double)});
+    std::vector<SeedRun> out;
+    auto run = [&](std::vector<double> FactorSeeds::*array, std::size_t from, std::size_t to) {
+        if (to > from) out.push_back({array, from, to - from});
     };
     for_each_run(columns, [&](std::uint32_t first, std::uint32_t last) {
-        place(seeds.l, p.m_l_start[first], p.m_l_start[last]);
-        place(seeds.u, p.m_ur_start[first], p.m_ur_start[last]);
-        place(seeds.pivot, first, last);
+        run(&FactorSeeds::l, p.m_l_start[first], p.m_l_start[last]);
+        run(&FactorSeeds::u, p.m_ur_start[first], p.m_ur_start[last]);
+        run(&FactorSeeds::pivot, first, last);
     });
     return out;
 }

@@ -286,10 +286,14 @@ class PathSums {
                                            std::size_t lanes) const;
     // Zeros of the sizes add_log_partitions adds to.
     FactorSeeds zero_seeds() const;
-    // The places of `seeds` that process `process` of `processes` reads in move_counts with a
+    // A run of consecutive entries of one of FactorSeeds' arrays.
+    struct SeedRun {
+        std::vector<double> FactorSeeds::*array;
+        std::size_t first, count;
+    };
+    // The entries of seeds that process `process` of `processes` reads in move_counts with a
     // team: its group's and the top's columns of L and pivots, and their rows of U.
-    std::vector<Team::Span> seed_places(FactorSeeds& seeds, std::size_t process,
-                                        std::size_t processes) const;
+    std::vector<SeedRun> seed_runs(std::size_t process, std::size_t processes) const;
     // From the derivatives of a sum of log G entries with respect to the factors, its
     // derivatives with respect to the move weights times the weights (for the likelihood: the
     // expected count of each move), by reverse-mode differentiation of the numeric LU: one
