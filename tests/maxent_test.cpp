@@ -1,17 +1,21 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
+#include <atomic>
 #include <cmath>
 #include <functional>
+#include <map>
 #include <numeric>
 #include <optional>
 #include <random>
+#include <thread>
 
 #include "graph/shortest_path.hpp"
 #include "maxent/information.hpp"
 #include "maxent/likelihood.hpp"
 #include "maxent/trainer.hpp"
 #include "tests/test_graphs.hpp"
+#include "tests/thread_team.hpp"
 
 namespace routepref::maxent {
 namespace {
@@ -315,6 +319,75 @@ TEST(Likelihood, BlocksTakenInAnyOrderBySeveralCallsSumToTheSameBits) {
     // a block nobody took is missing from the sum, never silently left out
     first.blocks.pop_back();
     EXPECT_THROW(lik.sum_blocks(first), std::invalid_argument);
+}
+
+// A team's processes (threads standing in for them, as mpi::DistributedEvaluator runs them):
+// each factorises in shares, solves the lanes l mod the team's size and whichever blocks it
+// takes from one counter, and runs its share of the lanes' reverse pass with every lane's
+// seeds where it reads them (one process of 3 solves no lane). Their terms sum to the bits of
+// one evaluation, and every process's lanes' expected counts are the same. With all trips to
+// one destination, the one joint destination leaves lane 1 without members.
+TEST(Likelihood, TeamsSumTheirSharesToTheOneProcessBits) {
+    const graph::RoadGraph g = testing::grid_graph(6, 6, 9);
+    const auto f = graph::compute_features(g, kFeatures);
+    Eigen::VectorXd theta(static_cast<Eigen::Index>(kFeatures.size()));
+    theta << 10, 0.16, 24, 16, 40, 28, 60, 12;  // joint and block destinations, as above
+    std::mt19937 rng(8);
+    const std::vector<Trip> many = random_walks(g, rng, 80, 2, 12);
+    std::vector<Trip> to_one;
+    {
+        const auto walks = random_walks(g, rng, 400, 2);
+        std::map<std::uint32_t, int> ends;
+        for (const auto& t : walks) ++ends[t.edges.back().value()];
+        const auto most = std::max_element(ends.begin(), ends.end(), [](auto a, auto b) {
+                              return a.second < b.second;
+                          })->first;
+        for (const auto& t : walks)
+            if (t.edges.back().value() == most) to_one.push_back(t);
+        ASSERT_GE(to_one.size(), 3u);
+    }
+    const std::vector<Trip>* cases[] = {&many, &to_one};
+    for (const auto* trips : cases) {
+        const Likelihood lik(g, f, *trips);
+        const Evaluation whole = lik.evaluate(theta, 1);
+        ASSERT_FALSE(whole.diverged);
+        for (const int processes : {2, 3}) {
+            const ThreadTeam team(processes);
+            std::atomic<std::size_t> taken{0};
+            std::vector<Likelihood::Partial> parts(static_cast<std::size_t>(processes));
+            std::vector<std::thread> run;
+            for (int r = 0; r < processes; ++r)
+                run.emplace_back([&, r] {
+                    std::vector<std::size_t> lanes;
+                    for (auto l = static_cast<std::size_t>(r); l < Likelihood::kLanes;
+                         l += static_cast<std::size_t>(processes))
+                        lanes.push_back(l);
+                    const Likelihood::NextBlock next = [&]() -> std::optional<std::size_t> {
+                        const auto b = taken++;
+                        if (b >= lik.num_blocks()) return std::nullopt;
+                        return b;
+                    };
+                    parts[static_cast<std::size_t>(r)] =
+                        lik.block_terms(theta, next, lanes, 1, &team.member(r));
+                });
+            for (auto& t : run) t.join();
+            Likelihood::Partial all;
+            all.factor_nonzeros = parts[0].factor_nonzeros;
+            all.joint_expected = parts[0].joint_expected;
+            ASSERT_EQ(all.joint_expected.size(), theta.size());
+            EXPECT_GT(all.joint_expected.norm(), 0);
+            for (auto& part : parts) {
+                EXPECT_TRUE(part.joint_expected == all.joint_expected) << processes;
+                for (auto& b : part.blocks) all.blocks.push_back(std::move(b));
+                for (auto& l : part.lanes) all.lanes.push_back(std::move(l));
+            }
+            const Evaluation shared = lik.sum_blocks(all);
+            EXPECT_EQ(shared.nll, whole.nll) << processes << " processes";
+            for (Eigen::Index j = 0; j < whole.gradient.size(); ++j)
+                EXPECT_EQ(shared.gradient[j], whole.gradient[j])
+                    << processes << " processes, " << j;
+        }
+    }
 }
 
 TEST(Likelihood, DetectsDivergence) {
