@@ -2,7 +2,8 @@
 // MaxEnt evaluations spread over MPI processes (Open MPI): data-parallel training.
 //
 // Every process holds the network, the features and the trips. What every process needs
-// whole is made in shares and exchanged (CommTeam::share, one MPI_Alltoallw each, in place):
+// whole is made in shares and exchanged (CommTeam::exchange, one MPI_Alltoallw each, without
+// packing):
 // the factor patterns (the training and the validation trips' at once, one per process,
 // maxent::FactorPattern::made_by), the move weights, and the sparse LU of I - M per evaluation
 // (one group of independent subtrees of the elimination tree per process,
