@@ -6,7 +6,7 @@
 #    ROUNDS rounds;
 #  - grid-300k (with the argument 300k): 1000 trips sampled from turn costs on the 274 x 274
 #    netgenerate grid (299,208 edges; bench/run_scaling_bench.sh makes it), λ = 0 and 6 L-BFGS-B
-#    iterations on the features a uniform grid can tell apart, one round;
+#    iterations on the features a uniform grid can tell apart, GRID_ROUNDS rounds (default 1);
 # each trained by 1 process x 1 thread, 2 processes x 1 thread and, for comparison, 1 process
 # x 2 threads and two runs of 1 process x 1 thread at once ("1+1": what this machine gives two
 # independent jobs; its speed-up counts both, twice the one run's time over the pair's),
@@ -15,10 +15,10 @@
 # seconds, medians, the speed-up of the medians, the L-BFGS-B
 # seconds of the model (its "seconds": the fit of the chosen λ, after the network, the trips and
 # the factor pattern are loaded and made), bytes received per process and whether every run
-# gave the same weights. Usage: bench/run_mpi_bench.sh [ROUNDS] [300k]
+# gave the same weights. Usage: bench/run_mpi_bench.sh [ROUNDS] [300k [GRID_ROUNDS]]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-rounds=${1:-3} large=${2:-}
+rounds=${1:-3} large=${2:-} grid_rounds=${3:-1}
 R=$(realpath build/release/tools/routepref); RM=$(realpath build/release/tools/routepref-mpi)
 out=build/bench-out; mkdir -p "$out"
 [ -f "$out/porto_real.db" ] || ./bench/porto_real.sh >/dev/null
@@ -121,7 +121,7 @@ if [ "$large" = 300k ]; then
       --db "$grid" >/dev/null 2>&1
   fi
   EXTRA=(--l2 0 --max-iterations 6 --features travel_time,turn_left,turn_right,turn_uturn)
-  bench grid-300k "$grid" 1
+  bench grid-300k "$grid" "$grid_rounds"
 fi
 if [ -s "$ceilings" ]; then
   echo
