@@ -177,9 +177,17 @@ FactorPattern::FactorPattern(const graph::RoadGraph& graph, const std::vector<ch
             m_active_moves[t] = (*active)[sources[t]] && (*active)[targets[t]];
 }
 
+namespace {
+// The one rule, alone and in a team: COLAMD's pattern is kept where it was made in full (not
+// stopped) with no more entries than nested dissection's.
+bool colamd_kept(bool colamd_made, std::size_t colamd_entries, std::size_t nested_entries) {
+    return colamd_made && colamd_entries <= nested_entries;
+}
+}  // namespace
+
 void FactorPattern::keep_fewer(FactorPattern& colamd, bool colamd_made) {
     m_ordering = Ordering::nested_dissection;
-    if (!colamd_made || colamd.factor_entries() > factor_entries()) return;
+    if (!colamd_kept(colamd_made, colamd.factor_entries(), factor_entries())) return;
     const auto mine = arrays(), theirs = colamd.arrays();
     for (std::size_t i = 0; i < mine.size(); ++i) std::swap(*mine[i], *theirs[i]);
     m_ordering = Ordering::colamd;
@@ -279,7 +287,7 @@ std::vector<std::shared_ptr<const FactorPattern>> FactorPattern::made_by(
                     return taken[i] ? entries[i] : std::numeric_limits<std::size_t>::max();
                 });
             take_count(i);
-            kept[i] = colamd_made && made[i]->factor_entries() <= entries[i];
+            kept[i] = colamd_kept(colamd_made, made[i]->factor_entries(), entries[i]);
             team.post(as_bytes(kept[i]));
         }
     }
