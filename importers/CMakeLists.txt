@@ -1,4 +1,5 @@
 add_library(routepref_importers
+  graph_file.cpp
   kubicka.cpp
   network.cpp
   osm_reader.cpp

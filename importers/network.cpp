@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "importers/graph_file.hpp"
 #include "importers/osm_reader.hpp"
 
 namespace routepref::importers {
@@ -11,14 +12,16 @@ graph::RoadGraph load_network(const std::string& path, const NetworkOptions& opt
                               Diagnostics& diagnostics) {
     if (path.ends_with(".net.xml") || path.ends_with(".net.xml.gz"))
         return read_sumo_net(path, SumoNetOptions{options.vclass}, diagnostics);
+    if (path.ends_with(".rpgraph")) return read_graph_file(path, options.vclass);
     for (const char* ext : {".osm", ".osm.gz", ".osm.bz2", ".osm.pbf", ".pbf", ".osm.xml"})
         if (path.ends_with(ext)) {
             if (options.vclass != "passenger")
                 throw ParseError(path, 0, "OSM networks are read for cars only (vClass passenger)");
             return read_osm(path, {}, diagnostics);
         }
-    throw ParseError(path, 0,
-                     "unknown network format (expected .net.xml[.gz] or .osm[.gz|.bz2|.pbf])");
+    throw ParseError(
+        path, 0,
+        "unknown network format (expected .net.xml[.gz], .osm[.gz|.bz2|.pbf] or .rpgraph)");
 }
 
 std::string detect_trace_format(const std::string& path) {

@@ -15,7 +15,8 @@ struct NetworkOptions {
     std::string vclass = "passenger";
 };
 
-// .net.xml[.gz] -> SUMO reader; .osm, .osm.gz, .osm.bz2, .osm.pbf -> OSM reader.
+// .net.xml[.gz] -> SUMO reader; .osm, .osm.gz, .osm.bz2, .osm.pbf -> OSM reader; .rpgraph ->
+// a graph one of them made, saved (importers/graph_file.hpp).
 // Throws ParseError for unknown formats.
 graph::RoadGraph load_network(const std::string& path, const NetworkOptions& options,
                               Diagnostics& diagnostics);

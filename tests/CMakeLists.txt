@@ -21,6 +21,9 @@ target_link_libraries(graph_test PRIVATE routepref::graph)
 routepref_test(sumo_net_test sumo_net_test.cpp)
 target_link_libraries(sumo_net_test PRIVATE routepref::importers ZLIB::ZLIB nlohmann_json::nlohmann_json)
 
+routepref_test(graph_file_test graph_file_test.cpp)
+target_link_libraries(graph_file_test PRIVATE routepref::importers ZLIB::ZLIB)
+
 routepref_test(duarouter_test duarouter_test.cpp)
 target_link_libraries(duarouter_test PRIVATE routepref::importers pugixml::pugixml)
 
@@ -117,6 +120,13 @@ add_test(NAME cli.route_time COMMAND ${EXPECT}
 add_test(NAME cli.route_lonlat COMMAND ${EXPECT}
   "len(r['features']) == 1 and r['features'][0]['geometry']['type'] == 'LineString' and abs(r['features'][0]['geometry']['coordinates'][0][0] - 13.52) < 0.002 and abs(r['features'][0]['geometry']['coordinates'][0][1] - 52.43) < 0.0014 and abs(r['features'][0]['geometry']['coordinates'][-1][0] - 13.54) < 0.002 and abs(r['features'][0]['geometry']['coordinates'][-1][1] - 52.435) < 0.0014 and 1470 < r['features'][0]['properties']['length_m'] < 4000"
   ${RP} route --net ${DRT} --from 13.5200,52.4300 --to 13.5400,52.4350 --format geojson)
+# the DRT network saved (--save) and read back: net-info says the same of both, all but the name
+add_test(NAME cli.net_info_save COMMAND sh -c
+  "D=$<TARGET_FILE_DIR:routepref>/cli_drt; rm -f $D.*; ${RP} net-info --net ${DRT} --save $D.rpgraph --json > $D.xml.json && ${RP} net-info --net $D.rpgraph --json > $D.rpgraph.json && /usr/bin/python3 -c \"import json, sys; a, b = (json.load(open(f)) for f in sys.argv[1:]); n = a.pop('net'), b.pop('net'); assert a == b and a['edges'] == 740 and n[1].endswith('.rpgraph'), (a, b); print('same')\" $D.xml.json $D.rpgraph.json")
+set_tests_properties(cli.net_info_save PROPERTIES PASS_REGULAR_EXPRESSION "\nsame\n$")
+add_test(NAME cli.net_info_save_name COMMAND ${RP} net-info --net ${CROSS} --save cross.graph)
+set_tests_properties(cli.net_info_save_name PROPERTIES
+  PASS_REGULAR_EXPRESSION "--save cross.graph: name it NAME.rpgraph")
 add_test(NAME cli.malformed_net COMMAND ${RP} net-info --net ${PROJECT_SOURCE_DIR}/tests/fixtures/bad_length.net.xml)
 set_tests_properties(cli.malformed_net PROPERTIES WILL_FAIL TRUE)
 add_test(NAME cli.malformed_net_message COMMAND ${RP} net-info --net ${PROJECT_SOURCE_DIR}/tests/fixtures/bad_length.net.xml)

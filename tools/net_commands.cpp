@@ -9,6 +9,7 @@
 #include "baselines/learner.hpp"
 #include "graph/features.hpp"
 #include "graph/shortest_path.hpp"
+#include "importers/graph_file.hpp"
 #include "maxent/move_cost.hpp"
 #include "pipeline/model.hpp"
 #include "pipeline/network.hpp"
@@ -26,6 +27,7 @@ struct NetInfoArgs {
     NetworkArgs network;
     std::vector<std::string> exclude_classes;  // road classes left out (e.g. service)
     bool json = false;
+    std::string save;  // where to save the graph described (.rpgraph)
 };
 
 int net_info(const NetInfoArgs& o) {
@@ -41,6 +43,13 @@ int net_info(const NetInfoArgs& o) {
                 if (g.road_class(EdgeIndex(e)) == cls) keep[e] = false;
         }
         g = graph::induced_subgraph(g, keep);
+    }
+    if (!o.save.empty()) {
+        if (!o.save.ends_with(".rpgraph"))
+            throw std::runtime_error("--save " + o.save +
+                                     ": name it NAME.rpgraph, so that --net reads it back");
+        importers::write_graph_file(g, o.network.vclass, o.save);
+        std::cerr << "saved the graph to " << o.save << "\n";
     }
     double total = 0;
     double min_lon = std::numeric_limits<double>::infinity(), max_lon = -min_lon;
@@ -197,6 +206,9 @@ void add_net_commands(CLI::App& app, Runner& run) {
     add_network_options(ni, info->network, true);
     ni->add_option("--exclude-class", info->exclude_classes, "leave out a road class (repeatable)");
     ni->add_flag("--json", info->json, "machine-readable output");
+    ni->add_option("--save", info->save,
+                   "also save the graph described (after --exclude-class) as NAME.rpgraph, "
+                   "which --net reads without parsing its source again");
     on_parsed(ni, run, info, net_info);
 
     auto ro = std::make_shared<RouteArgs>();
