@@ -15,7 +15,10 @@
 # seconds, medians, the speed-up of the medians, the L-BFGS-B
 # seconds of the model (its "seconds": the fit of the chosen λ, after the network, the trips and
 # the factor pattern are loaded and made), bytes received per process and whether every run
-# gave the same weights. Usage: bench/run_mpi_bench.sh [ROUNDS] [300k [GRID_ROUNDS]]
+# gave the same weights. Every run reads its network saved (`net-info --save`, .rpgraph), as a
+# job on many processes would: each process reads the network whole, and a saved graph is read
+# in a fraction of its SUMO or OSM source's time.
+# Usage: bench/run_mpi_bench.sh [ROUNDS] [300k [GRID_ROUNDS]]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rounds=${1:-3} large=${2:-} grid_rounds=${3:-1}
@@ -99,27 +102,34 @@ PY
 ceilings=$out/mpi_bench_ceilings.txt; : > "$ceilings"
 echo "| case | processes x threads | runs (s) | median (s) | speed-up | L-BFGS-B (s) | its speed-up | bytes received per process | same weights |"
 echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+# save NAME SOURCE: SOURCE's graph saved as build/bench-data/NAME.rpgraph
+save() {
+  mkdir -p build/bench-data
+  "$R" net-info --net "$2" --save "build/bench-data/$1.rpgraph" >/dev/null 2>&1
+  echo "build/bench-data/$1.rpgraph"
+}
 taxi=$out/mpi_bench_taxi.db; cp "$out/porto_real.db" "$taxi"
-NET=$PORTO EXTRA=()
+NET=$(save porto "$PORTO") EXTRA=()
 bench porto-taxi "$taxi" "$rounds"
 sampled=$out/mpi_bench_sampled.db
 if [ ! -f "$sampled" ]; then
-  "$R" sample --net "$NET" --profile data/profiles/decisive.json --trips 4000 --seed 3 \
+  "$R" sample --net "$PORTO" --profile data/profiles/decisive.json --trips 4000 --seed 3 \
     --db "$sampled" >/dev/null 2>&1
 fi
 EXTRA=(--l2 0)
 bench porto-sampled "$sampled" "$rounds"
 if [ "$large" = 300k ]; then
-  NET=build/bench-data/grid274.net.xml
-  [ -f "$NET" ] || netgenerate --grid --grid.number 274 --grid.length 200 --default.lanenumber 1 \
-    --no-internal-links -o "$NET" >/dev/null
+  GRID=build/bench-data/grid274.net.xml
+  [ -f "$GRID" ] || netgenerate --grid --grid.number 274 --grid.length 200 --default.lanenumber 1 \
+    --no-internal-links -o "$GRID" >/dev/null
   grid=$out/mpi_bench_grid300k.db
   if [ ! -f "$grid" ]; then
     echo '{"name": "turns", "weights": {"travel_time": 0.05, "turn_left": 1.0, "turn_right": 0.5, "turn_uturn": 3.0}}' \
       > "$out/turns.json"
-    "$R" sample --net "$NET" --profile "$out/turns.json" --trips 1000 --seed 3 --min-distance 1000 \
+    "$R" sample --net "$GRID" --profile "$out/turns.json" --trips 1000 --seed 3 --min-distance 1000 \
       --db "$grid" >/dev/null 2>&1
   fi
+  NET=$(save grid274 "$GRID")
   EXTRA=(--l2 0 --max-iterations 6 --features travel_time,turn_left,turn_right,turn_uturn)
   bench grid-300k "$grid" "$grid_rounds"
 fi

@@ -2,18 +2,18 @@
 
 #include <zlib.h>
 
+#include <algorithm>
 #include <array>
 #include <bit>
-#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <memory>
 #include <stdexcept>
 #include <string_view>
 
 #include "importers/diagnostics.hpp"
+#include "importers/sumo_net.hpp"
 
 namespace routepref::importers {
 
@@ -96,17 +96,6 @@ class Cursor {
     std::size_t m_at = 0;
 };
 
-std::string read_file(const std::string& path) {
-    std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), std::fclose);
-    if (!f) throw ParseError(path, 0, "cannot open file");
-    std::string data;
-    char buffer[1 << 16];
-    std::size_t n;
-    while ((n = std::fread(buffer, 1, sizeof buffer, f.get())) > 0) data.append(buffer, n);
-    if (std::ferror(f.get())) throw ParseError(path, 0, "cannot read file");
-    return data;
-}
-
 }  // namespace
 
 void write_graph_file(const graph::RoadGraph& g, const std::string& vclass,
@@ -163,7 +152,7 @@ void write_graph_file(const graph::RoadGraph& g, const std::string& vclass,
 }
 
 graph::RoadGraph read_graph_file(const std::string& path, const std::string& vclass) {
-    const std::string data = read_file(path);
+    const std::string data = read_maybe_gzipped(path);  // one read into a buffer of its size
     const std::string_view all(data);
     if (!all.starts_with(kMagic))
         throw ParseError(path, 0, "not a routepref graph file (.rpgraph)");
