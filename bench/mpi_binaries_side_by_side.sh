@@ -5,16 +5,16 @@
 # iterations and its first three weights.
 # Usage: bench/mpi_binaries_side_by_side.sh OLD_DIR NEW_DIR taxi|sampled|grid [ROUNDS]
 #   OLD_DIR, NEW_DIR: folders holding a routepref-mpi (e.g. a worktree's build/release/tools);
-#   the stores are those bench/run_mpi_bench.sh makes (run it once first).
+#   the stores and saved networks are those bench/run_mpi_bench.sh makes (run it once first).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 old=$1 new=$2 case=$3 rounds=${4:-1}
 export OMPI_MCA_btl_vader_single_copy_mechanism=none OMPI_MCA_pml=ob1 OMPI_MCA_btl=self,vader
-PORTO=../shared/data/porto/porto_drive.osm.pbf
+PORTO=build/bench-data/porto.rpgraph
 case $case in
   taxi) db=build/bench-out/porto_real.db net=$PORTO extra=() ;;
   sampled) db=build/bench-out/mpi_bench_sampled.db net=$PORTO extra=(--l2 0) ;;
-  grid) db=build/bench-out/mpi_bench_grid300k.db net=build/bench-data/grid274.net.xml
+  grid) db=build/bench-out/mpi_bench_grid300k.db net=build/bench-data/grid274.rpgraph
         extra=(--l2 0 --max-iterations 6 --features travel_time,turn_left,turn_right,turn_uturn) ;;
   *) echo "unknown case $case" >&2; exit 2 ;;
 esac

@@ -728,9 +728,21 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
     // their columns unmade, and every process takes every column before it ends.
     const auto& cols = split.top;
     const std::size_t processes = groups, me = static_cast<std::size_t>(team->rank());
-    // f(values, first, count) for each part of top column j's message after its flag
+    // f(values, first, count) for each part of top column j's message after its flag: its U
+    // entries in the top's rows, each run of them (those in the groups' rows every process has
+    // from the groups' exchange: on the 274 x 274 grid 70 % of the top columns' U), then its
+    // L column, pivot and inverse
     auto parts = [&](std::uint32_t j, auto f) {
-        f(v.u, pat.m_u_start[j], pat.m_u_start[j + 1] - pat.m_u_start[j]);
+        for (auto p = pat.m_u_start[j], end = pat.m_u_start[j + 1]; p < end;) {
+            if (split.group_of[pat.m_u_row[p]] != top) {
+                ++p;
+                continue;
+            }
+            auto last = p + 1;
+            while (last < end && split.group_of[pat.m_u_row[last]] == top) ++last;
+            f(v.u, p, last - p);
+            p = last;
+        }
         f(v.l, pat.m_l_start[j], pat.m_l_start[j + 1] - pat.m_l_start[j]);
         f(v.pivot, j, 1);
         f(v.inverse_diag, j, 1);
