@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iterator>
 
+#include "drt_profile.hpp"
 #include "graph/fingerprint.hpp"
 #include "importers/network.hpp"
 #include "same_graph.hpp"
@@ -19,8 +20,8 @@
 namespace routepref::importers {
 namespace {
 
+using routepref::testing::kDrtNet;
 const std::string kData = ROUTEPREF_DATA_DIR;
-const std::string kDrtNet = "/usr/share/sumo/tools/game/DRT/osm.net.xml";
 
 // named after the test: ctest runs the tests of this file in parallel processes
 std::string temp_path(const std::string& name) {
