@@ -747,11 +747,12 @@ PathSums::Factorisation PathSums::factorise(const std::vector<Real>& weight, Val
         f(v.pivot, j, 1);
         f(v.inverse_diag, j, 1);
     };
-    auto size_of = [&](std::size_t i) {  // in Reals
-        std::size_t reals = 1;
-        parts(cols[i], [&](const auto&, std::size_t, std::size_t count) { reals += count; });
-        return reals;
-    };
+    // each top column's message size in Reals, counted once: parts() walks the U column
+    std::vector<std::size_t> message_size(cols.size(), 1);
+    for (std::size_t i = 0; i < cols.size(); ++i)
+        parts(cols[i],
+              [&](const auto&, std::size_t, std::size_t count) { message_size[i] += count; });
+    auto size_of = [&](std::size_t i) { return message_size[i]; };
     auto as_bytes = [](Real* at, std::size_t reals) {
         return std::span<std::byte>(reinterpret_cast<std::byte*>(at), reals * sizeof(Real));
     };
