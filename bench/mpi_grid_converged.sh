@@ -11,10 +11,13 @@ cd "$(dirname "$0")/.."
 rounds=${1:-1}
 RM=$(realpath build/release/tools/routepref-mpi)
 NET=build/bench-data/grid274.rpgraph db=build/bench-out/mpi_bench_grid300k.db
-[ -f "$NET" ] && [ -f "$db" ] || { echo "run bench/run_mpi_bench.sh 1 300k first" >&2; exit 1; }
+if [ ! -f "$NET" ] || [ ! -f "$db" ]; then
+  echo "run bench/run_mpi_bench.sh 1 300k first" >&2
+  exit 1
+fi
 export OMPI_MCA_btl_vader_single_copy_mechanism=none OMPI_MCA_pml=ob1 OMPI_MCA_btl=self,vader
 out=build/bench-out/mpi_grid_converged; mkdir -p "$out"; log=$out/runs.txt; : > "$log"
-for round in $(seq "$rounds"); do
+for _ in $(seq "$rounds"); do
   for p in 2 1; do
     cp "$db" "$out/run.db"
     start=$(date +%s.%N)
