@@ -19,6 +19,7 @@ export OMPI_MCA_btl_vader_single_copy_mechanism=none OMPI_MCA_pml=ob1 OMPI_MCA_b
 out=build/bench-out/mpi_grid_converged; mkdir -p "$out"; log=$out/runs.txt; : > "$log"
 for _ in $(seq "$rounds"); do
   for p in 2 1; do
+    rm -f "$out"/run.db*  # no journal of the last run beside a fresh copy
     cp "$db" "$out/run.db"
     start=$(date +%s.%N)
     mpirun --allow-run-as-root --oversubscribe --bind-to none -np "$p" "$RM" train --net "$NET" \
