@@ -34,17 +34,47 @@ Eigen::VectorXd path_features(const graph::RoadGraph& graph, const graph::Featur
     return counts;
 }
 
+TripSummary summarise(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
+                      std::span<const graph::EdgeIndex> edges) {
+    if (edges.empty()) throw std::invalid_argument("no edges");
+    for (auto e : edges)
+        if (e.value() >= graph.num_edges()) throw std::invalid_argument("edge index out of range");
+    TripSummary out;
+    out.origin = edges.front().value();
+    out.destination = edges.back().value();
+    if (edges.size() < 2) return out;  // origin == destination: probability 1, no information
+    if (std::find(edges.begin(), edges.end() - 1, edges.back()) != edges.end() - 1)
+        throw std::invalid_argument("passes its destination before the end");
+    out.moves = edges.size() - 1;
+    out.counts = path_features(graph, features, edges);
+    return out;
+}
+
+std::vector<TripSummary> summarise(const graph::RoadGraph& graph,
+                                   const graph::FeatureMatrices& features,
+                                   const std::vector<Trip>& trips) {
+    std::vector<TripSummary> out;
+    out.reserve(trips.size());
+    for (std::size_t i = 0; i < trips.size(); ++i) {
+        try {
+            out.push_back(summarise(graph, features, trips[i].edges));
+        } catch (const std::invalid_argument& e) {
+            throw std::invalid_argument("trip " + std::to_string(i) + ": " + e.what());
+        }
+    }
+    return out;
+}
+
 Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
                        const std::vector<Trip>& trips)
-    : Likelihood(graph, features, trips, Unpatterned{}) {
+    : Likelihood(graph, features, summarise(graph, features, trips), Unpatterned{}) {
     const auto active = active_edges();
     m_pattern = std::make_shared<const FactorPattern>(graph, &active);
 }
 
-std::vector<Likelihood> Likelihood::several(const graph::RoadGraph& graph,
-                                            const graph::FeatureMatrices& features,
-                                            std::span<const std::vector<Trip>* const> trip_sets,
-                                            const Team* team, int threads) {
+std::vector<Likelihood> Likelihood::several(
+    const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
+    std::span<const std::vector<TripSummary>* const> trip_sets, const Team* team, int threads) {
     if (threads <= 0) threads = omp_get_max_threads();
     std::vector<Likelihood> out;
     // Sets on the same active edges share one pattern: on a strongly connected network (the
@@ -73,42 +103,30 @@ std::vector<Likelihood> Likelihood::several(const graph::RoadGraph& graph,
 }
 
 Likelihood::Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
-                       const std::vector<Trip>& trips, Unpatterned)
+                       const std::vector<TripSummary>& trips, Unpatterned)
     : m_graph(graph), m_features(features) {
     const auto k = static_cast<Eigen::Index>(features.size());
     m_observed_total = Eigen::VectorXd::Zero(k);
     std::map<std::uint32_t, Destination> by_destination;  // ordered: deterministic sums
-    for (std::size_t i = 0; i < trips.size(); ++i) {
-        const auto& edges = trips[i].edges;
-        if (edges.empty()) throw std::invalid_argument("trip " + std::to_string(i) + " is empty");
-        for (auto e : edges)
-            if (e.value() >= graph.num_edges())
-                throw std::invalid_argument("trip " + std::to_string(i) +
-                                            ": edge index out of range");
-        if (edges.size() < 2) continue;  // origin == destination: probability 1, no information
-        const auto d = edges.back().value();
-        if (std::find(edges.begin(), edges.end() - 1, edges.back()) != edges.end() - 1)
-            throw std::invalid_argument("trip " + std::to_string(i) +
-                                        " passes its destination before the end");
-        Eigen::VectorXd counts;
-        try {
-            counts = path_features(graph, features, edges);
-        } catch (const std::invalid_argument& e) {
-            throw std::invalid_argument("trip " + std::to_string(i) + ": " + e.what());
-        }
-        auto& dest = by_destination[d];
-        if (dest.trips == 0) dest.edge = d, dest.observed = Eigen::VectorXd::Zero(k);
-        dest.observed += counts;
-        dest.moves += static_cast<double>(edges.size() - 1);
-        dest.trip_counts.push_back(counts);
-        dest.trip_moves.push_back(static_cast<double>(edges.size() - 1));
-        m_observed_total += counts;
+    for (const auto& trip : trips) {
+        if (trip.moves == 0) continue;
+        if (trip.counts.size() != k || trip.destination >= graph.num_edges() ||
+            trip.origin >= graph.num_edges())
+            throw std::invalid_argument("a trip summary of another graph or feature set");
+        auto& dest = by_destination[trip.destination];
+        if (dest.trips == 0) dest.edge = trip.destination, dest.observed = Eigen::VectorXd::Zero(k);
+        const auto moves = static_cast<double>(trip.moves);
+        dest.observed += trip.counts;
+        dest.moves += moves;
+        dest.trip_counts.push_back(trip.counts);
+        dest.trip_moves.push_back(moves);
+        m_observed_total += trip.counts;
         ++dest.trips;
         ++m_num_trips;
         auto it = std::find_if(dest.origins.begin(), dest.origins.end(),
-                               [&](const auto& o) { return o.first == edges.front().value(); });
+                               [&](const auto& o) { return o.first == trip.origin; });
         if (it == dest.origins.end())
-            dest.origins.emplace_back(edges.front().value(), 1.0);
+            dest.origins.emplace_back(trip.origin, 1.0);
         else
             it->second += 1;
     }

@@ -38,6 +38,24 @@ struct Trip {
     std::vector<graph::EdgeIndex> edges;  // origin first, destination last
 };
 
+// What a likelihood keeps of a trip: its two ends, its moves and its feature counts. A
+// distributed run reads and summarises only its share of the trips and gathers the others'
+// summaries (pipeline/trip_log.hpp): the same summaries in the same order, the same likelihood.
+struct TripSummary {
+    std::uint32_t origin = 0, destination = 0;
+    std::size_t moves = 0;   // edges after the origin; 0: a trip that never leaves, no information
+    Eigen::VectorXd counts;  // path_features of the trip
+};
+// The summary of a trip, checked: its edges exist, consecutive ones are transitions, and the
+// destination does not come before the end. Throws std::invalid_argument saying what is wrong
+// (the caller names the trip).
+TripSummary summarise(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
+                      std::span<const graph::EdgeIndex> edges);
+// Each trip's, in order; the error names the trip by its index.
+std::vector<TripSummary> summarise(const graph::RoadGraph& graph,
+                                   const graph::FeatureMatrices& features,
+                                   const std::vector<Trip>& trips);
+
 struct Evaluation {
     double nll = 0;            // sum over trips; +inf when diverged
     Eigen::VectorXd gradient;  // d nll / d theta
@@ -53,8 +71,7 @@ struct Evaluation {
 };
 
 // The likelihood of a fixed set of trips on a fixed graph and feature set. Trips are
-// validated once (consecutive edges must be transitions; the destination must not appear
-// before the end): std::invalid_argument names the bad trip.
+// validated once (summarise): std::invalid_argument names the bad trip.
 class Likelihood {
   public:
     Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
@@ -62,14 +79,14 @@ class Likelihood {
     // The graph and the features are kept by reference: temporaries would dangle.
     Likelihood(const graph::RoadGraph& graph, graph::FeatureMatrices&& features,
                const std::vector<Trip>& trips) = delete;
-    // One likelihood per trip set, in order; sets on the same active edges share one factor
-    // pattern. With a `team`, its processes make the patterns at once, one each
-    // (FactorPattern::made_by); on `threads` (<= 0: all cores) each pattern's two orderings
-    // at once: the same likelihoods.
-    static std::vector<Likelihood> several(const graph::RoadGraph& graph,
-                                           const graph::FeatureMatrices& features,
-                                           std::span<const std::vector<Trip>* const> trip_sets,
-                                           const Team* team = nullptr, int threads = 1);
+    // One likelihood per set of summarised trips, in order; sets on the same active edges
+    // share one factor pattern. With a `team`, its processes make the patterns at once, one
+    // each (FactorPattern::made_by); on `threads` (<= 0: all cores) each pattern's two
+    // orderings at once: the same likelihoods.
+    static std::vector<Likelihood> several(
+        const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
+        std::span<const std::vector<TripSummary>* const> trip_sets, const Team* team = nullptr,
+        int threads = 1);
 
     // Negative log-likelihood and gradient at theta; threads <= 0 means all cores. The result
     // is bit-for-bit the same for any thread count.
@@ -132,7 +149,7 @@ class Likelihood {
     struct Unpatterned {};
     // Everything but the pattern.
     Likelihood(const graph::RoadGraph& graph, const graph::FeatureMatrices& features,
-               const std::vector<Trip>& trips, Unpatterned);
+               const std::vector<TripSummary>& trips, Unpatterned);
     // The edges between some trip's origin and some trip's destination, one flag each.
     std::vector<char> active_edges() const;
     struct Destination {

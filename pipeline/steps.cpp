@@ -474,21 +474,30 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
     TrainReport report;
     report.move_cost = maxent::convergent_move_cost(g);
     const auto f = maxent::model_features(g, names, report.move_cost);
-    const auto train_trips = to_demonstrations(g, db.trips(net.fingerprint, "train"));
-    const auto validation_trips = to_demonstrations(g, db.trips(net.fingerprint, "validation"));
-    if (train_trips.empty())
-        throw std::runtime_error(
-            "no training trips for this network in the database (run "
-            "`routepref trips import` or `routepref sample` first)");
-    if (run.progress) {
-        *run.progress << "training '" << s.model << "' on " << train_trips.size() << " trips ("
-                      << validation_trips.size() << " for validation), features: ";
+    auto announce = [&](std::size_t train, std::size_t validation) {
+        if (train == 0)
+            throw std::runtime_error(
+                "no training trips for this network in the database (run "
+                "`routepref trips import` or `routepref sample` first)");
+        if (!run.progress) return;
+        *run.progress << "training '" << s.model << "' on " << train << " trips (" << validation
+                      << " for validation), features: ";
         for (const auto& n : names) *run.progress << n << " ";
         *run.progress << "\n";
-    }
-    if (s.learner != "maxent")
+    };
+    if (s.learner != "maxent") {  // the baselines learn from whole paths
+        const auto train_trips = to_demonstrations(g, db.trips(net.fingerprint, "train"));
+        const auto validation_trips = to_demonstrations(g, db.trips(net.fingerprint, "validation"));
+        announce(train_trips.size(), validation_trips.size());
         return train_baseline(db, net, s, run, f, train_trips, validation_trips, std::move(report));
-    const std::vector<const std::vector<maxent::Trip>*> sets{&train_trips, &validation_trips};
+    }
+    // MaxEnt needs only the trips' summaries: in a team, each process reads its share
+    const auto train_trips =
+        summarised_demonstrations(db, net, "train", f, run.team, &report.trips_read_by_process);
+    const auto validation_trips = summarised_demonstrations(db, net, "validation", f, run.team);
+    announce(train_trips.size(), validation_trips.size());
+    const std::vector<const std::vector<maxent::TripSummary>*> sets{&train_trips,
+                                                                    &validation_trips};
     const auto likelihoods = maxent::Likelihood::several(g, f, sets, run.team, s.threads);
     const maxent::Likelihood& train_lik = likelihoods[0];
     const maxent::Likelihood& validation_lik = likelihoods[1];

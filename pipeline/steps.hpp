@@ -98,6 +98,8 @@ struct TrainReport {
     // Per l2 tried (the one given, or each of the grid): loss, gradient norm and validation
     // NLL per trip after every iteration.
     std::vector<std::pair<double, std::vector<maxent::IterationRecord>>> history;
+    // MaxEnt: how many of the train trips each process of the team read (one process: all).
+    std::vector<std::size_t> trips_read_by_process;
     // The metrics stored with the model.
     nlohmann::json to_json() const;
 };
@@ -116,7 +118,8 @@ void write_checkpoint(const std::string& path, const nlohmann::json& key,
 
 struct TrainRun {
     maxent::Evaluator evaluator;
-    const maxent::Team* team = nullptr;  // the processes that make the factor patterns together
+    // the processes that read their shares of the trips and make the factor patterns together
+    const maxent::Team* team = nullptr;
     bool save = true;
     std::ostream* progress = &std::cerr;
 };

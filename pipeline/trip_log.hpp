@@ -31,6 +31,16 @@ std::vector<maxent::Trip> to_trips(const graph::RoadGraph& g,
 // end (and loops back to it) is cut at that first arrival, where MaxEnt trips end.
 std::vector<maxent::Trip> to_demonstrations(const graph::RoadGraph& g,
                                             const std::vector<store::TripRow>& rows);
+// The network's stored trips of `split`, as demonstrations summarised for the likelihood
+// (maxent::summarise), in id order. With a team of several processes, each reads and
+// summarises only its share of them (the first process cuts the shares,
+// Database::trip_shares) and then every process has all the summaries in that one order: the
+// likelihood one process reading them all would make. `read_by_process`, where given, gets how
+// many trips each process read. A trip that does not fit the network throws, naming its id.
+std::vector<maxent::TripSummary> summarised_demonstrations(
+    const store::Database& db, const Network& net, const std::string& split,
+    const graph::FeatureMatrices& features, const maxent::Team* team = nullptr,
+    std::vector<std::size_t>* read_by_process = nullptr);
 
 // The destinations of the network's train split, counted per edge and smoothed.
 predict::DestinationPrior prior_from_log(const store::Database& db, const Network& net);

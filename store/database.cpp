@@ -385,14 +385,15 @@ void Database::set_splits(const std::vector<std::pair<std::int64_t, std::string>
     });
 }
 
-std::vector<TripRow> Database::trips(const std::string& fingerprint,
-                                     const std::string& split) const {
+std::vector<TripRow> Database::trips(const std::string& fingerprint, const std::string& split,
+                                     std::int64_t first_id, std::int64_t end_id) const {
     Statement q(m_db,
                 "SELECT t.id, t.edges, t.times, t.source, t.split, m.trace_id, t.first_point, "
                 "t.last_point, t.exit_times, t.confidence FROM trips t JOIN networks n "
                 "ON n.id = t.network_id LEFT JOIN matches m ON m.id = t.match_id "
-                "WHERE n.fingerprint = ? AND (? = '' OR t.split = ?) ORDER BY t.id");
-    q.bind(1, fingerprint).bind(2, split).bind(3, split);
+                "WHERE n.fingerprint = ? AND (? = '' OR t.split = ?) AND t.id >= ? AND t.id < ? "
+                "ORDER BY t.id");
+    q.bind(1, fingerprint).bind(2, split).bind(3, split).bind(4, first_id).bind(5, end_id);
     std::vector<TripRow> out;
     while (q.step()) {
         TripRow r;
@@ -411,6 +412,27 @@ std::vector<TripRow> Database::trips(const std::string& fingerprint,
         out.push_back(std::move(r));
     }
     return out;
+}
+
+std::vector<std::int64_t> Database::trip_shares(const std::string& fingerprint,
+                                                const std::string& split, std::size_t parts) const {
+    if (parts == 0) throw std::invalid_argument("trip_shares: no parts");
+    // one statement: the ids of one snapshot of the store
+    Statement q(m_db,
+                "SELECT t.id FROM trips t JOIN networks n ON n.id = t.network_id "
+                "WHERE n.fingerprint = ? AND (? = '' OR t.split = ?) ORDER BY t.id");
+    q.bind(1, fingerprint).bind(2, split).bind(3, split);
+    std::vector<std::int64_t> ids;
+    while (q.step()) ids.push_back(q.integer(0));
+    const std::size_t n = ids.size();
+    const std::int64_t end = n == 0 ? 0 : ids.back() + 1;
+    std::vector<std::int64_t> bounds(parts + 1, end);
+    for (std::size_t i = 0; i < parts; ++i) {
+        const std::size_t first =
+            n * i / parts;  // share i: positions [n i / parts, n (i+1) / parts)
+        if (first < n) bounds[i] = ids[first];
+    }
+    return bounds;
 }
 
 bool Database::has_trace_file(const std::string& content_hash) const {

@@ -111,8 +111,17 @@ class Database {
     // Moves each trip (by id) to its split, in one transaction; an unknown trip or split name
     // changes nothing.
     void set_splits(const std::vector<std::pair<std::int64_t, std::string>>& splits);
-    // Trips of the network with this fingerprint, in insertion order; split "" means all.
-    std::vector<TripRow> trips(const std::string& fingerprint, const std::string& split = "") const;
+    // Trips of the network with this fingerprint, in insertion order; split "" means all;
+    // only those with ids in [first_id, end_id) (a share of them: trip_shares).
+    std::vector<TripRow> trips(
+        const std::string& fingerprint, const std::string& split = "",
+        std::int64_t first_id = std::numeric_limits<std::int64_t>::min(),
+        std::int64_t end_id = std::numeric_limits<std::int64_t>::max()) const;
+    // The trips(fingerprint, split) cut into `parts` shares in order, of sizes that differ by
+    // at most one: share i is the ids in [bounds[i], bounds[i + 1]), parts + 1 bounds. The
+    // last is past the last trip stored now, so that a trip added later falls in no share.
+    std::vector<std::int64_t> trip_shares(const std::string& fingerprint, const std::string& split,
+                                          std::size_t parts) const;
     // Whether any trip with this source is stored (imports are idempotent by source).
     bool has_source(const std::string& source) const;
     // The profile (JSON) a sampled draw with this source came from, when it was recorded.

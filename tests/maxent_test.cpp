@@ -253,7 +253,11 @@ TEST(Likelihood, SeveralShareThePatternOfTheSameActiveEdges) {
     const std::vector<Trip> train = random_walks(g, rng, 40, 10),
                             validation = random_walks(g, rng, 9, 6), none;
     const std::vector<const std::vector<Trip>*> sets{&train, &validation, &none};
-    const auto liks = Likelihood::several(g, f, sets);
+    const std::vector<std::vector<TripSummary>> summaries{
+        summarise(g, f, train), summarise(g, f, validation), summarise(g, f, none)};
+    const std::vector<const std::vector<TripSummary>*> summary_sets{&summaries[0], &summaries[1],
+                                                                    &summaries[2]};
+    const auto liks = Likelihood::several(g, f, summary_sets);
     ASSERT_EQ(liks.size(), 3u);
     EXPECT_EQ(&liks[0].factor_pattern(), &liks[1].factor_pattern());
     EXPECT_NE(&liks[0].factor_pattern(), &liks[2].factor_pattern());

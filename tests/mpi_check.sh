@@ -2,8 +2,9 @@
 # routepref-mpi against routepref on DRT (1500 sampled trips of the decisive profile): the
 # model trained by 1, 2 and 4 processes (and 2 processes x 2 threads) equals the one-process
 # `routepref train` to the bit: weights, λ, iterations, the whole per-iteration history and the
-# standard errors; a process killed mid-run fails the job and keeps the stored model, and
-# --checkpoint resumes; --version and a wrong option are answered once, and no process crashes.
+# standard errors, each process having read only its share of the train trips; a process
+# killed mid-run fails the job and keeps the stored model, and --checkpoint resumes; --version
+# and a wrong option are answered once, and no process crashes.
 # Usage: mpi_check.sh ROUTEPREF ROUTEPREF_MPI NET PROFILE WORKDIR
 set -euo pipefail
 RP=$(realpath "$1"); RPMPI=$(realpath "$2"); NET=$3; PROFILE=$(realpath "$4"); WORK=$5
@@ -45,6 +46,10 @@ for run in runs:
     p, t = run.split()
     m = json.load(open(f"{work}/mpi{p}x{t}.json"))
     assert m["processes"] == int(p), m["processes"]
+    # each process read only its share of the train trips, the shares within one of each other
+    read = m["train_trips_read_per_process"]
+    assert len(read) == int(p) and sum(read) == m["metrics"]["train_trips"], (run, read)
+    assert max(read) - min(read) <= 1, (run, read)
     assert m["weights"] == one["weights"], (run, m["weights"], one["weights"])
     assert m["l2"] == one["l2"]
     # (as JSON text: a standard error the trips cannot identify is NaN, never equal to itself)
@@ -52,7 +57,8 @@ for run in runs:
                 "l2_grid", "history", "standard_errors"):
         assert json.dumps(m["metrics"][key]) == json.dumps(one["metrics"][key]), (run, key)
     print(f"{p} processes x {t} threads: the same model ({m['metrics']['iterations']} iterations, "
-          f"{m['bytes_received_per_process']} bytes received per process)")
+          f"{m['bytes_received_per_process']} bytes received per process, train trips read "
+          f"{read})")
 print("mpi same model ok")
 PY
 

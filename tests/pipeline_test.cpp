@@ -4,9 +4,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <numeric>
+#include <thread>
 
 #include "graph/features.hpp"
 #include "graph/fingerprint.hpp"
@@ -19,6 +22,7 @@
 #include "pipeline/steps.hpp"
 #include "pipeline/trip_log.hpp"
 #include "tests/test_graphs.hpp"
+#include "tests/thread_team.hpp"
 
 namespace routepref::pipeline {
 namespace {
@@ -68,6 +72,79 @@ TEST(TripLog, DemonstrationsEndAtTheirFirstArrivalAndTripsStayWhole) {
         FAIL() << "an unknown edge id was accepted";
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("'nope'"), std::string::npos) << e.what();
+    }
+}
+
+// Each process of a team reads and summarises only its share of the stored trips, and then
+// every process has all the summaries in id order, to the bit of one process reading them all
+// (2 and 3 processes, threads standing in for them, each with its own connection); a trip
+// the network cannot take is named by its id.
+TEST(TripLog, ATeamSummarisesItsSharesToTheOneProcessBits) {
+    const auto net = grid_network(5, 5, 3);
+    const auto& g = net.graph;
+    const auto path = fresh_db("team_shares");
+    {
+        store::Database db(path);
+        sample_into(db, net, {"p", {"travel_time", "turn_left"}, {0.2, 1.0}}, 60, 4, 0);
+    }
+    const auto f = maxent::model_features(g, {"travel_time", "turn_left", "turn_right"},
+                                          maxent::convergent_move_cost(g));
+    store::Database db(path);
+    const auto stored = to_demonstrations(g, db.trips(net.fingerprint, "train"));
+    const auto one = maxent::summarise(g, f, stored);
+    ASSERT_GT(one.size(), 30u);
+    auto expect_same = [&](const std::vector<maxent::TripSummary>& got, const std::string& who) {
+        ASSERT_EQ(got.size(), one.size()) << who;
+        for (std::size_t i = 0; i < one.size(); ++i) {
+            EXPECT_EQ(got[i].origin, one[i].origin) << who << " trip " << i;
+            EXPECT_EQ(got[i].destination, one[i].destination) << who << " trip " << i;
+            ASSERT_EQ(got[i].moves, one[i].moves) << who << " trip " << i;
+            ASSERT_EQ(got[i].counts.size(), one[i].counts.size()) << who << " trip " << i;
+            for (Eigen::Index c = 0; c < one[i].counts.size(); ++c)
+                EXPECT_EQ(got[i].counts[c], one[i].counts[c]) << who << " trip " << i;
+        }
+    };
+    std::vector<std::size_t> read;
+    expect_same(summarised_demonstrations(db, net, "train", f, nullptr, &read), "alone");
+    EXPECT_EQ(read, std::vector<std::size_t>{one.size()});
+    for (int processes : {2, 3}) {
+        const maxent::ThreadTeam team(processes);
+        std::vector<std::vector<maxent::TripSummary>> got(static_cast<std::size_t>(processes));
+        std::vector<std::vector<std::size_t>> reads(got.size());
+        std::vector<std::thread> threads;
+        for (int r = 0; r < processes; ++r)
+            threads.emplace_back([&, r] {
+                const store::Database own(path);
+                const auto i = static_cast<std::size_t>(r);
+                got[i] =
+                    summarised_demonstrations(own, net, "train", f, &team.member(r), &reads[i]);
+            });
+        for (auto& t : threads) t.join();
+        for (std::size_t r = 0; r < got.size(); ++r) {
+            const auto who = std::to_string(r) + " of " + std::to_string(processes);
+            expect_same(got[r], who);
+            EXPECT_EQ(reads[r], reads[0]) << who;
+        }
+        ASSERT_EQ(reads[0].size(), got.size());
+        const auto [least, most] = std::minmax_element(reads[0].begin(), reads[0].end());
+        EXPECT_LE(*most - *least, 1u);
+        EXPECT_EQ(std::accumulate(reads[0].begin(), reads[0].end(), std::size_t{0}), one.size());
+    }
+    // a stored trip the network cannot take
+    store::TripRow bad;
+    bad.edges = {"j0_0-j0_1", "j1_1-j2_1"};
+    bad.split = "train";
+    bad.source = "bad";
+    db.add_trips(db.network(net.path, net.fingerprint, g.num_edges(), g.num_transitions()), {bad});
+    const auto id = db.trips(net.fingerprint, "train").back().id;
+    try {
+        summarised_demonstrations(db, net, "train", f);
+        FAIL() << "a trip with a move that is no transition was summarised";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("stored trip " + std::to_string(id) +
+                                             ": no transition from edge 'j0_0-j0_1'"),
+                  std::string::npos)
+            << e.what();
     }
 }
 

@@ -1,11 +1,13 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <stdexcept>
 
 #include "store/database.hpp"
 
@@ -97,6 +99,64 @@ TEST(Store, TripsRoundTripAndFailedWritesLeaveNothing) {
     bad.split = "bogus";  // violates the CHECK constraint after a good row was written
     EXPECT_THROW(db.add_trips(net, {a, a, bad}), StoreError);
     EXPECT_EQ(db.trips("fp1").size(), 2u);
+}
+
+// A network's trips of one split, cut into shares for the processes of a distributed run:
+// in id order, every trip in exactly one share, sizes within one of each other (6 trips in 4
+// shares: 1, 2, 1, 2, counted by hand), other networks' and other splits' trips in none, and
+// a trip added after the cut in none either.
+TEST(Store, TripSharesCutOneSplitInOrderIntoNearlyEqualShares) {
+    Database db(fresh_db("shares"));
+    const auto a = db.network("a.net.xml", "fpa", 10, 20), b = db.network("b.net.xml", "fpb", 1, 1);
+    auto row = [](const char* split, std::string source) {
+        TripRow r;
+        r.edges = {"e1", "e2"};
+        r.split = split;
+        r.source = std::move(source);
+        return r;
+    };
+    // interleaved: network a's train trips are the 1st, 3rd, 4th, 6th, 8th and 9th added
+    const char* splits[] = {"train", "validation", "train", "train", "test",
+                            "train", "validation", "train", "train"};
+    for (int i = 0; i < 9; ++i) {
+        db.add_trips(a, {row(splits[i], "a" + std::to_string(i))});
+        db.add_trips(b, {row("train", "b" + std::to_string(i))});
+    }
+    const auto train = db.trips("fpa", "train");
+    ASSERT_EQ(train.size(), 6u);
+    auto ids = [](const std::vector<TripRow>& rows) {
+        std::vector<std::int64_t> out;
+        for (const auto& r : rows) out.push_back(r.id);
+        return out;
+    };
+    for (std::size_t parts = 1; parts <= 8; ++parts) {
+        const auto bounds = db.trip_shares("fpa", "train", parts);
+        ASSERT_EQ(bounds.size(), parts + 1);
+        std::vector<std::int64_t> joined;
+        std::size_t smallest = 99, largest = 0;
+        for (std::size_t i = 0; i < parts; ++i) {
+            const auto share = db.trips("fpa", "train", bounds[i], bounds[i + 1]);
+            for (const auto& r : share) EXPECT_EQ(r.split, "train");
+            smallest = std::min(smallest, share.size()), largest = std::max(largest, share.size());
+            const auto these = ids(share);
+            joined.insert(joined.end(), these.begin(), these.end());
+        }
+        EXPECT_EQ(joined, ids(train)) << parts << " shares";
+        EXPECT_LE(largest - smallest, 1u) << parts << " shares";
+    }
+    const auto four = db.trip_shares("fpa", "train", 4);
+    std::vector<std::size_t> sizes;
+    for (std::size_t i = 0; i < 4; ++i)
+        sizes.push_back(db.trips("fpa", "train", four[i], four[i + 1]).size());
+    EXPECT_EQ(sizes, (std::vector<std::size_t>{1, 2, 1, 2}));
+    // a trip added after the cut is in no share
+    const auto two = db.trip_shares("fpa", "train", 2);
+    db.add_trips(a, {row("train", "late")});
+    EXPECT_EQ(db.trips("fpa", "train", two[0], two[1]).size() +
+                  db.trips("fpa", "train", two[1], two[2]).size(),
+              6u);
+    for (const auto bound : db.trip_shares("fpa", "none", 3)) EXPECT_EQ(bound, 0);
+    EXPECT_THROW(db.trip_shares("fpa", "train", 0), std::invalid_argument);
 }
 
 TEST(Store, MigratesAVersionOneDatabaseKeepingItsData) {
