@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iomanip>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -474,14 +475,17 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
     TrainReport report;
     report.move_cost = maxent::convergent_move_cost(g);
     const auto f = maxent::model_features(g, names, report.move_cost);
+    const auto read_start = std::chrono::steady_clock::now();
     auto announce = [&](std::size_t train, std::size_t validation) {
         if (train == 0)
             throw std::runtime_error(
                 "no training trips for this network in the database (run "
                 "`routepref trips import` or `routepref sample` first)");
         if (!run.progress) return;
+        const std::chrono::duration<double> read = std::chrono::steady_clock::now() - read_start;
         *run.progress << "training '" << s.model << "' on " << train << " trips (" << validation
-                      << " for validation), features: ";
+                      << " for validation, read in " << std::fixed << std::setprecision(2)
+                      << read.count() << std::defaultfloat << " s), features: ";
         for (const auto& n : names) *run.progress << n << " ";
         *run.progress << "\n";
     };
@@ -492,13 +496,17 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
         return train_baseline(db, net, s, run, f, train_trips, validation_trips, std::move(report));
     }
     // MaxEnt needs only the trips' summaries: in a team, each process reads its share
-    const auto train_trips =
-        summarised_demonstrations(db, net, "train", f, run.team, &report.trips_read_by_process);
-    const auto validation_trips = summarised_demonstrations(db, net, "validation", f, run.team);
-    announce(train_trips.size(), validation_trips.size());
-    const std::vector<const std::vector<maxent::TripSummary>*> sets{&train_trips,
-                                                                    &validation_trips};
-    const auto likelihoods = maxent::Likelihood::several(g, f, sets, run.team, s.threads);
+    std::size_t num_train = 0, num_validation = 0;
+    std::vector<maxent::Likelihood> likelihoods;
+    {  // the likelihoods keep what they need of the summaries
+        const auto train =
+            summarised_demonstrations(db, net, "train", f, run.team, &report.trips_read_by_process);
+        const auto validation = summarised_demonstrations(db, net, "validation", f, run.team);
+        num_train = train.size(), num_validation = validation.size();
+        announce(num_train, num_validation);
+        const std::vector<const std::vector<maxent::TripSummary>*> sets{&train, &validation};
+        likelihoods = maxent::Likelihood::several(g, f, sets, run.team, s.threads);
+    }
     const maxent::Likelihood& train_lik = likelihoods[0];
     const maxent::Likelihood& validation_lik = likelihoods[1];
 
@@ -507,13 +515,13 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
     to.threads = s.threads;
     to.progress = run.progress;
     to.evaluator = run.evaluator;
-    if (s.validation_history && !validation_trips.empty())
+    if (s.validation_history && num_validation > 0)
         to.validation = [&](const Eigen::VectorXd& theta) {
             const auto v = maxent::evaluate(validation_lik, theta, to);
             return v.nll / static_cast<double>(std::max<std::size_t>(v.trips, 1));
         };
     // one λ given (or nothing to choose it on), else the grid; a checkpoint names the run
-    const bool chosen = !s.l2 && !validation_trips.empty();
+    const bool chosen = !s.l2 && num_validation > 0;
     const std::vector<double> grid =
         chosen ? std::vector<double>{0.0, 0.1, 1.0, 10.0} : std::vector<double>{s.l2.value_or(0.0)};
     maxent::L2Checkpoint resume;
@@ -546,11 +554,11 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
     report.iterations = result.iterations;
     report.evaluations = result.evaluations;
     report.seconds = result.seconds;
-    report.train_trips = train_trips.size();
-    report.validation_trips = validation_trips.size();
+    report.train_trips = num_train;
+    report.validation_trips = num_validation;
     report.train_nll_per_trip = result.nll_per_trip;
     // select_l2 evaluated the validation trips at the result already
-    if (!validation_trips.empty()) report.validation_nll_per_trip = sel.validation_nll;
+    if (num_validation > 0) report.validation_nll_per_trip = sel.validation_nll;
     report.projected_gradient_norm = result.projected_gradient_norm;
     if (run.progress)
         *run.progress << "standard errors: the observed information at the estimate ("

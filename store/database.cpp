@@ -387,13 +387,18 @@ void Database::set_splits(const std::vector<std::pair<std::int64_t, std::string>
 
 std::vector<TripRow> Database::trips(const std::string& fingerprint, const std::string& split,
                                      std::int64_t first_id, std::int64_t end_id) const {
-    Statement q(m_db,
-                "SELECT t.id, t.edges, t.times, t.source, t.split, m.trace_id, t.first_point, "
-                "t.last_point, t.exit_times, t.confidence FROM trips t JOIN networks n "
-                "ON n.id = t.network_id LEFT JOIN matches m ON m.id = t.match_id "
-                "WHERE n.fingerprint = ? AND (? = '' OR t.split = ?) AND t.id >= ? AND t.id < ? "
-                "ORDER BY t.id");
-    q.bind(1, fingerprint).bind(2, split).bind(3, split).bind(4, first_id).bind(5, end_id);
+    // with the split named, SQLite walks trips_by_network (network, split, id) over the ids
+    // asked for, in order; (? = '' OR split = ?) would have it walk all the network's trips
+    const std::string sql =
+        std::string(
+            "SELECT t.id, t.edges, t.times, t.source, t.split, m.trace_id, t.first_point, "
+            "t.last_point, t.exit_times, t.confidence FROM trips t JOIN networks n ON n.id = "
+            "t.network_id LEFT JOIN matches m ON m.id = t.match_id WHERE n.fingerprint = ?1 AND "
+            "t.id >= ?2 AND t.id < ?3") +
+        (split.empty() ? "" : " AND t.split = ?4") + " ORDER BY t.id";
+    Statement q(m_db, sql.c_str());
+    q.bind(1, fingerprint).bind(2, first_id).bind(3, end_id);
+    if (!split.empty()) q.bind(4, split);
     std::vector<TripRow> out;
     while (q.step()) {
         TripRow r;
@@ -418,10 +423,14 @@ std::vector<std::int64_t> Database::trip_shares(const std::string& fingerprint,
                                                 const std::string& split, std::size_t parts) const {
     if (parts == 0) throw std::invalid_argument("trip_shares: no parts");
     // one statement: the ids of one snapshot of the store
-    Statement q(m_db,
-                "SELECT t.id FROM trips t JOIN networks n ON n.id = t.network_id "
-                "WHERE n.fingerprint = ? AND (? = '' OR t.split = ?) ORDER BY t.id");
-    q.bind(1, fingerprint).bind(2, split).bind(3, split);
+    const std::string sql =
+        std::string(
+            "SELECT t.id FROM trips t JOIN networks n ON n.id = t.network_id WHERE "
+            "n.fingerprint = ?1") +
+        (split.empty() ? "" : " AND t.split = ?2") + " ORDER BY t.id";
+    Statement q(m_db, sql.c_str());
+    q.bind(1, fingerprint);
+    if (!split.empty()) q.bind(2, split);
     std::vector<std::int64_t> ids;
     while (q.step()) ids.push_back(q.integer(0));
     const std::size_t n = ids.size();
