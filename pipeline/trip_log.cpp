@@ -85,14 +85,17 @@ std::vector<maxent::TripSummary> summarised_demonstrations(
     std::vector<std::size_t>* read_by_process) {
     const std::size_t parts = team ? static_cast<std::size_t>(team->size()) : 1;
     const std::size_t rank = team ? static_cast<std::size_t>(team->rank()) : 0;
-    std::vector<std::int64_t> bounds(parts + 1);
-    if (rank == 0) bounds = db.trip_shares(net.fingerprint, split, parts);
-    if (parts > 1) {  // the first process's shares, to all
+    std::vector<store::TripRow> rows;
+    if (parts == 1) {
+        rows = db.trips(net.fingerprint, split);
+    } else {  // the first process cuts the shares, for all
+        std::vector<std::int64_t> bounds(parts + 1);
+        if (rank == 0) bounds = db.trip_shares(net.fingerprint, split, parts);
         std::vector<std::vector<maxent::Team::Span>> from(parts);
         from[0] = {{bounds.data(), bounds.size() * sizeof(std::int64_t)}};
         team->share(from);
+        rows = db.trips(net.fingerprint, split, bounds[rank], bounds[rank + 1]);
     }
-    const auto rows = db.trips(net.fingerprint, split, bounds[rank], bounds[rank + 1]);
     std::vector<maxent::TripSummary> summaries;
     summaries.reserve(rows.size());
     for (const auto& row : rows) {

@@ -436,11 +436,9 @@ std::vector<std::int64_t> Database::trip_shares(const std::string& fingerprint,
     const std::size_t n = ids.size();
     const std::int64_t end = n == 0 ? 0 : ids.back() + 1;
     std::vector<std::int64_t> bounds(parts + 1, end);
-    for (std::size_t i = 0; i < parts; ++i) {
-        const std::size_t first =
-            n * i / parts;  // share i: positions [n i / parts, n (i+1) / parts)
-        if (first < n) bounds[i] = ids[first];
-    }
+    // share i: the positions [n i / parts, n (i + 1) / parts)
+    for (std::size_t i = 0; i < parts; ++i)
+        if (n * i / parts < n) bounds[i] = ids[n * i / parts];
     return bounds;
 }
 
