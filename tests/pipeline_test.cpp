@@ -90,9 +90,16 @@ TEST(TripLog, ATeamSummarisesItsSharesToTheOneProcessBits) {
     const auto f = maxent::model_features(g, {"travel_time", "turn_left", "turn_right"},
                                           maxent::convergent_move_cost(g));
     store::Database db(path);
-    const auto stored = to_demonstrations(g, db.trips(net.fingerprint, "train"));
-    const auto one = maxent::summarise(g, f, stored);
+    const auto rows = db.trips(net.fingerprint, "train");
+    const auto one = maxent::summarise(g, f, to_demonstrations(g, rows));
     ASSERT_GT(one.size(), 30u);
+    // the ends and moves, read off the stored edge ids (sampled trips never pass their end)
+    ASSERT_EQ(one.size(), rows.size());
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+        EXPECT_EQ(g.edge_id(graph::EdgeIndex(one[i].origin)), rows[i].edges.front());
+        EXPECT_EQ(g.edge_id(graph::EdgeIndex(one[i].destination)), rows[i].edges.back());
+        EXPECT_EQ(one[i].moves, rows[i].edges.size() - 1);
+    }
     auto expect_same = [&](const std::vector<maxent::TripSummary>& got, const std::string& who) {
         ASSERT_EQ(got.size(), one.size()) << who;
         for (std::size_t i = 0; i < one.size(); ++i) {
