@@ -10,6 +10,7 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <sstream>
 #include <stdexcept>
 
 #include "baselines/learner.hpp"
@@ -483,9 +484,10 @@ TrainReport train_into(store::Database& db, const Network& net, const TrainSetti
                 "`routepref trips import` or `routepref sample` first)");
         if (!run.progress) return;
         const std::chrono::duration<double> read = std::chrono::steady_clock::now() - read_start;
+        std::ostringstream seconds;  // (not on the progress stream: its format stays as it was)
+        seconds << std::fixed << std::setprecision(2) << read.count();
         *run.progress << "training '" << s.model << "' on " << train << " trips (" << validation
-                      << " for validation, read in " << std::fixed << std::setprecision(2)
-                      << read.count() << std::defaultfloat << " s), features: ";
+                      << " for validation, read in " << seconds.str() << " s), features: ";
         for (const auto& n : names) *run.progress << n << " ";
         *run.progress << "\n";
     };
