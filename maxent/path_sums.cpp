@@ -1000,9 +1000,16 @@ std::vector<std::uint32_t> PathSums::joint_lanes(std::span<const graph::EdgeInde
         return position[destinations[a].value()] < position[destinations[b].value()];
     });
     std::vector<std::uint32_t> lane(destinations.size());
-    const std::size_t w = joint_width();
-    for (std::size_t i = 0; i < by_position.size(); ++i)
+    const std::size_t w = joint_width(), n = by_position.size();
+    // Wide runs: each lane as many whole runs, dealt out in turn, and the rest cut into one
+    // piece per lane of nearly equal size, the lanes' last blocks, which add_log_partitions
+    // solves half as wide where they fit. Where there were an odd number of runs, one lane had
+    // a whole block more than another (8 % more work on the 274 x 274 grid).
+    const std::size_t whole = w == kWideJoint ? n / (w * lanes) * w * lanes : n;
+    for (std::size_t i = 0; i < whole; ++i)
         lane[by_position[i]] = static_cast<std::uint32_t>(i / w % lanes);
+    for (std::size_t i = whole; i < n; ++i)
+        lane[by_position[i]] = static_cast<std::uint32_t>((i - whole) * lanes / (n - whole));
     return lane;
 }
 
@@ -1034,18 +1041,23 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
     const double half = std::sqrt(shift);
     const std::size_t nd = dests.size();
     const std::size_t W = joint_width();
+    // A block of half the wide width or fewer columns (a lane's last) is solved half as wide:
+    // what its fewer columns reach costs less, and their values are the same to the bit.
+    auto width_for = [&](std::size_t columns) {
+        return W == kWideJoint && columns <= kHalfWideJoint ? kHalfWideJoint : W;
+    };
     auto position = [&](std::uint32_t edge) { return p.m_position[edge]; };
     // A block of solves from the given first positions, one column each.
     auto solve_from = [&](std::span<const std::uint32_t> starts, bool lower, SolveBlock& b) {
         b.reset(k.reach(starts, lower ? p.m_l_start : p.m_ur_start, lower ? p.m_l_row : p.m_ur_col),
-                W);
+                width_for(starts.size()));
         k.map(b);
         for (std::size_t c = 0; c < starts.size(); ++c) b.row(k.slot[starts[c]])[c] = half;
         if (lower)
-            joint_forward({W, b.rows, k.slot.data(), p.m_l_start, p.m_l_row, l, nullptr},
+            joint_forward({b.width, b.rows, k.slot.data(), p.m_l_start, p.m_l_row, l, nullptr},
                           b.values.data());
         else
-            joint_forward({W, b.rows, k.slot.data(), p.m_ur_start, p.m_ur_col, u, &inv},
+            joint_forward({b.width, b.rows, k.slot.data(), p.m_ur_start, p.m_ur_col, u, &inv},
                           b.values.data());
         k.unmap(b);
     };
@@ -1082,7 +1094,7 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
                 a_dd[blk.members[c]] += blk.w.row(i)[c] * blk.v.row(r)[c];
         });
         k.unmap(blk.w);
-        blk.v_bar.reset(blk.v.rows, W);
+        blk.v_bar.reset(blk.v.rows, blk.v.width);
     }
 
     // Origins in blocks by position: w_o = half U^-T e_o, and shift G(o, d) = w_o . v of its
@@ -1110,7 +1122,7 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
     // blocks' memory.
     auto destination_v = [&](std::size_t ob, SolveBlock& out) {
         const auto& w = origin_blocks[ob];
-        out.reset(w.rows, W);
+        out.reset(w.rows, w.width);
         for (std::size_t c = 0; c < block_columns(ob); ++c) {
             const auto d = columns[column_at(ob, c)].dest;
             const auto& v = blocks[block_of[d]].v;
@@ -1157,15 +1169,15 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
     // v_bar += lambda w_o where the destination's v is
     for (std::size_t ob = 0; ob < origin_blocks.size(); ++ob) {
         auto& w = origin_blocks[ob];
-        std::vector<double> lambda(W, 0.0);
+        std::vector<double> lambda(w.width, 0.0);
         for (std::size_t c = 0; c < block_columns(ob); ++c)
             if (const auto [d, i] = columns[column_at(ob, c)]; out[d])
                 lambda[c] = dests[d].origins[i].second / a_o[column_at(ob, c)];
         k.map(w);
         destination_v(ob, h);
         for (std::size_t i = 0; i < h.rows.size(); ++i)
-            for (std::size_t c = 0; c < W; ++c) h.row(i)[c] *= lambda[c];
-        joint_backward({W, w.rows, k.slot.data(), p.m_ur_start, p.m_ur_col, u, &inv},
+            for (std::size_t c = 0; c < w.width; ++c) h.row(i)[c] *= lambda[c];
+        joint_backward({w.width, w.rows, k.slot.data(), p.m_ur_start, p.m_ur_col, u, &inv},
                        w.values.data(), h.values.data(), seeds.u.data(), seeds.pivot.data());
         for (std::size_t c = 0; c < block_columns(ob); ++c) {
             const auto d = columns[column_at(ob, c)].dest;
@@ -1181,22 +1193,24 @@ std::vector<std::optional<double>> PathSums::add_log_partitions(
     // then the destinations: their own U columns (lambda = -N_d / G(d, d)), and g = L^-T v_bar
     // (their L seeds)
     for (auto& blk : blocks) {
-        std::vector<double> lambda(W, 0.0);
+        const std::size_t width = blk.v.width;
+        std::vector<double> lambda(width, 0.0);
         for (std::size_t c = 0; c < blk.members.size(); ++c)
             if (const auto d = blk.members[c]; out[d]) lambda[c] = -trips[d] / a_dd[d];
-        h.reset(blk.w.rows, W);
+        h.reset(blk.w.rows, width);
         k.map(blk.w);
         for_common_rows(k.slot, blk.v, [&](std::size_t i, std::size_t r) {
-            for (std::size_t c = 0; c < W; ++c) h.row(i)[c] = lambda[c] * blk.v.row(r)[c];
+            for (std::size_t c = 0; c < width; ++c) h.row(i)[c] = lambda[c] * blk.v.row(r)[c];
         });
-        joint_backward({W, blk.w.rows, k.slot.data(), p.m_ur_start, p.m_ur_col, u, &inv},
+        joint_backward({width, blk.w.rows, k.slot.data(), p.m_ur_start, p.m_ur_col, u, &inv},
                        blk.w.values.data(), h.values.data(), seeds.u.data(), seeds.pivot.data());
         for_common_rows(k.slot, blk.v_bar, [&](std::size_t i, std::size_t r) {
-            for (std::size_t c = 0; c < W; ++c) blk.v_bar.row(r)[c] += lambda[c] * blk.w.row(i)[c];
+            for (std::size_t c = 0; c < width; ++c)
+                blk.v_bar.row(r)[c] += lambda[c] * blk.w.row(i)[c];
         });
         k.unmap(blk.w);
         k.map(blk.v);
-        joint_backward({W, blk.v.rows, k.slot.data(), p.m_l_start, p.m_l_row, l, nullptr},
+        joint_backward({width, blk.v.rows, k.slot.data(), p.m_l_start, p.m_l_row, l, nullptr},
                        blk.v.values.data(), blk.v_bar.values.data(), seeds.l.data(), nullptr);
         k.unmap(blk.v);
         blk = {};

@@ -357,11 +357,13 @@ void joint_backward_impl(const JointSweep& s, const double* forward, double* bac
     }
 }
 
-// f(width) with the width a compile-time constant: the sweeps' two widths.
+// f(width) with the width a compile-time constant: the sweeps' three widths.
 template <typename F>
 void at_width(std::size_t width, F f) {
     if (width == kWideJoint)
         f(std::integral_constant<std::size_t, kWideJoint>{});
+    else if (width == kHalfWideJoint)
+        f(std::integral_constant<std::size_t, kHalfWideJoint>{});
     else if (width == kNarrowJoint)
         f(std::integral_constant<std::size_t, kNarrowJoint>{});
     else

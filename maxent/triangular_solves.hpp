@@ -38,6 +38,8 @@ struct Factors {
 // narrow ones where they do not (COLAMD), so that a block's union reach stays close to each
 // column's own. Measured in docs/model.md.
 inline constexpr std::size_t kNarrowJoint = 4, kWideJoint = 32;
+// a wide sweep's last block where it has this many columns or fewer (PathSums::joint_lanes)
+inline constexpr std::size_t kHalfWideJoint = kWideJoint / 2;
 struct JointSweep {
     std::size_t width;
     const std::vector<std::uint32_t>& rows;

@@ -140,7 +140,7 @@ TEST(TriangularSolves, TheAvx2BuildOfTheJointSweepsGivesTheBaselinesBits) {
     };
     std::mt19937_64 rng(7);
     std::uniform_real_distribution<double> u(0, 1);
-    for (const std::size_t width : {kNarrowJoint, kWideJoint})
+    for (const std::size_t width : {kNarrowJoint, kHalfWideJoint, kWideJoint})
         for (const bool scaled : {false, true}) {
             const JointSweep s{width,
                                rows,

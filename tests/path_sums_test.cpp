@@ -555,6 +555,44 @@ TEST(PathSums, JointLogPartitionsAndMoveCountsEqualTheDenseInverse) {
         }
 }
 
+// The lanes of the joint destinations (Likelihood): for nested dissection's wide blocks, whole
+// runs of 32 by position dealt out in turn, then the rest cut into one nearly equal piece per
+// lane (each lane's last block); for COLAMD's narrow ones, runs of 4 dealt out in turn.
+TEST(PathSums, JointLanesAreWholeRunsInTurnAndThenOnePieceEach) {
+    using O = FactorPattern::Ordering;
+    const auto g = testing::grid_graph(7, 7, 13);
+    const auto f = graph::compute_features(g, kFeatures);
+    Eigen::VectorXd ec, tc;
+    graph::costs(f, (Eigen::VectorXd(5) << 0.2, 0.003, 0.8, 0.4, 1.5).finished(), ec, tc);
+    ASSERT_GE(g.num_edges(), 100u);
+    std::vector<graph::EdgeIndex> dests;
+    for (std::uint32_t e = 0; e < 100; ++e) dests.emplace_back((e * 37) % 100);  // no order
+    for (const auto ordering : {O::colamd, O::nested_dissection}) {
+        const PathSums sums(std::make_shared<const FactorPattern>(g, nullptr, ordering), ec, tc);
+        const auto& position = sums.factors<double>().position;
+        std::vector<std::size_t> by_position(dests.size());
+        std::iota(by_position.begin(), by_position.end(), 0);
+        std::sort(by_position.begin(), by_position.end(), [&](auto a, auto b) {
+            return position[dests[a].value()] < position[dests[b].value()];
+        });
+        for (const std::size_t lanes : {2, 3}) {
+            const auto lane = sums.joint_lanes(dests, lanes);
+            std::vector<std::uint32_t> want(100);
+            if (ordering == O::colamd) {
+                for (std::size_t i = 0; i < 100; ++i) want[i] = i / 4 % lanes;
+            } else if (lanes == 2) {  // 64 in two runs, then 18 and 18
+                for (std::size_t i = 0; i < 100; ++i) want[i] = i < 64 ? i / 32 : (i - 64) / 18;
+            } else {  // 96 in three runs, then 2, 1 and 1
+                for (std::size_t i = 0; i < 100; ++i)
+                    want[i] = i < 96 ? i / 32 : i < 98 ? 0 : i - 97;
+            }
+            for (std::size_t i = 0; i < 100; ++i)
+                EXPECT_EQ(lane[by_position[i]], want[i])
+                    << "destination " << i << " by position, " << lanes << " lanes";
+        }
+    }
+}
+
 TEST(PathSums, ConvergentExactlyWhenTheSpectralRadiusIsBelowOne) {
     // every movement of the grid allowed (U-turns too): small weights make cycles free
     const auto g = testing::grid_graph(3, 3, 5);
