@@ -95,8 +95,8 @@ class Team {
     // `from[r][q]`: the places that process r has filled and process q wants (none where q is
     // r), each process naming its own: where it sends from (`from[rank()][q]`) and where what
     // it takes lands (`from[r][rank()]`), a pair's two lists of the same sizes in the same
-    // order; afterwards every process holds what it wants (one MPI_Alltoallw, each place sent
-    // where it is, without packing).
+    // order; afterwards every process holds what it wants (mpi::CommTeam: through shared
+    // memory where all share a node, else one MPI_Alltoallw, each place sent where it is).
     virtual void exchange(std::span<const std::vector<std::vector<Span>>> from) const = 0;
     // `from[r]`: the places that process r has filled and every other process wants.
     void share(std::span<const std::vector<Span>> from) const;

@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <bit>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 namespace routepref::mpi {
 
@@ -25,11 +28,31 @@ CommTeam::CommTeam(MPI_Comm comm) : m_comm(comm) {
     MPI_Comm_rank(comm, &m_rank);
     MPI_Comm_size(comm, &m_size);
     MPI_Comm_dup(comm, &m_turns);
+    // shared memory where the node's communicator is the whole team on every process (ranks
+    // kept in order), unless a process is told otherwise: all decide alike
+    MPI_Comm node = MPI_COMM_NULL;
+    MPI_Comm_split_type(comm, MPI_COMM_TYPE_SHARED, m_rank, MPI_INFO_NULL, &node);
+    int node_size = 0;
+    MPI_Comm_size(node, &node_size);
+    const char* how = std::getenv("ROUTEPREF_MPI_EXCHANGE");
+    int shared = node_size == m_size && m_size > 1 && !(how && std::string(how) == "messages");
+    MPI_Allreduce(MPI_IN_PLACE, &shared, 1, MPI_INT, MPI_MIN, comm);
+    if (shared)
+        m_node = node;
+    else
+        MPI_Comm_free(&node);
 }
 
 // Every factorisation settles its posts: none is left here but after an error, and then waiting
 // for them could wait for a process that has ended.
-CommTeam::~CommTeam() { MPI_Comm_free(&m_turns); }
+CommTeam::~CommTeam() {
+    if (m_staging != MPI_WIN_NULL) {
+        MPI_Win_unlock_all(m_staging);
+        MPI_Win_free(&m_staging);
+    }
+    if (m_node != MPI_COMM_NULL) MPI_Comm_free(&m_node);
+    MPI_Comm_free(&m_turns);
+}
 
 namespace {
 constexpr std::size_t kPiece = 4000;  // bytes, with the header below Open MPI vader's 4096
@@ -73,6 +96,100 @@ void CommTeam::exchange(std::span<const std::vector<std::vector<Span>>> from) co
         std::any_of(from.begin(), from.end(),
                     [&](const auto& f) { return f.size() != from.size(); }))
         throw std::invalid_argument("exchange: one list of places per pair of processes");
+    if (in_shared_memory())
+        exchange_in_shared_memory(from);
+    else
+        exchange_by_messages(from);
+}
+
+void CommTeam::reserve(std::size_t bytes) const {
+    if (bytes <= m_capacity) return;
+    if (m_staging != MPI_WIN_NULL) {
+        MPI_Win_unlock_all(m_staging);
+        MPI_Win_free(&m_staging);
+    }
+    // room to grow: the exchanges of one evaluation differ in size
+    constexpr std::size_t kMiB = std::size_t{1} << 20;
+    m_capacity = (std::max(bytes, m_capacity + m_capacity / 2) + kMiB - 1) / kMiB * kMiB;
+    std::byte* mine = nullptr;
+    MPI_Win_allocate_shared(static_cast<MPI_Aint>(m_capacity), 1, MPI_INFO_NULL, m_node, &mine,
+                            &m_staging);
+    m_segment.assign(static_cast<std::size_t>(m_size), nullptr);
+    for (int r = 0; r < m_size; ++r) {
+        MPI_Aint size = 0;
+        int unit = 0;
+        void* base = nullptr;
+        MPI_Win_shared_query(m_staging, r, &size, &unit, &base);
+        m_segment[static_cast<std::size_t>(r)] = static_cast<std::byte*>(base);
+    }
+    MPI_Win_lock_all(MPI_MODE_NOCHECK, m_staging);
+}
+
+// Each process copies its places for process q into its own segment, where an identical list
+// for an earlier q is not there already (Team::share sends the same places to all), and every
+// process's table of where its bytes for each q begin, and how many, is gathered first
+// (MPI_Allgather). That also keeps a process from writing into its segment before every other
+// has taken what it wrote there the last time: each takes, then returns, before it gives its
+// table for the next exchange.
+void CommTeam::exchange_in_shared_memory(
+    std::span<const std::vector<std::vector<Span>>> from) const {
+    const auto n = static_cast<std::size_t>(m_size), me = static_cast<std::size_t>(m_rank);
+    auto bytes = [](const std::vector<Span>& spans) {
+        std::uint64_t b = 0;
+        for (const auto& s : spans) b += s.bytes;
+        return b;
+    };
+    auto same = [](const std::vector<Span>& a, const std::vector<Span>& b) {
+        return std::equal(a.begin(), a.end(), b.begin(), b.end(), [](const Span& x, const Span& y) {
+            return x.data == y.data && x.bytes == y.bytes;
+        });
+    };
+    // (first byte, bytes) per process q, and the bytes of this segment
+    std::vector<std::uint64_t> mine(2 * n + 1, 0), table((2 * n + 1) * n);
+    std::uint64_t used = 0;
+    std::vector<char> copied(n, 0);  // the lists this process copies into its segment
+    for (std::size_t q = 0; q < n; ++q) {
+        if (q == me) continue;
+        mine[2 * q + 1] = bytes(from[me][q]);
+        std::size_t earlier = 0;
+        while (earlier < q && (!copied[earlier] || !same(from[me][earlier], from[me][q])))
+            ++earlier;
+        copied[q] = earlier == q;
+        mine[2 * q] = copied[q] ? std::exchange(used, used + mine[2 * q + 1]) : mine[2 * earlier];
+    }
+    mine[2 * n] = used;
+    const int row = static_cast<int>(2 * n + 1);
+    MPI_Allgather(mine.data(), row, MPI_UINT64_T, table.data(), row, MPI_UINT64_T, m_node);
+    std::uint64_t most = 0;
+    for (std::size_t r = 0; r < n; ++r) {
+        const auto* t = table.data() + r * (2 * n + 1);
+        if (r != me && t[2 * me + 1] != bytes(from[r][me]))
+            throw std::logic_error("exchange: a process sends other sizes than this one takes");
+        most = std::max(most, t[2 * n]);
+    }
+    reserve(most);  // every process has the same table
+    MPI_Win_sync(m_staging);
+    for (std::size_t q = 0; q < n; ++q) {
+        if (!copied[q]) continue;
+        std::byte* out = m_segment[me] + mine[2 * q];
+        for (const auto& s : from[me][q])
+            out = std::copy_n(static_cast<const std::byte*>(s.data), s.bytes, out);
+    }
+    MPI_Win_sync(m_staging);
+    MPI_Barrier(m_node);
+    MPI_Win_sync(m_staging);
+    for (std::size_t r = 0; r < n; ++r) {
+        if (r == me) continue;
+        const std::byte* in = m_segment[r] + table[r * (2 * n + 1) + 2 * me];
+        for (const auto& s : from[r][me]) {
+            std::copy_n(in, s.bytes, static_cast<std::byte*>(s.data));
+            in += s.bytes;
+            m_bytes += s.bytes;
+        }
+    }
+}
+
+void CommTeam::exchange_by_messages(std::span<const std::vector<std::vector<Span>>> from) const {
     // process r's places as one datatype of absolute addresses (used with MPI_BOTTOM); a
     // place larger than an int's bytes in several blocks
     auto places = [&](const std::vector<Span>& spans) {

@@ -1,10 +1,10 @@
 #pragma once
 // MaxEnt evaluations spread over MPI processes (Open MPI): data-parallel training.
 //
-// Every process holds the network, the features and the trips. What every process needs
-// whole is made in shares and exchanged (CommTeam::exchange, one MPI_Alltoallw each, without
-// packing):
-// the factor patterns (the training and the validation trips' at once, one per process,
+// Every process holds the network and every trip's summary (it reads its share of the trips).
+// What every process needs whole is made in shares and exchanged (CommTeam::exchange: on one
+// node through shared memory, else one MPI_Alltoallw each, without packing): the factor
+// patterns (the training and the validation trips' at once, one per process,
 // maxent::FactorPattern::made_by), the move weights, and the sparse LU of I - M per evaluation
 // (one group of independent subtrees of the elimination tree per process,
 // maxent::FactorPattern::split, each group with the entries of the columns above them in its
@@ -40,7 +40,10 @@
 
 namespace routepref::mpi {
 
-// maxent::Team over a communicator.
+// maxent::Team over a communicator. Where every process is on one node, an exchange goes
+// through shared memory (a window of one segment per process, MPI_Win_allocate_shared): each
+// process copies what it sends into its own segment and, after a barrier, what it takes out of
+// the others'. Else, or with ROUTEPREF_MPI_EXCHANGE=messages, one MPI_Alltoallw.
 class CommTeam : public maxent::Team {
   public:
     explicit CommTeam(MPI_Comm comm);
@@ -59,11 +62,21 @@ class CommTeam : public maxent::Team {
     bool posted(int from) const override;
     std::size_t bytes_received() const { return m_bytes; }  // by this process, so far
 
+    bool in_shared_memory() const { return m_node != MPI_COMM_NULL; }
+
   private:
+    void exchange_by_messages(std::span<const std::vector<std::vector<Span>>> from) const;
+    void exchange_in_shared_memory(std::span<const std::vector<std::vector<Span>>> from) const;
+    // Every process's segment at least `bytes` long (a collective: all ask for the same).
+    void reserve(std::size_t bytes) const;
     MPI_Comm m_comm, m_turns = MPI_COMM_NULL;
+    MPI_Comm m_node = MPI_COMM_NULL;  // the same processes, where all share a node's memory
     int m_rank = 0, m_size = 1;
     mutable std::size_t m_bytes = 0;
     mutable std::vector<MPI_Request> m_posted;
+    mutable MPI_Win m_staging = MPI_WIN_NULL;
+    mutable std::size_t m_capacity = 0;         // bytes of each process's segment
+    mutable std::vector<std::byte*> m_segment;  // each process's segment, mapped here
 };
 
 // Items 0..n-1 of a list that every process holds alike, taken one at a time by whichever

@@ -28,14 +28,17 @@ rc=0; "${MPIRUN[@]}" -np 2 "$RPMPI" train --net "$NET" --db "$db" --model m --no
   { echo "a process crashed after a wrong option:"; cat "$WORK/usage.err"; exit 1; }
 "$RP" sample --net "$NET" --profile "$PROFILE" --trips 1500 --seed 5 --db "$db" >/dev/null 2>&1
 "$RP" train --net "$NET" --db "$db" --model one --threads 1 > "$WORK/one.json" 2>/dev/null
-runs=("1 1" "2 1" "4 1" "2 2")
+# processes, threads, and how the shares are exchanged: on this one machine through shared
+# memory, unless told to send messages as processes on several machines do
+runs=("1 1 messages" "2 1 shared" "4 1 shared" "2 2 shared" "2 1 messages" "4 1 messages")
 for run in "${runs[@]}"; do
   set -- $run
-  "${MPIRUN[@]}" -np "$1" "$RPMPI" train --net "$NET" --db "$db" --model "mpi$1x$2" \
-    --threads "$2" > "$WORK/mpi$1x$2.json" 2> "$WORK/mpi$1x$2.err" ||
-    { tail -20 "$WORK/mpi$1x$2.err"; exit 1; }
+  name=mpi$1x$2$3
+  exchange=(); [ "$3" = messages ] && exchange=(-x ROUTEPREF_MPI_EXCHANGE=messages)
+  "${MPIRUN[@]}" "${exchange[@]}" -np "$1" "$RPMPI" train --net "$NET" --db "$db" --model "$name" \
+    --threads "$2" > "$WORK/$name.json" 2> "$WORK/$name.err" || { tail -20 "$WORK/$name.err"; exit 1; }
   # the saved model is in the database itself, not in a write-ahead log left beside it
-  [ ! -e "$db-wal" ] || { echo "mpi$1x$2 left $db-wal beside the store"; exit 1; }
+  [ ! -e "$db-wal" ] || { echo "$name left $db-wal beside the store"; exit 1; }
 done
 /usr/bin/python3 - "$WORK" "${runs[@]}" <<'PY'
 import json, sys
@@ -43,9 +46,11 @@ work, runs = sys.argv[1], sys.argv[2:]
 one = json.load(open(f"{work}/one.json"))
 assert one["metrics"]["status"] == "converged", one["metrics"]["status"]
 for run in runs:
-    p, t = run.split()
-    m = json.load(open(f"{work}/mpi{p}x{t}.json"))
+    p, t, how = run.split()
+    m = json.load(open(f"{work}/mpi{p}x{t}{how}.json"))
     assert m["processes"] == int(p), m["processes"]
+    # one process exchanges nothing, and reports messages
+    assert m["exchange"] == ("shared memory" if how == "shared" else "messages"), (run, m["exchange"])
     # each process read only its share of the train trips, the shares within one of each other
     read = m["train_trips_read_per_process"]
     assert len(read) == int(p) and sum(read) == m["metrics"]["train_trips"], (run, read)
@@ -56,7 +61,7 @@ for run in runs:
     for key in ("iterations", "evaluations", "train_nll_per_trip", "validation_nll_per_trip",
                 "l2_grid", "history", "standard_errors"):
         assert json.dumps(m["metrics"][key]) == json.dumps(one["metrics"][key]), (run, key)
-    print(f"{p} processes x {t} threads: the same model ({m['metrics']['iterations']} iterations, "
+    print(f"{p} processes x {t} threads ({m['exchange']}): the same model ({m['metrics']['iterations']} iterations, "
           f"{m['bytes_received_per_process']} bytes received per process, train trips read "
           f"{read})")
 print("mpi same model ok")

@@ -72,6 +72,8 @@ int train(const routepref::tools::TrainArgs& a) {
         auto out = tools::model_json(report.model);
         out["processes"] = mpi::world_size();
         out["bytes_received_per_process"] = evaluator->bytes_received();
+        // how the shares were exchanged (mpi/distributed.hpp)
+        out["exchange"] = evaluator->team().in_shared_memory() ? "shared memory" : "messages";
         out["train_trips_read_per_process"] = report.trips_read_by_process;
         std::cout << out.dump(2) << "\n";
     }
