@@ -1,5 +1,7 @@
 #include "mpi/distributed.hpp"
 
+#include <sys/statvfs.h>
+
 #include <algorithm>
 #include <bit>
 #include <cstdint>
@@ -102,8 +104,8 @@ void CommTeam::exchange(std::span<const std::vector<std::vector<Span>>> from) co
         exchange_by_messages(from);
 }
 
-void CommTeam::reserve(std::size_t bytes) const {
-    if (bytes <= m_capacity) return;
+bool CommTeam::reserve(std::size_t bytes) const {
+    if (bytes <= m_capacity) return true;
     if (m_staging != MPI_WIN_NULL) {
         MPI_Win_unlock_all(m_staging);
         MPI_Win_free(&m_staging);
@@ -111,6 +113,20 @@ void CommTeam::reserve(std::size_t bytes) const {
     // room to grow: the exchanges of one evaluation differ in size
     constexpr std::size_t kMiB = std::size_t{1} << 20;
     m_capacity = (std::max(bytes, m_capacity + m_capacity / 2) + kMiB - 1) / kMiB * kMiB;
+    // Open MPI keeps a window's memory in a file of its backing directory, and where that is
+    // too small it warns and the job hangs: every segment must fit there twice over, or every
+    // process sends messages from now on
+    const char* dir = std::getenv("OMPI_MCA_osc_sm_backing_directory");
+    struct statvfs fs {};
+    int room = statvfs(dir && *dir ? dir : "/dev/shm", &fs) == 0 &&
+               static_cast<double>(fs.f_bavail) * static_cast<double>(fs.f_frsize) >=
+                   2.0 * static_cast<double>(m_capacity) * m_size;
+    MPI_Allreduce(MPI_IN_PLACE, &room, 1, MPI_INT, MPI_MIN, m_node);
+    if (!room) {
+        m_capacity = 0;
+        MPI_Comm_free(&m_node);
+        return false;
+    }
     std::byte* mine = nullptr;
     MPI_Win_allocate_shared(static_cast<MPI_Aint>(m_capacity), 1, MPI_INFO_NULL, m_node, &mine,
                             &m_staging);
@@ -123,6 +139,7 @@ void CommTeam::reserve(std::size_t bytes) const {
         m_segment[static_cast<std::size_t>(r)] = static_cast<std::byte*>(base);
     }
     MPI_Win_lock_all(MPI_MODE_NOCHECK, m_staging);
+    return true;
 }
 
 // Each process copies its places for process q into its own segment, where an identical list
@@ -167,7 +184,12 @@ void CommTeam::exchange_in_shared_memory(
             throw std::logic_error("exchange: a process sends other sizes than this one takes");
         most = std::max(most, t[2 * n]);
     }
-    reserve(most);  // every process has the same table
+    // every process has the same table, so all go on alike
+    if (most == 0) return;
+    if (!reserve(most)) {
+        exchange_by_messages(from);
+        return;
+    }
     MPI_Win_sync(m_staging);
     for (std::size_t q = 0; q < n; ++q) {
         if (!copied[q]) continue;

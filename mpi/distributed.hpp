@@ -43,7 +43,8 @@ namespace routepref::mpi {
 // maxent::Team over a communicator. Where every process is on one node, an exchange goes
 // through shared memory (a window of one segment per process, MPI_Win_allocate_shared): each
 // process copies what it sends into its own segment and, after a barrier, what it takes out of
-// the others'. Else, or with ROUTEPREF_MPI_EXCHANGE=messages, one MPI_Alltoallw.
+// the others'. Else, or with ROUTEPREF_MPI_EXCHANGE=messages, or once the segments would not
+// fit where Open MPI keeps them (/dev/shm), one MPI_Alltoallw.
 class CommTeam : public maxent::Team {
   public:
     explicit CommTeam(MPI_Comm comm);
@@ -67,10 +68,11 @@ class CommTeam : public maxent::Team {
   private:
     void exchange_by_messages(std::span<const std::vector<std::vector<Span>>> from) const;
     void exchange_in_shared_memory(std::span<const std::vector<std::vector<Span>>> from) const;
-    // Every process's segment at least `bytes` long (a collective: all ask for the same).
-    void reserve(std::size_t bytes) const;
+    // Every process's segment at least `bytes` long (a collective: all ask for the same);
+    // false, and messages from then on, where they would not fit.
+    bool reserve(std::size_t bytes) const;
     MPI_Comm m_comm, m_turns = MPI_COMM_NULL;
-    MPI_Comm m_node = MPI_COMM_NULL;  // the same processes, where all share a node's memory
+    mutable MPI_Comm m_node = MPI_COMM_NULL;  // the team again, where all share one node
     int m_rank = 0, m_size = 1;
     mutable std::size_t m_bytes = 0;
     mutable std::vector<MPI_Request> m_posted;

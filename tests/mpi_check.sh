@@ -29,14 +29,25 @@ rc=0; "${MPIRUN[@]}" -np 2 "$RPMPI" train --net "$NET" --db "$db" --model m --no
 "$RP" sample --net "$NET" --profile "$PROFILE" --trips 1500 --seed 5 --db "$db" >/dev/null 2>&1
 "$RP" train --net "$NET" --db "$db" --model one --threads 1 > "$WORK/one.json" 2>/dev/null
 # processes, threads, and how the shares are exchanged: on this one machine through shared
-# memory, unless told to send messages as processes on several machines do
+# memory, unless told to send messages as processes on several machines do, or where the
+# shared memory Open MPI has for windows is too small (a 1 MiB tmpfs, where root can mount one)
 runs=("1 1 messages" "2 1 shared" "4 1 shared" "2 2 shared" "2 1 messages" "4 1 messages")
+small=$WORK/small; mkdir -p "$small"
+if mount -t tmpfs -o size=1m tmpfs "$small" 2>/dev/null; then
+  trap 'umount "$small"' EXIT
+  runs+=("2 1 small")
+else
+  echo "not checked: messages where the shared memory is too small (no tmpfs could be mounted)"
+fi
 for run in "${runs[@]}"; do
   set -- $run
   name=mpi$1x$2$3
-  exchange=(); [ "$3" = messages ] && exchange=(-x ROUTEPREF_MPI_EXCHANGE=messages)
-  "${MPIRUN[@]}" "${exchange[@]}" -np "$1" "$RPMPI" train --net "$NET" --db "$db" --model "$name" \
-    --threads "$2" > "$WORK/$name.json" 2> "$WORK/$name.err" || { tail -20 "$WORK/$name.err"; exit 1; }
+  exchange=()
+  [ "$3" = messages ] && exchange=(-x ROUTEPREF_MPI_EXCHANGE=messages)
+  [ "$3" = small ] && exchange=(-x OMPI_MCA_osc_sm_backing_directory="$small")
+  "${MPIRUN[@]}" "${exchange[@]}" -np "$1" "$RPMPI" train --net "$NET" --db "$db" \
+    --model "$name" --threads "$2" > "$WORK/$name.json" 2> "$WORK/$name.err" ||
+    { tail -20 "$WORK/$name.err"; exit 1; }
   # the saved model is in the database itself, not in a write-ahead log left beside it
   [ ! -e "$db-wal" ] || { echo "$name left $db-wal beside the store"; exit 1; }
 done
@@ -50,7 +61,8 @@ for run in runs:
     m = json.load(open(f"{work}/mpi{p}x{t}{how}.json"))
     assert m["processes"] == int(p), m["processes"]
     # one process exchanges nothing, and reports messages
-    assert m["exchange"] == ("shared memory" if how == "shared" else "messages"), (run, m["exchange"])
+    want = "shared memory" if how == "shared" else "messages"  # small: messages
+    assert m["exchange"] == want, (run, m["exchange"])
     # each process read only its share of the train trips, the shares within one of each other
     read = m["train_trips_read_per_process"]
     assert len(read) == int(p) and sum(read) == m["metrics"]["train_trips"], (run, read)
@@ -61,8 +73,9 @@ for run in runs:
     for key in ("iterations", "evaluations", "train_nll_per_trip", "validation_nll_per_trip",
                 "l2_grid", "history", "standard_errors"):
         assert json.dumps(m["metrics"][key]) == json.dumps(one["metrics"][key]), (run, key)
-    print(f"{p} processes x {t} threads ({m['exchange']}): the same model ({m['metrics']['iterations']} iterations, "
-          f"{m['bytes_received_per_process']} bytes received per process, train trips read "
+    print(f"{p} processes x {t} threads ({m['exchange']}): the same model "
+          f"({m['metrics']['iterations']} iterations, {m['bytes_received_per_process']} bytes "
+          f"received per process, train trips read "
           f"{read})")
 print("mpi same model ok")
 PY
