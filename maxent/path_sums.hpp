@@ -283,7 +283,9 @@ class PathSums {
     // Which of `lanes` shares each destination goes to, for add_log_partitions to solve each
     // share in one call: by elimination position in runs of its block width, the runs dealt
     // out in turn. A run is then one of its blocks (as in one call for all), and the shares,
-    // with runs from everywhere in the network, cost nearly the same.
+    // with runs from everywhere in the network, cost nearly the same. With the wide width,
+    // each share gets as many whole runs, and the rest is cut into one nearly equal piece per
+    // share, its last block (solved half as wide where it fits).
     std::vector<std::uint32_t> joint_lanes(std::span<const graph::EdgeIndex> destinations,
                                            std::size_t lanes) const;
     // Zeros of the sizes add_log_partitions adds to.

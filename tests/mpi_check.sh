@@ -12,6 +12,7 @@ export SUMO_HOME=/usr/share/sumo
 # containers forbid the cross-memory attach Open MPI's shared-memory transport tries first
 export OMPI_MCA_btl_vader_single_copy_mechanism=none
 MPIRUN=(mpirun --allow-run-as-root --oversubscribe --bind-to none)
+umount "$WORK/small" 2>/dev/null || true  # left mounted by a run that was killed
 rm -rf "$WORK"; mkdir -p "$WORK"; db=$WORK/mpi.db
 
 # --version and a wrong option over two processes: the first says it once, every process exits
