@@ -219,7 +219,9 @@ TEST(FactorPattern, SplitsIntoGroupsThatNeedOnlyTheirOwnColumns) {
                 ASSERT_GT(end, first);
                 ASSERT_LE(end, last);
                 for (auto p = first; p < end; ++p) EXPECT_EQ(owner[f.u_row[p]], by);
-                if (end < last) EXPECT_NE(owner[f.u_row[end]], by);
+                if (end < last) {
+                    EXPECT_NE(owner[f.u_row[end]], by);
+                }
                 for (auto p = first; p < last; ++p)
                     if (owner[f.u_row[p]] == kTop) lead_u[by].push_back(p);
                 for (auto p = f.l_start[j]; p < f.l_start[j + 1]; ++p) lead_l[by].push_back(p);
