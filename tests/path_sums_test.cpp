@@ -448,6 +448,8 @@ TEST(PathSums, MoveCountsInSharesAreTheOneThreadsBits) {
             EXPECT_EQ(got, want) << threads << " threads";
         }
         for (const int processes : {2, 3}) {
+            // the top's pass in turns has columns to pass between the processes
+            ASSERT_GE(pattern->split(static_cast<std::size_t>(processes)).top.size(), 8u);
             const ThreadTeam team(processes);
             std::vector<std::vector<double>> got(static_cast<std::size_t>(processes));
             std::vector<std::thread> run;
