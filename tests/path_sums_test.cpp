@@ -39,14 +39,19 @@ double spectral_radius(const Eigen::MatrixXd& m) {
     return Eigen::EigenSolver<Eigen::MatrixXd>(m, false).eigenvalues().cwiseAbs().maxCoeff();
 }
 
+// The edge and move costs of `g` under learned-looking weights.
+void learned_costs(const graph::RoadGraph& g, Eigen::VectorXd& ec, Eigen::VectorXd& tc) {
+    graph::costs(graph::compute_features(g, kFeatures),
+                 (Eigen::VectorXd(5) << 0.2, 0.003, 0.8, 0.4, 1.5).finished(), ec, tc);
+}
+
 // A 3 x 4 grid under learned-looking weights, and G = (I - M)^-1 by Eigen's dense LU.
 struct Grid {
     graph::RoadGraph g = testing::grid_graph(3, 4, 11);
     Eigen::VectorXd ec, tc;
     Eigen::MatrixXd inverse;
     Grid() {
-        const auto f = graph::compute_features(g, kFeatures);
-        graph::costs(f, (Eigen::VectorXd(5) << 0.2, 0.003, 0.8, 0.4, 1.5).finished(), ec, tc);
+        learned_costs(g, ec, tc);
         const auto n = static_cast<Eigen::Index>(g.num_edges());
         inverse = (Eigen::MatrixXd::Identity(n, n) - dense_m(g, ec, tc)).partialPivLu().inverse();
     }
@@ -513,9 +518,8 @@ double dense_log_partitions(
 TEST(PathSums, JointLogPartitionsAndMoveCountsEqualTheDenseInverse) {
     using O = FactorPattern::Ordering;
     const auto g = testing::grid_graph(7, 7, 13);
-    const auto f = graph::compute_features(g, kFeatures);
     Eigen::VectorXd ec, tc;
-    graph::costs(f, (Eigen::VectorXd(5) << 0.2, 0.003, 0.8, 0.4, 1.5).finished(), ec, tc);
+    learned_costs(g, ec, tc);
     const std::uint32_t n = g.num_edges();
     std::vector<std::pair<std::uint32_t, std::vector<std::pair<std::uint32_t, double>>>> dests;
     for (std::uint32_t i = 0; i < 45; ++i) {
@@ -565,9 +569,8 @@ TEST(PathSums, JointLogPartitionsAndMoveCountsEqualTheDenseInverse) {
 TEST(PathSums, JointLanesAreWholeRunsInTurnAndThenOnePieceEach) {
     using O = FactorPattern::Ordering;
     const auto g = testing::grid_graph(7, 7, 13);
-    const auto f = graph::compute_features(g, kFeatures);
     Eigen::VectorXd ec, tc;
-    graph::costs(f, (Eigen::VectorXd(5) << 0.2, 0.003, 0.8, 0.4, 1.5).finished(), ec, tc);
+    learned_costs(g, ec, tc);
     ASSERT_GE(g.num_edges(), 100u);
     std::vector<graph::EdgeIndex> dests;
     for (std::uint32_t e = 0; e < 100; ++e) dests.emplace_back((e * 37) % 100);  // no order
