@@ -15,7 +15,8 @@
 # seconds, medians, the speed-up of the medians, the L-BFGS-B
 # seconds of the model (its "seconds": the fit of the chosen λ, after the network, the trips and
 # the factor pattern are loaded and made), bytes received per process and whether every run
-# gave the same weights. Every run reads its network saved (`net-info --save`, .rpgraph), as a
+# gave the same weights; then, for 1 and 2 processes, the run's evaluations, the bytes each
+# process received per evaluation and each process's peak memory (its JSON's). Every run reads its network saved (`net-info --save`, .rpgraph), as a
 # job on many processes would: each process reads the network whole, and a saved graph is read
 # in a fraction of its SUMO or OSM source's time.
 # Usage: bench/run_mpi_bench.sh [ROUNDS] [300k [GRID_ROUNDS]]
@@ -63,16 +64,19 @@ bench() {
           "${EXTRA[@]}" > "$json" 2>/dev/null
       fi
       end=$(date +%s.%N)
-      python3 -c "import json; m=json.load(open('$json')); print('$p $t', $end - $start, m['metrics']['seconds'], json.dumps(m['weights'], sort_keys=True), m.get('bytes_received_per_process', 0))" >> "$log"
+      python3 -c "import json; m=json.load(open('$json')); print('$p $t', $end - $start, m['metrics']['seconds'], m.get('evaluations_in_run', 0), ','.join(f'{x:.1f}' for x in m.get('peak_rss_mb_per_process', [])) or '-', json.dumps(m['weights'], sort_keys=True), m.get('bytes_received_per_process', 0))" >> "$log"
     done
   done
-  /usr/bin/python3 - "$log" "$label" "$ceilings" <<'PY'
+  /usr/bin/python3 - "$log" "$label" "$ceilings" "$traffic" <<'PY'
 import statistics, sys
-rows = [l.split(" ", 4) for l in open(sys.argv[1]).read().splitlines()]
-runs = {}
-for p, t, secs, fit, rest in rows:
+rows = [l.split(" ", 6) for l in open(sys.argv[1]).read().splitlines()]
+runs, traffic = {}, {}
+for p, t, secs, fit, evaluations, peaks, rest in rows:
     weights, received = rest.rsplit(" ", 1)
     runs.setdefault((p, t), []).append((float(secs), float(fit), weights, int(received)))
+    if peaks != "-" and p in ("1", "2"):
+        traffic.setdefault(p, []).append((int(evaluations), int(received),
+                                          [float(x) for x in peaks.split(",")]))
 same = len({w for v in runs.values() for _, _, w, _ in v}) == 1
 base = statistics.median(s for s, _, _, _ in runs[("1", "1")])
 base_fit = statistics.median(f for _, f, _, _ in runs[("1", "1")])
@@ -89,6 +93,16 @@ for (p, t), v in runs.items():
 # ceiling is the work both cores do at once, each at its own speed: 1 + fast / slow.
 cores = {p: statistics.median(s for s, _, _, _ in v) for (p, _), v in runs.items() if p.startswith("1@")}
 fits = {p: statistics.median(f for _, f, _, _ in v) for (p, _), v in runs.items() if p.startswith("1@")}
+# What each process receives per evaluation (the run's bytes over its evaluations: the fits,
+# the validations and the standard errors), and each process's peak memory, medians over the
+# rounds
+with open(sys.argv[4], "a") as out:
+    for p, v in sorted(traffic.items()):
+        evaluations = statistics.median(e for e, _, _ in v)
+        per = statistics.median(r / e for e, r, _ in v)
+        peaks = [statistics.median(x[i] for _, _, x in v) for i in range(len(v[0][2]))]
+        print(f"| {sys.argv[2]} | {p} x 1 | {evaluations:.0f} | {per:,.0f} | "
+              f"{', '.join(f'{x:.0f}' for x in peaks)} |", file=out)
 if len(cores) == 2:
     two = statistics.median(s for s, _, _, _ in runs[("2", "1")])
     two_fit = statistics.median(f for _, f, _, _ in runs[("2", "1")])
@@ -100,6 +114,7 @@ if len(cores) == 2:
 PY
 }
 ceilings=$out/mpi_bench_ceilings.txt; : > "$ceilings"
+traffic=$out/mpi_bench_traffic.txt; : > "$traffic"
 echo "| case | processes x threads | runs (s) | median (s) | speed-up | L-BFGS-B (s) | its speed-up | bytes received per process | same weights |"
 echo "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"
 # save NAME SOURCE: SOURCE's graph saved as build/bench-data/NAME.rpgraph
@@ -133,6 +148,10 @@ if [ "$large" = 300k ]; then
   EXTRA=(--l2 0 --max-iterations 6 --features travel_time,turn_left,turn_right,turn_uturn)
   bench grid-300k "$grid" "$grid_rounds"
 fi
+echo
+echo "| case | processes x threads | evaluations in the run | bytes received per process per evaluation | peak memory per process (MB) |"
+echo "| --- | --- | --- | --- | --- |"
+cat "$traffic"
 if [ -s "$ceilings" ]; then
   echo
   echo "| case | what | the slower core alone takes | 2 x 1 against the faster core alone | the two cores' ceiling (1 + fast / slow) | share of the ceiling |"

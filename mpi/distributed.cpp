@@ -306,6 +306,7 @@ std::vector<std::size_t> DistributedEvaluator::order(const maxent::Likelihood& l
 
 maxent::Evaluation DistributedEvaluator::operator()(const maxent::Likelihood& lik,
                                                     const Eigen::VectorXd& theta, int threads) {
+    ++m_evaluations;
     const auto blocks = order(lik);
     m_queue.start(blocks.size());
     const maxent::Likelihood::NextBlock next = [&]() -> std::optional<std::size_t> {

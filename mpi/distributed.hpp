@@ -119,6 +119,8 @@ class DistributedEvaluator {
     std::vector<std::size_t> order(const maxent::Likelihood& likelihood) const;
     // by this process, so far: the blocks' terms and the factors' shares
     std::size_t bytes_received() const { return m_bytes + m_team.bytes_received(); }
+    // by this process, so far: every likelihood's, the standard errors' included
+    std::size_t evaluations() const { return m_evaluations; }
     const CommTeam& team() const { return m_team; }
 
   private:
@@ -130,7 +132,7 @@ class DistributedEvaluator {
     BlockQueue m_queue;
     // per likelihood, each block's seconds in its last evaluation
     std::map<const maxent::Likelihood*, std::vector<double>> m_seconds;
-    std::size_t m_bytes = 0;
+    std::size_t m_bytes = 0, m_evaluations = 0;
 };
 
 // Rank and size of MPI_COMM_WORLD.

@@ -18,6 +18,7 @@ packages=(
   libjs-leaflet                 # the map page of routepref serve
   chromium                      # the map page's browser test only
   libopenmpi-dev openmpi-bin    # routepref-mpi (data-parallel training over MPI)
+  time                          # GNU time: the MPI test's check of peak memory
   wrk                           # the server's load benchmark in bench/ only
   python3-numpy python3-scipy   # for the reference in bench/ only
   clang libclang-rt-14-dev libomp-dev  # the libFuzzer targets (scripts/fuzz.sh)

@@ -81,6 +81,30 @@ for run in runs:
 print("mpi same model ok")
 PY
 
+# The run's evaluations and each process's peak memory, in its JSON: against the count of a
+# fit with one λ (its L-BFGS-B evaluations, then one of the validation trips and the standard
+# errors' 2 per feature) and against the kernel's own account of each process (GNU time's
+# maximum resident set, taken when the process has ended)
+"${MPIRUN[@]}" -np 2 sh -c '/usr/bin/time -f %M -o "$0.$OMPI_COMM_WORLD_RANK" "$@"' \
+  "$WORK/peak_kb" "$RPMPI" train --net "$NET" --db "$db" --model peak --threads 1 --l2 0 \
+  > "$WORK/peak.json" 2> "$WORK/peak.err" || { tail -20 "$WORK/peak.err"; exit 1; }
+/usr/bin/python3 - "$WORK" <<'PY'
+import json, sys
+work = sys.argv[1]
+m = json.load(open(f"{work}/peak.json"))
+fit = m["metrics"]["evaluations"]
+assert m["evaluations_in_run"] == fit + 1 + 2 * len(m["features"]), (m["evaluations_in_run"], fit)
+peaks = m["peak_rss_mb_per_process"]
+kernel = [int(open(f"{work}/peak_kb.{r}").read().split()[-1]) / 1024 for r in range(2)]
+# the report is taken before MPI_Finalize, which may touch a few pages more (0.5 MB: less
+# than the two processes' peaks differ here, so a swap or one peak for both fails)
+for r in range(2):
+    assert 0 <= kernel[r] - peaks[r] <= 0.5, (r, peaks, kernel)
+print(f"peak memory per process {peaks} MB (kernel: {kernel}), {m['evaluations_in_run']} "
+      f"evaluations, {m['bytes_received_per_process'] / m['evaluations_in_run']:.0f} bytes "
+      f"received per evaluation")
+PY
+
 # A process killed mid-run: the job fails with a message naming it, the stored model stays as
 # it was, and the run resumes from its checkpoint to the same optimum. Process 1 is stopped
 # at the first progress line (the run has ~90 iterations left), then killed.

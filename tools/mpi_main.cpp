@@ -12,6 +12,7 @@
 #include <ostream>
 #include <stdexcept>
 #include <streambuf>
+#include <vector>
 
 #include "mpi/distributed.hpp"
 #include "pipeline/network.hpp"
@@ -68,10 +69,17 @@ int train(const routepref::tools::TrainArgs& a) {
     if (rank != 0) db.reset();
     MPI_Barrier(MPI_COMM_WORLD);
     if (rank == 0) db.reset();
+    // each process's peak memory (its resident set's), in rank order
+    const double peak = pipeline::peak_rss_mb();
+    std::vector<double> peaks(static_cast<std::size_t>(mpi::world_size()));
+    MPI_Gather(&peak, 1, MPI_DOUBLE, peaks.data(), 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
     if (rank == 0) {
         auto out = tools::model_json(report.model);
         out["processes"] = mpi::world_size();
         out["bytes_received_per_process"] = evaluator->bytes_received();
+        // the run's every evaluation: each λ's fit and validation, the standard errors'
+        out["evaluations_in_run"] = evaluator->evaluations();
+        out["peak_rss_mb_per_process"] = peaks;
         // how the shares were exchanged (mpi/distributed.hpp)
         out["exchange"] = evaluator->team().in_shared_memory() ? "shared memory" : "messages";
         out["train_trips_read_per_process"] = report.trips_read_by_process;
