@@ -16,9 +16,10 @@
 # seconds of the model (its "seconds": the fit of the chosen λ, after the network, the trips and
 # the factor pattern are loaded and made), bytes received per process and whether every run
 # gave the same weights; then, for 1 and 2 processes, the run's evaluations, the bytes each
-# process received per evaluation and each process's peak memory (its JSON's). Every run reads its network saved (`net-info --save`, .rpgraph), as a
-# job on many processes would: each process reads the network whole, and a saved graph is read
-# in a fraction of its SUMO or OSM source's time.
+# process received per evaluation and each process's peak memory (its JSON's). Every run reads
+# its network saved (`net-info --save`, .rpgraph), as a job on many processes would: each
+# process reads the network whole, and a saved graph is read in a fraction of its SUMO or OSM
+# source's time.
 # Usage: bench/run_mpi_bench.sh [ROUNDS] [300k [GRID_ROUNDS]]
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -2,9 +2,10 @@
 # routepref-mpi against routepref on DRT (1500 sampled trips of the decisive profile): the
 # model trained by 1, 2 and 4 processes (and 2 processes x 2 threads) equals the one-process
 # `routepref train` to the bit: weights, λ, iterations, the whole per-iteration history and the
-# standard errors, each process having read only its share of the train trips; a process
-# killed mid-run fails the job and keeps the stored model, and --checkpoint resumes; --version
-# and a wrong option are answered once, and no process crashes.
+# standard errors, each process having read only its share of the train trips; the run's
+# evaluations and each process's peak memory, as its JSON reports them, against a count and
+# GNU time; a process killed mid-run fails the job and keeps the stored model, and
+# --checkpoint resumes; --version and a wrong option are answered once, and no process crashes.
 # Usage: mpi_check.sh ROUTEPREF ROUTEPREF_MPI NET PROFILE WORKDIR
 set -euo pipefail
 RP=$(realpath "$1"); RPMPI=$(realpath "$2"); NET=$3; PROFILE=$(realpath "$4"); WORK=$5
